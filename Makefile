@@ -1,0 +1,36 @@
+# Two commands: `make demo` and `make test`. Both create .venv and install the project.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test wheel-check bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/hybrid analyze pillars --out reports/demo
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+# Build the wheel, install it into a fresh venv, and run it from outside the checkout.
+wheel-check: $(STAMP)
+	rm -rf dist /tmp/hybrid-wheel-venv
+	$(BIN)/python -m build --wheel --outdir dist . >/dev/null
+	$(PYTHON) -m venv /tmp/hybrid-wheel-venv
+	/tmp/hybrid-wheel-venv/bin/pip install --quiet dist/*.whl
+	cd /tmp && /tmp/hybrid-wheel-venv/bin/hybrid --help >/dev/null
+	cd /tmp && /tmp/hybrid-wheel-venv/bin/hybrid analyze sphere-over-plane --resolution 64x48 --shadow-map-size 256 --out /tmp/hybrid-wheel-report -q
+	test -f /tmp/hybrid-wheel-report/report.exr && test -f /tmp/hybrid-wheel-report/metrics.json
+	@echo "wheel-check: the installed wheel found its shaders and wrote a report"
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/truth_throughput.py
+
+clean:
+	rm -rf $(VENV) dist build reports/demo

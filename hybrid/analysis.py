@@ -1,0 +1,135 @@
+"""One analysis: build the pass graph for a scene, run what is needed, gather results.
+
+For every light and every technique that supports it the graph holds the
+technique's passes, the light's truth pass, and the comparison passes; the
+requested outputs are the layers and metrics a report shows, and the planner
+keeps only the passes those need.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import __version__, gbuffer
+from .error_classes import DEFAULT_EDGE_WIDTH
+from .errors import HybridError
+from .graph import execute, plan
+from .hard_shadow import ErrorClassPass
+from .frame import Frame
+from .shading import ShadePass
+from .techniques import TECHNIQUES, resource
+from .truth import HardShadowTruthPass, PrimaryVisibilityPass
+from . import shadow_map  # noqa: F401  (registers the technique)
+
+
+@dataclass
+class Analysis:
+    """What a report is made of: the metrics.json document and the image layers."""
+
+    document: dict
+    layers: dict
+
+
+def select_techniques(scene, overrides=None):
+    """Technique instances for a scene: those it names (or all), with option overrides {name: {key: value}}."""
+    overrides = overrides or {}
+    names = scene.techniques or tuple(TECHNIQUES)
+    unknown = [n for n in list(names) + list(overrides) if n not in TECHNIQUES]
+    if unknown:
+        raise HybridError(f"{scene.name}: unknown technique '{unknown[0]}' (known: {', '.join(TECHNIQUES)})")
+    chosen = {}
+    for name in names:
+        cls = TECHNIQUES[name]
+        if not any(cls.supports(light) for light in scene.lights):
+            if scene.techniques:
+                kinds = ", ".join(cls.light_kinds)
+                raise HybridError(f"{scene.name}: technique '{name}' supports {kinds} lights and the scene has none")
+            continue
+        try:
+            chosen[name] = cls.with_options(**overrides.get(name, {}))
+        except (KeyError, TypeError, ValueError) as err:
+            raise HybridError(f"{name}: {err}") from None
+    return chosen
+
+
+def build_graph(scene, techniques, *, edge_width=DEFAULT_EDGE_WIDTH):
+    """All candidate passes and the requested outputs for ``scene``."""
+    passes = [gbuffer.GBufferPass(), PrimaryVisibilityPass()]
+    requested = [gbuffer.POSITION, gbuffer.NORMAL, gbuffer.DEPTH, gbuffer.COVERAGE, "gbuffer.primary_agreement"]
+    for light in scene.lights:
+        passes.append(HardShadowTruthPass(light))
+        requested.append(f"truth:{light.name}.visibility")
+    passes.append(ShadePass("truth", scene, [f"truth:{light.name}.visibility" for light in scene.lights]))
+    requested.append("truth.image")
+    for name, technique in techniques.items():
+        shaded = []
+        for light in scene.lights:
+            if not technique.supports(light):
+                shaded.append(None)
+                continue
+            passes += technique.passes(light)
+            passes.append(ErrorClassPass(name, light, edge_width=edge_width))
+            visibility = resource(name, light.name, "visibility")
+            shaded.append(visibility)
+            requested += [visibility, resource(name, light.name, "error_class"), *technique.outputs(light)]
+        passes.append(ShadePass(name, scene, shaded))
+        requested.append(f"{name}.image")
+    return passes, requested
+
+
+def analyze(scene, techniques, *, seed=0, edge_width=DEFAULT_EDGE_WIDTH, repeats=3, on_step=None):
+    """Run the analysis of ``scene`` and return its :class:`Analysis`."""
+    passes, requested = build_graph(scene, techniques, edge_width=edge_width)
+    the_plan = plan(passes, requested)
+    frame = Frame(scene, seed=seed)
+    run = execute(the_plan, frame, repeats=repeats, on_step=on_step)
+    document = {
+        "scene": scene.name,
+        "resolution": [scene.camera.width, scene.camera.height],
+        "seed": seed,
+        "versions": _versions(frame),
+        "results": _results(the_plan, run, techniques, edge_width, repeats),
+    }
+    layers = {name: _layer(run.resources[name]) for name in requested}
+    return Analysis(document=document, layers=layers)
+
+
+def _results(the_plan, run, techniques, edge_width, repeats):
+    results = {}
+    for step in the_plan.steps:
+        pass_ = step.pass_
+        if pass_.result is None:
+            continue
+        entry = results.setdefault(pass_.result, {"options": {}, "metrics": {}, "time_ms": {"wall": 0.0, "gpu": None}})
+        entry["metrics"].update(run.metrics[pass_.name])
+        entry["options"].update(pass_.options())
+        if pass_.counts_as_cost:
+            entry["time_ms"]["wall"] += run.wall_ms[pass_.name]
+            entry["time_ms"]["repeats"] = repeats if pass_.repeat_for_timing else 1
+    for key, entry in results.items():
+        technique = key.split(":")[0]
+        if technique in techniques:
+            entry["options"].update(techniques[technique].options_dict())
+        if key.startswith("truth:") and entry["time_ms"]["wall"] > 0:
+            entry["metrics"]["rays_per_s"] = entry["metrics"]["rays"] / (entry["time_ms"]["wall"] / 1e3)
+    return results
+
+
+def _layer(value):
+    array = np.asarray(value)
+    return array.astype(np.float32)
+
+
+def _versions(frame):
+    import embreex
+    import moderngl
+
+    from .gl import renderer_name
+
+    return {
+        "hybrid": __version__,
+        "moderngl": moderngl.__version__,
+        "embreex": getattr(embreex, "__version__", "unknown"),
+        "numpy": np.__version__,
+        "gl_renderer": renderer_name(frame.gl) if "gl" in frame.__dict__ else None,
+    }

@@ -1,0 +1,82 @@
+"""Built-in procedural scenes, each a scene dict in the TOML layout.
+
+They pass through the same validation as a user's scene file, so a built-in
+scene is exactly what the equivalent TOML would give. All meshes are closed
+(the ground is a thin slab, not a single-sided quad) so that techniques that
+need closed casters, like shadow volumes, can use every built-in scene.
+"""
+
+from .scene_file import SceneError, scene_from_dict
+
+DEFAULT_SCENE = "pillars"
+
+
+def _box(name, size, translate):
+    return {"name": name, "shape": "box", "size": size, "translate": translate}
+
+
+def _sphere(name, radius, translate, subdivisions=4):
+    return {"name": name, "shape": "sphere", "radius": radius, "translate": translate, "subdivisions": subdivisions}
+
+
+def _ground(extent, thickness=0.2):
+    """A slab whose top face is the plane y = 0."""
+    return _box("ground", [extent, thickness, extent], [0, -thickness / 2, 0])
+
+
+def _pillars():
+    meshes = [_ground(24.0)]
+    for i, (x, z, h) in enumerate([(-4, -3, 3.0), (-1.5, -5, 4.5), (2.5, -2.5, 2.0), (5, -6, 5.0), (-6, -7, 2.5)]):
+        meshes.append(_box(f"pillar{i}", [0.8, h, 0.8], [x, h / 2, z]))
+    for i, (x, z, r) in enumerate([(0.5, 1.0, 0.8), (-3.0, 1.5, 0.6), (3.5, 1.5, 1.0)]):
+        meshes.append(_sphere(f"ball{i}", r, [x, r + 0.25, z], subdivisions=3))
+    return {
+        "name": "pillars",
+        "camera": {"eye": [0, 6, 12], "target": [0, 1, -2], "fov": 45, "resolution": [640, 480], "near": 0.1, "far": 100},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [-0.45, -1.0, -0.35]}],
+    }
+
+
+def _sphere_over_plane():
+    return {
+        "name": "sphere-over-plane",
+        "camera": {"eye": [0, 5, 7], "target": [0, 0.5, 0], "fov": 40, "resolution": [512, 384], "near": 0.1, "far": 50},
+        "mesh": [_ground(10.0), _sphere("sphere", 1.0, [0, 2, 0], subdivisions=5)],
+        "light": [{"name": "sun", "type": "directional", "direction": [0, -1, 0]}],
+    }
+
+
+def _spot_room():
+    wall = 0.2
+    meshes = [
+        _box("floor", [8, wall, 8], [0, -wall / 2, 0]),
+        _box("ceiling", [8, wall, 8], [0, 4 + wall / 2, 0]),
+        _box("back-wall", [8, 4, wall], [0, 2, -4 - wall / 2]),
+        _box("left-wall", [wall, 4, 8], [-4 - wall / 2, 2, 0]),
+        _box("right-wall", [wall, 4, 8], [4 + wall / 2, 2, 0]),
+        _box("table", [2.0, 0.9, 1.2], [0.3, 0.45, -1.0]),
+        _sphere("ball", 0.5, [-1.6, 0.5, 0.2], subdivisions=4),
+        _box("column", [0.5, 2.6, 0.5], [1.9, 1.3, 0.6]),
+    ]
+    return {
+        "name": "spot-room",
+        "camera": {"eye": [0, 2.2, 7.5], "target": [0, 1.2, -1.5], "fov": 50, "resolution": [512, 384], "near": 0.1, "far": 40},
+        "mesh": meshes,
+        "light": [{"name": "spot", "type": "spot", "position": [-1.0, 3.6, 1.5], "target": [0.2, 0, -0.8], "fov": 75}],
+    }
+
+
+BUILTIN_SCENES = {
+    "pillars": ("ground, boxes and spheres under a directional sun (the default)", _pillars),
+    "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
+    "spot-room": ("a spot light in a room with a table, a ball and a column", _spot_room),
+}
+
+
+def builtin_scene(name):
+    """The built-in scene called ``name``."""
+    if name not in BUILTIN_SCENES:
+        known = ", ".join(BUILTIN_SCENES)
+        raise SceneError(f"unknown built-in scene '{name}' (known: {known}; or give a .toml file)")
+    return scene_from_dict(BUILTIN_SCENES[name][1](), source=f"builtin:{name}")

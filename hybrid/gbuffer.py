@@ -1,0 +1,75 @@
+"""The G-buffer pass: what the camera sees, per pixel, as float32 world data.
+
+Every comparison in hybrid is made at the surface points and normals this
+pass stores, so that a measured error belongs to the technique and not to
+primary visibility (DESIGN.md, comparison protocol). Primary visibility is
+checked on its own by :class:`hybrid.truth.PrimaryVisibilityPass`.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .graph import Pass
+from .gl import read_texture
+from .shader_loader import load_program
+from .transforms import gl_matrix
+
+POSITION = "gbuffer.position"
+NORMAL = "gbuffer.normal"
+DEPTH = "gbuffer.depth"
+COVERAGE = "gbuffer.coverage"
+TRIANGLE = "gbuffer.triangle"
+TEXTURES = "gbuffer.textures"
+SHADER = "gbuffer"
+
+
+@dataclass
+class GBufferTextures:
+    """The G-buffer left on the GPU for screen-space passes: RGBA32F position (w = coverage) and normal (w = depth)."""
+
+    position: object
+    normal: object
+
+
+class GBufferPass(Pass):
+    name = "gbuffer"
+    description = "rasterise the scene from the camera: position, normal, depth, coverage"
+    inputs = ()
+    outputs = (POSITION, NORMAL, DEPTH, COVERAGE, TRIANGLE, TEXTURES)
+    uses_gl = True
+    result = "gbuffer"
+    counts_as_cost = True
+    repeat_for_timing = True
+
+    def execute(self, frame, inputs):
+        ctx, camera = frame.gl, frame.scene.camera
+        fbo = frame.gl_object("gbuffer", lambda: _framebuffer(ctx, (camera.width, camera.height)))
+        position, normal, triangle = fbo.color_attachments
+        program = load_program(ctx, SHADER)
+        program["view"].write(gl_matrix(camera.view_matrix()))
+        program["projection"].write(gl_matrix(camera.projection_matrix()))
+        program["eye"].value = tuple(camera.eye)
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        ctx.enable(ctx.DEPTH_TEST)
+        ctx.disable(ctx.CULL_FACE)
+        frame.triangle_vao(program).render()
+        pos4 = read_texture(position, 4)
+        nrm4 = read_texture(normal, 4)
+        covered = pos4[..., 3] > 0.5
+        return {
+            POSITION: pos4[..., :3],
+            NORMAL: nrm4[..., :3],
+            DEPTH: np.where(covered, nrm4[..., 3], np.inf).astype(np.float32),
+            COVERAGE: covered,
+            TRIANGLE: np.where(covered, read_texture(triangle, 1)[..., 0], -1).astype(np.int64),
+            TEXTURES: GBufferTextures(position, normal),
+        }
+
+
+def _framebuffer(ctx, size):
+    position = ctx.texture(size, 4, dtype="f4")
+    normal = ctx.texture(size, 4, dtype="f4")
+    triangle = ctx.texture(size, 1, dtype="f4")
+    return ctx.framebuffer(color_attachments=[position, normal, triangle], depth_attachment=ctx.depth_texture(size))

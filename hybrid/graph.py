@@ -1,0 +1,165 @@
+"""The pass graph: passes declare what they read and write; the planner runs only what is needed.
+
+A :class:`Pass` names its input and output *resources* (``gbuffer.position``,
+``shadow_map:sun.visibility``, ``truth:sun.visibility``, ...; the same names
+as the EXR layers and metrics.json keys). :func:`plan` takes every pass that
+*could* run and the resources the user asked for, walks back from those to
+the passes that produce them, and returns only that closure in dependency
+order, each step with the reason it is there. A pass nobody needs is never
+executed. Modelled on Falcor's render-graph compiler.
+"""
+
+import statistics
+import time
+from dataclasses import dataclass, field
+
+from .errors import HybridError
+
+
+METRICS = "metrics"
+
+
+class PlanError(HybridError):
+    """The requested outputs cannot be produced by the available passes."""
+
+
+class Pass:
+    """One step of the computation.
+
+    Subclasses set ``name`` (unique), ``inputs`` and ``outputs`` (resource
+    names) in ``__init__`` and implement :meth:`execute`, which receives a
+    dict of its inputs and returns a dict of exactly its outputs. Declaring
+    is cheap and free of side effects; all work happens in ``execute``.
+    """
+
+    name = "pass"
+    inputs = ()
+    outputs = ()
+    description = ""
+    uses_gl = False
+    # The metrics.json result this pass reports to (e.g. "shadow_map:sun");
+    # whether its time is part of that result's cost (a technique's own work,
+    # not the analysis around it); and whether it is cheap enough to be timed
+    # as the median of repeats after a warm-up run.
+    result = None
+    counts_as_cost = False
+    repeat_for_timing = False
+
+    def options(self):
+        """The options this pass runs with, as plain data (goes into metrics.json)."""
+        return {}
+
+    def execute(self, frame, inputs):
+        """Return a dict of this pass's outputs; it may add summary numbers under :data:`METRICS`."""
+        raise NotImplementedError
+
+
+@dataclass
+class Step:
+    """A pass in a plan, with why it is needed."""
+
+    pass_: Pass
+    needed_for: list = field(default_factory=list)  # (resource, consumer) pairs
+
+    def reason(self):
+        parts = [f"{resource} for {consumer}" for resource, consumer in self.needed_for]
+        return "; ".join(parts)
+
+
+@dataclass
+class Plan:
+    steps: list
+    requested: tuple
+
+    def describe(self):
+        lines = []
+        for i, step in enumerate(self.steps, 1):
+            lines.append(f"{i}. {step.pass_.name}: {step.pass_.description}")
+            lines.append(f"   needed for: {step.reason()}")
+        return "\n".join(lines)
+
+
+def plan(passes, requested):
+    """The passes needed for ``requested`` resources, producers before consumers."""
+    producers = _producers(passes)
+    steps = {}
+    order = []
+    state = {}  # pass name -> "visiting" | "done", for cycle detection
+
+    def visit(pass_, chain):
+        status = state.get(pass_.name)
+        if status == "done":
+            return
+        if status == "visiting":
+            cycle = chain[chain.index(pass_.name) :] + [pass_.name]
+            raise PlanError(f"the passes form a cycle: {' -> '.join(cycle)}")
+        state[pass_.name] = "visiting"
+        for resource in pass_.inputs:
+            producer = _producer_of(resource, producers, needed_by=pass_.name)
+            steps.setdefault(producer.name, Step(producer)).needed_for.append((resource, pass_.name))
+            visit(producer, chain + [pass_.name])
+        state[pass_.name] = "done"
+        order.append(pass_.name)
+
+    for resource in requested:
+        producer = _producer_of(resource, producers, needed_by="the requested outputs")
+        steps.setdefault(producer.name, Step(producer)).needed_for.append((resource, "output"))
+        visit(producer, [])
+    return Plan(steps=[steps[name] for name in order], requested=tuple(requested))
+
+
+def _producers(passes):
+    producers = {}
+    names = set()
+    for pass_ in passes:
+        if pass_.name in names:
+            raise PlanError(f"two passes are both called '{pass_.name}'")
+        names.add(pass_.name)
+        for resource in pass_.outputs:
+            if resource in producers:
+                raise PlanError(f"'{resource}' is written by both {producers[resource].name} and {pass_.name}")
+            producers[resource] = pass_
+    return producers
+
+
+def _producer_of(resource, producers, needed_by):
+    if resource not in producers:
+        raise PlanError(f"no pass produces '{resource}', needed by {needed_by}")
+    return producers[resource]
+
+
+@dataclass
+class RunResult:
+    resources: dict
+    wall_ms: dict  # pass name -> wall milliseconds of execute() (median of the timed repeats)
+    metrics: dict  # pass name -> the summary numbers it reported
+
+
+def execute(plan_, frame, *, repeats=3, on_step=None):
+    """Run a plan's passes in order; ``on_step(index, total, pass_)`` reports progress.
+
+    A pass marked ``repeat_for_timing`` runs once to warm up (shader
+    compilation, allocation) and then ``repeats`` more times; its time is the
+    median. Other passes run once.
+    """
+    resources, wall_ms, metrics = {}, {}, {}
+    for index, step in enumerate(plan_.steps):
+        pass_ = step.pass_
+        if on_step is not None:
+            on_step(index, len(plan_.steps), pass_)
+        inputs = {name: resources[name] for name in pass_.inputs}
+        runs = 1 + repeats if pass_.repeat_for_timing and repeats > 0 else 1
+        times = []
+        for _ in range(runs):
+            start = time.perf_counter()
+            outputs = pass_.execute(frame, inputs)
+            if pass_.uses_gl:
+                frame.gl.finish()  # GL is asynchronous: time the work, not its submission
+            times.append((time.perf_counter() - start) * 1e3)
+        wall_ms[pass_.name] = statistics.median(times[1:] if runs > 1 else times)
+        metrics[pass_.name] = outputs.pop(METRICS, {})
+        missing = set(pass_.outputs) - set(outputs)
+        if missing:
+            raise RuntimeError(f"pass {pass_.name} did not produce {sorted(missing)}")
+        resources.update(outputs)
+    return RunResult(resources=resources, wall_ms=wall_ms, metrics=metrics)

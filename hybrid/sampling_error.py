@@ -1,0 +1,118 @@
+"""The sampling-error metric d of Stamminger & Drettakis, analytic and measured, per pixel.
+
+    d = d_s * r_s * cos(beta) / (r_i * cos(alpha)) / theta_i
+
+is the size, in screen pixels, of one shadow-map texel projected onto the
+receiver and seen from the eye (M. Stamminger, G. Drettakis, "Perspective
+Shadow Maps", SIGGRAPH 2002, sec. 3). d > 1 means a texel covers more than a
+pixel: undersampling, visible aliasing. It factors into the *perspective*
+factor d_s*r_s/(r_i*theta_i) and the *projective* factor cos(beta)/cos(alpha).
+
+Two refinements make the formula exact per pixel rather than on the axis:
+theta_i is the square root of each pixel's own solid angle (smaller off
+axis), and d_s*r_s is the square root of the texel's solid angle times its
+distance (:meth:`hybrid.light_space.LightFrustum.texel_world_size`).
+
+The *measured* d comes from the shadow-map texel coordinates that the lookup
+wrote for each pixel. Their screen-space Jacobian J = d(texel)/d(pixel), by
+finite differences between neighbours on the same plane, gives the area of
+one texel's footprint on screen, 1/|det J| pixels^2. On a planar receiver
+that area is exactly d_perspective * d in every configuration (the paper's
+1D formula is a 2D-plane analysis; the footprint area is its orientation-free
+3D counterpart), so
+
+    d_measured = 1 / (|det J| * d_perspective)
+
+checks the map's real projection, fitting and texel size against the
+analytic d without assuming them.
+"""
+
+import numpy as np
+
+# Where cos(alpha) is at most this, the light grazes or is behind the surface:
+# d is +inf and the pixel is masked out of statistics.
+GRAZING_COS = 1e-3
+# Neighbours count as the same plane when their normals agree this closely and
+# their offset leaves the plane by at most this fraction of its length.
+SAME_PLANE_COS = 0.9999
+SAME_PLANE_TOLERANCE = 1e-3
+
+
+def analytic_d(points, normals, eye, pixel_angle, to_light, texel_world):
+    """d and its two factors for (N,) receivers.
+
+    Parameters
+    ----------
+    points, normals : (N, 3) receiver positions and unit normals (toward the eye).
+    eye : (3,) camera position.
+    pixel_angle : (N,) theta_i, the angular size of each receiver's pixel.
+    to_light : (N, 3) unit vectors toward the light.
+    texel_world : (N,) d_s * r_s, world size of one texel at each receiver.
+
+    Returns
+    -------
+    dict of (N,) float64 arrays ``d``, ``perspective``, ``projective`` and
+    the boolean ``valid`` (cos(alpha) > GRAZING_COS); d and projective are
+    +inf where not valid, never NaN.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    normals = np.asarray(normals, dtype=np.float64)
+    to_eye = eye - points
+    r_i = np.linalg.norm(to_eye, axis=1)
+    cos_beta = np.einsum("ij,ij->i", normals, to_eye) / r_i
+    cos_alpha = np.einsum("ij,ij->i", normals, to_light)
+    valid = cos_alpha > GRAZING_COS
+    perspective = texel_world / (r_i * pixel_angle)
+    projective = np.full(len(points), np.inf)
+    projective[valid] = cos_beta[valid] / cos_alpha[valid]
+    return {"d": perspective * projective, "perspective": perspective, "projective": projective, "valid": valid}
+
+
+def measured_d(texel, positions, normals, receivers, perspective):
+    """d from the screen-space Jacobian of the texel coordinates, (H, W).
+
+    Parameters
+    ----------
+    texel : (H, W, 2) shadow-map texel coordinates of each pixel's receiver.
+    positions, normals : (H, W, 3) G-buffer.
+    receivers : (H, W) bool, pixels that hold a receiver.
+    perspective : (H, W) the analytic perspective factor (any value off receivers).
+
+    Returns
+    -------
+    (d_measured, valid): d_measured is +inf where no same-plane neighbour
+    exists along a screen axis (and there valid is False).
+    """
+    texel = np.asarray(texel, dtype=np.float64)
+    du_dx, ok_x = _derivative(texel, positions, normals, receivers, axis=1)
+    du_dy, ok_y = _derivative(texel, positions, normals, receivers, axis=0)
+    det = np.abs(du_dx[..., 0] * du_dy[..., 1] - du_dx[..., 1] * du_dy[..., 0])
+    valid = receivers & ok_x & ok_y & (det > 0) & np.isfinite(perspective) & (perspective > 0)
+    d = np.full(receivers.shape, np.inf)
+    d[valid] = 1.0 / (det[valid] * perspective[valid])
+    return d, valid
+
+
+def _derivative(values, positions, normals, receivers, axis):
+    """Finite difference of ``values`` along a screen axis: central where both neighbours are on the pixel's plane, else one-sided."""
+    forward, ok_forward = _neighbour(values, positions, normals, receivers, axis, +1)
+    backward, ok_backward = _neighbour(values, positions, normals, receivers, axis, -1)
+    central = (forward - backward) / 2.0
+    derivative = np.where(ok_forward[..., None], forward - values, values - backward)
+    derivative = np.where((ok_forward & ok_backward)[..., None], central, derivative)
+    return derivative, ok_forward | ok_backward
+
+
+def _neighbour(values, positions, normals, receivers, axis, step):
+    """The neighbour's values one pixel along ``axis``, and whether it lies on this pixel's plane."""
+    shifted = [np.roll(a, -step, axis=axis) for a in (values, positions, normals, receivers)]
+    n_values, n_positions, n_normals, n_receivers = shifted
+    offset = n_positions.astype(np.float64) - positions
+    same_normal = np.einsum("...i,...i", n_normals, normals) > SAME_PLANE_COS
+    off_plane = np.abs(np.einsum("...i,...i", offset, normals))
+    in_plane = off_plane <= SAME_PLANE_TOLERANCE * np.linalg.norm(offset, axis=-1)
+    ok = receivers & n_receivers & same_normal & in_plane
+    edge = [slice(None)] * receivers.ndim
+    edge[axis] = -1 if step > 0 else 0
+    ok[tuple(edge)] = False  # np.roll wraps around the border
+    return n_values, ok

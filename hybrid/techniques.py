@@ -1,0 +1,69 @@
+"""The technique registry: how a technique plugs into the pass graph.
+
+A technique is a class registered by name with :func:`register`. It says
+which lights it supports, which options it takes (a dataclass whose fields
+are the option keys of metrics.json), and which passes it adds for a light.
+Every hard-shadow technique writes ``<technique>:<light>.visibility``; the
+shared comparison passes (truth, error classes, shading) are added around it
+by :mod:`hybrid.analysis`, so nothing central changes when a technique is
+added.
+"""
+
+from dataclasses import asdict, fields, replace
+
+TECHNIQUES = {}
+
+
+def register(cls):
+    """Class decorator: make a technique available under ``cls.name``."""
+    TECHNIQUES[cls.name] = cls
+    return cls
+
+
+class Technique:
+    """Base of the registered techniques.
+
+    Subclasses set ``name``, ``description``, ``light_kinds`` and
+    ``Options`` (a frozen dataclass with defaults), and implement
+    :meth:`passes` and :meth:`outputs`.
+    """
+
+    name = "technique"
+    description = ""
+    light_kinds = ()
+    Options = None
+
+    def __init__(self, options=None):
+        self.options = options if options is not None else self.Options()
+
+    @classmethod
+    def supports(cls, light):
+        return light.kind in cls.light_kinds
+
+    @classmethod
+    def option_names(cls):
+        return [f.name for f in fields(cls.Options)]
+
+    @classmethod
+    def with_options(cls, **values):
+        """An instance whose options are the defaults updated by ``values`` (unknown keys are an error)."""
+        unknown = set(values) - set(cls.option_names())
+        if unknown:
+            raise KeyError(f"{cls.name} has no option {sorted(unknown)}; options: {cls.option_names()}")
+        return cls(replace(cls.Options(), **values))
+
+    def options_dict(self):
+        return asdict(self.options)
+
+    def passes(self, light):
+        """The passes this technique adds for ``light``."""
+        raise NotImplementedError
+
+    def outputs(self, light):
+        """The resources of this technique, beyond its visibility, that a report shows."""
+        return ()
+
+
+def resource(technique, light, what):
+    """Resource name of a per-light result: ``resource('shadow_map', 'sun', 'visibility')``."""
+    return f"{technique}:{light}.{what}"

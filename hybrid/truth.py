@@ -1,0 +1,86 @@
+"""Truth passes: Embree ray tracing (package :mod:`reference`) at the G-buffer's own points.
+
+:class:`HardShadowTruthPass` traces binary visibility from every receiver to
+a light; :class:`PrimaryVisibilityPass` checks the G-buffer itself against
+Embree's primary hits through the same pixel centres, so that primary
+visibility is validated apart from the shadow techniques.
+"""
+
+import numpy as np
+
+from reference import directional_visibility, point_visibility, primary_hits
+
+from . import gbuffer
+from .graph import METRICS, Pass
+
+# A G-buffer pixel agrees with the primary ray when it holds the same triangle,
+# or a point within this fraction of the eye distance of the ray's hit (the
+# pixel centre lies on an edge shared by two triangles).
+PRIMARY_TOLERANCE = 1e-3
+
+
+def receivers(light, positions, coverage):
+    """Pixels that hold a surface the light can reach (inside a spot's cone), (H, W) bool."""
+    mask = coverage.copy()
+    mask[coverage] = light.illuminates(positions[coverage])
+    return mask
+
+
+class HardShadowTruthPass(Pass):
+    """Binary visibility of each receiver to a light: an Embree occlusion query from the offset point."""
+
+    counts_as_cost = True
+
+    def __init__(self, light):
+        self.light = light
+        self.name = f"truth:{light.name}"
+        self.result = self.name
+        self.description = f"trace shadow rays from every receiver to '{light.name}' (Embree)"
+        self.inputs = (gbuffer.POSITION, gbuffer.NORMAL, gbuffer.COVERAGE)
+        self.outputs = (f"truth:{light.name}.visibility",)
+
+    def options(self):
+        return {"ray_offset": "Waechter & Binder 2019 (integer ULPs)", "segment_end": "stops at the light"}
+
+    def execute(self, frame, inputs):
+        positions, normals = inputs[gbuffer.POSITION], inputs[gbuffer.NORMAL]
+        mask = receivers(self.light, positions, inputs[gbuffer.COVERAGE])
+        points, point_normals = positions[mask], normals[mask]
+        if self.light.kind == "directional":
+            lit = directional_visibility(frame.trace_scene, points, point_normals, -self.light.direction)
+        else:
+            lit = point_visibility(frame.trace_scene, points, point_normals, self.light.position)
+        visibility = np.zeros(mask.shape, dtype=np.float32)
+        visibility[mask] = lit
+        return {self.outputs[0]: visibility, METRICS: {"rays": int(mask.sum())}}
+
+
+class PrimaryVisibilityPass(Pass):
+    """Share of covered pixels whose G-buffer point matches Embree's primary hit."""
+
+    name = "validate.primary"
+    result = "gbuffer"
+    description = "check G-buffer points against Embree primary hits through the pixel centres"
+    inputs = (gbuffer.POSITION, gbuffer.COVERAGE, gbuffer.TRIANGLE)
+    outputs = ("gbuffer.primary_agreement",)
+
+    def execute(self, frame, inputs):
+        agree, _ = primary_agreement(frame, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.TRIANGLE])
+        covered = inputs[gbuffer.COVERAGE]
+        share = float(agree[covered].mean()) if covered.any() else 1.0
+        return {self.outputs[0]: agree, METRICS: {"primary_agreement": share}}
+
+
+def primary_agreement(frame, positions, coverage, triangle):
+    """(H, W) bool: the G-buffer agrees with Embree's primary ray; and the hit dict."""
+    eye, directions = frame.scene.camera.pixel_rays()
+    shape = coverage.shape
+    origins = np.broadcast_to(eye, directions.shape).reshape(-1, 3)
+    hits = primary_hits(frame.trace_scene, origins, directions.reshape(-1, 3))
+    hit = np.isfinite(hits["t"]).reshape(shape)
+    same_triangle = hits["prim_id"].reshape(shape) == triangle
+    with np.errstate(invalid="ignore"):  # misses hold NaN positions and compare False
+        distance = np.linalg.norm(hits["position"].reshape(*shape, 3) - positions, axis=-1)
+        close = distance <= PRIMARY_TOLERANCE * hits["t"].reshape(shape)
+    agree = np.where(coverage, hit & (same_triangle | close), ~hit)
+    return agree, hits

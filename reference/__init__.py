@@ -1,0 +1,31 @@
+"""Ray-traced ground truth for the ``hybrid`` toolkit, computed with Embree.
+
+A pure numerical package: triangles, query points, normals and lights go in,
+numpy arrays come out. It never imports ``hybrid`` or an OpenGL binding, so it
+runs without a GL context.
+
+Modules
+-------
+ray_offset
+    Robust secondary-ray origins (Waechter & Binder, Ray Tracing Gems ch. 6).
+embree_scene
+    :class:`TraceScene`, a triangle mesh with threaded Embree queries.
+visibility
+    Binary hard-shadow truth for directional and point lights.
+primary
+    Closest hits of camera rays, to validate the raster G-buffer.
+"""
+
+from .embree_scene import TraceScene, embree_rays
+from .primary import primary_hits
+from .ray_offset import offset_ray_origin
+from .visibility import directional_visibility, point_visibility
+
+__all__ = [
+    "TraceScene",
+    "directional_visibility",
+    "embree_rays",
+    "offset_ray_origin",
+    "point_visibility",
+    "primary_hits",
+]

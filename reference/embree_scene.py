@@ -1,0 +1,230 @@
+"""A triangle scene traced with Embree, batched over threads.
+
+Wraps ``embreex`` (Python bindings of Intel Embree 4: I. Wald et al.,
+"Embree: A Kernel Framework for Efficient CPU Ray Tracing", ACM TOG 33(4),
+2014) behind two queries, each taking float arrays of rays and returning
+numpy arrays:
+
+- :meth:`TraceScene.occluded`: any hit on ``[0, tfar]`` (shadow rays);
+- :meth:`TraceScene.first_hit`: closest hit (primary rays).
+
+Behaviour of ``embreex`` 4.4 this module relies on (measured):
+
+- ``run(o, d, dists, query='OCCLUDED')`` returns int32, 0 for a hit and -1
+  for a miss; a hit exactly at ``tfar`` counts; ``tnear`` is always 0;
+- ``run(o, d, dists, output=1)`` returns a dict with ``tfar``, ``primID``,
+  ``geomID``, ``u``, ``v`` and the *unnormalised* ``Ng``; a miss has primID
+  -1, Ng 0 and keeps its tfar. It writes ``tfar`` back *into* ``dists``, so a
+  private copy is passed;
+- all arrays must be float32 (float64 raises); ``dists`` may be ``inf``;
+- ``run`` releases the GIL, so chunks traced on a thread pool run in
+  parallel. Its first call commits the scene, which is not thread-safe, so
+  the constructor commits it with one dummy ray;
+- a direction array with a single row is silently broadcast to all origins;
+  this module always passes full (N, 3) arrays.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable
+
+import numpy as np
+from embreex import mesh_construction, rtcore_scene
+
+__all__ = ["TraceScene", "embree_rays"]
+
+#: Rays per chunk below which splitting is not worth a thread hand-off.
+_MIN_CHUNK = 4096
+#: Chunks per worker: several, so that uneven chunks still balance.
+_CHUNKS_PER_WORKER = 4
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def _validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    v = np.asarray(vertices)
+    f = np.asarray(faces)
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"vertices must have shape (V, 3), got {v.shape}")
+    if not np.issubdtype(v.dtype, np.number) or not np.all(np.isfinite(v)):
+        raise ValueError("vertices must be finite numbers (found NaN, inf or non-numeric values)")
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise ValueError(f"faces must have shape (F, 3), got {f.shape}")
+    if f.size and not np.issubdtype(f.dtype, np.integer):
+        raise ValueError(f"faces must be integer vertex indices, got dtype {f.dtype}")
+    f = f.astype(np.int64)
+    if f.size and (f.min() < 0 or f.max() >= len(v)):
+        raise ValueError(
+            f"face indices must lie in [0, {len(v) - 1}] for {len(v)} vertices, "
+            f"found range [{f.min()}, {f.max()}]"
+        )
+    if np.abs(v).max(initial=0.0) > _FLOAT32_MAX:
+        raise ValueError("vertices overflow float32, which Embree traces")
+    return v.astype(np.float64), f
+
+
+def embree_rays(origins, directions, *, normalise: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Validate rays and return them as Embree traces them: float32 (N, 3) arrays.
+
+    A (3,) direction is repeated for every origin. With ``normalise`` the
+    directions are divided by their length in float64 before rounding to
+    float32, so that ``t`` along them is a distance.
+    """
+    o = np.asarray(origins, dtype=np.float64)
+    d = np.asarray(directions, dtype=np.float64)
+    if o.ndim != 2 or o.shape[1] != 3:
+        raise ValueError(f"origins must have shape (N, 3), got {o.shape}")
+    if d.ndim == 1:
+        d = d[None, :]
+    if d.ndim != 2 or d.shape[1] != 3 or d.shape[0] not in (1, len(o)):
+        raise ValueError(f"directions must have shape (3,) or ({len(o)}, 3), got {np.shape(directions)}")
+    d = np.broadcast_to(d, o.shape)
+    o32 = np.ascontiguousarray(o, np.float32)
+    d32 = np.ascontiguousarray(d, np.float32)
+    if not (np.all(np.isfinite(o32)) and np.all(np.isfinite(d32))):
+        raise ValueError("ray origins and directions must be finite in float32")
+    if np.any(np.all(d32 == 0.0, axis=1)):
+        raise ValueError("ray directions contain zero vectors")
+    if normalise:
+        d32 = (d / np.linalg.norm(d, axis=1, keepdims=True)).astype(np.float32)
+    return o32, d32
+
+
+def _validate_tfar(tfar, n: int) -> np.ndarray:
+    t = np.asarray(tfar, dtype=np.float64)
+    if t.ndim > 1 or (t.ndim == 1 and t.shape[0] != n):
+        raise ValueError(f"tfar must be a scalar or have shape ({n},), got {t.shape}")
+    if np.any(np.isnan(t)) or np.any(t < 0.0):
+        raise ValueError("tfar must be non-negative (inf allowed)")
+    t = np.broadcast_to(t, (n,))
+    # Round toward zero, never past the requested end: a shadow segment must
+    # not grow onto the light. np.array gives a fresh buffer (embreex may write to it).
+    t32 = np.array(np.where(t > _FLOAT32_MAX, np.inf, t), dtype=np.float32)
+    up = t32.astype(np.float64) > t
+    t32[up] = np.nextafter(t32[up], np.float32(0))
+    return t32
+
+
+class TraceScene:
+    """An immutable triangle mesh ready for Embree ray queries.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float
+        Vertex positions; traced in float32.
+    faces : (F, 3) int
+        Triangle vertex indices. ``prim_id`` results index this array.
+    threads : int, optional
+        Worker threads for batched queries; default ``os.cpu_count()``.
+    robust : bool
+        Build with Embree's robust flag (no watertightness-breaking
+        shortcuts). On by default: this is the ground truth.
+
+    Raises
+    ------
+    ValueError
+        If vertices are not finite or face indices are out of range.
+    """
+
+    def __init__(self, vertices, faces, *, threads: int | None = None, robust: bool = True):
+        v, f = _validate_mesh(vertices, faces)
+        self.vertices = v
+        self.faces = f
+        self.threads = _resolve_threads(threads, os.cpu_count() or 1)
+        self._scene = rtcore_scene.EmbreeScene(robust=robust)
+        # Embree keeps its own copy; the triangle soup keeps primID == face index.
+        self._triangles = np.ascontiguousarray(v[f], dtype=np.float32).reshape(-1, 3, 3)
+        if len(f):
+            mesh_construction.TriangleMesh(self._scene, self._triangles)
+        # Commit now, single-threaded: embreex commits lazily inside run().
+        self._scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32), query="OCCLUDED")
+
+    @property
+    def n_triangles(self) -> int:
+        return len(self.faces)
+
+    # -- queries ---------------------------------------------------------------
+
+    def occluded(self, origins, directions, tfar, *, threads: int | None = None) -> np.ndarray:
+        """True where the ray ``o + t d`` hits a triangle for some ``t`` in ``[0, tfar]``.
+
+        ``t`` is in units of ``|d|`` (directions need not be unit length), so
+        with ``d = light - o`` a ``tfar`` just below 1 stops at the light.
+        ``tfar`` is a scalar or (N,), ``inf`` for an unbounded ray; a hit at
+        exactly ``tfar`` counts. Returns a bool (N,) array.
+        """
+        o, d = embree_rays(origins, directions)
+        t = _validate_tfar(tfar, len(o))
+        hit = self._map_chunks(lambda s: self._occluded_chunk(o[s], d[s], t[s]), len(o), threads)
+        return np.concatenate(hit) if hit else np.zeros(0, bool)
+
+    def raw_occluded(self, origins, directions, tfar) -> np.ndarray:
+        """:meth:`occluded` as a single ``embreex`` call on one thread (benchmark baseline)."""
+        o, d = embree_rays(origins, directions)
+        t = _validate_tfar(tfar, len(o))
+        return self._occluded_chunk(o, d, t)
+
+    def first_hit(self, origins, directions, *, threads: int | None = None):
+        """Closest hit along each ray.
+
+        Directions are normalised (in float64, then rounded to float32) so
+        that ``t`` is a distance.
+
+        Returns
+        -------
+        t : (N,) float64
+            Hit distance, ``inf`` on a miss.
+        prim_id : (N,) int64
+            Index of the hit face, -1 on a miss.
+        normal : (N, 3) float64
+            Unit geometric normal of the hit face, oriented by its winding
+            (counter-clockwise front, right-hand rule), not toward the ray;
+            zero on a miss.
+        """
+        o, d = embree_rays(origins, directions, normalise=True)
+        parts = self._map_chunks(lambda s: self._first_hit_chunk(o[s], d[s]), len(o), threads)
+        if not parts:
+            return np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
+        t, prim, ng = (np.concatenate(x) for x in zip(*parts))
+        return t, prim, ng
+
+    # -- internals -------------------------------------------------------------
+
+    def _occluded_chunk(self, o, d, t) -> np.ndarray:
+        if len(o) == 0:
+            return np.zeros(0, bool)
+        return self._scene.run(o, d, dists=t, query="OCCLUDED") == 0
+
+    def _first_hit_chunk(self, o, d):
+        if len(o) == 0:
+            return np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
+        res = self._scene.run(o, d, dists=np.full(len(o), np.inf, np.float32), output=1)
+        prim = res["primID"].astype(np.int64)
+        miss = prim < 0
+        t = np.where(miss, np.inf, res["tfar"].astype(np.float64))
+        ng = res["Ng"].astype(np.float64)
+        length = np.linalg.norm(ng, axis=1, keepdims=True)
+        # Embree does not report degenerate triangles, so length > 0 on hits.
+        ng = np.divide(ng, length, out=np.zeros_like(ng), where=length > 0)
+        ng[miss] = 0.0
+        return t, prim, ng
+
+    def _map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None) -> list:
+        """Run ``work`` on consecutive slices of ``range(n)``, in order, on a thread pool."""
+        workers = _resolve_threads(threads, self.threads)
+        chunk = max(_MIN_CHUNK, math.ceil(n / (workers * _CHUNKS_PER_WORKER)))
+        slices = [slice(i, min(i + chunk, n)) for i in range(0, n, chunk)]
+        if workers == 1 or len(slices) <= 1:
+            return [work(s) for s in slices]
+        with ThreadPoolExecutor(max_workers=min(workers, len(slices))) as pool:
+            return list(pool.map(work, slices))
+
+
+def _resolve_threads(threads: int | None, default: int) -> int:
+    if threads is None:
+        return default
+    if int(threads) != threads or threads < 1:
+        raise ValueError(f"threads must be a positive integer, got {threads!r}")
+    return int(threads)

@@ -1,0 +1,125 @@
+"""Hard-shadow ground truth: binary visibility of a light from surface points.
+
+For a surface point ``p`` with geometric normal ``n`` and a light, the truth
+is one Embree occlusion query (see ``DESIGN.md``, *Visibility*):
+
+- directional light: the ray from ``p`` toward the light, unbounded;
+- point (or spot) light: the segment from ``p`` to the light position,
+  stopping just short of the light, so geometry *beyond* the light casts no
+  shadow.
+
+The ray starts at the Waechter & Binder offset origin of ``p``
+(:func:`reference.ray_offset.offset_ray_origin`), moved to the side of the
+surface the ray leaves toward, so the point's own triangle never shadows it
+at any world scale.
+
+Visibility is purely geometric: there is no ``dot(n, l)`` term. A point
+whose normal faces away from the light is shadowed only if geometry blocks
+the path -- on a closed mesh its own body does; on a lone open polygon
+nothing does. Shading (``max(dot(n, l), 0)``) is the caller's business.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .embree_scene import TraceScene
+from .ray_offset import offset_ray_origin
+
+__all__ = ["directional_visibility", "point_visibility", "SEGMENT_SHORTEN"]
+
+#: Relative shortening of a segment to a point light, so the light's own
+#: position (e.g. a light placed on a surface) is not counted as a blocker.
+SEGMENT_SHORTEN = 1e-6
+
+
+def _light_vector(name: str, value) -> np.ndarray:
+    v = np.asarray(value, dtype=np.float64)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be a finite 3-vector, got {value!r}")
+    return v
+
+
+def _points(points) -> np.ndarray:
+    p = np.asarray(points)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"points must have shape (N, 3), got {p.shape}")
+    return p
+
+
+def directional_visibility(scene: TraceScene, points, normals, to_light) -> np.ndarray:
+    """Visibility of a directional light (1 = lit, 0 = shadowed) at surface points.
+
+    For each point, one occlusion ray leaves the offset origin
+    ``offset_ray_origin(p, n, l)`` along the unit vector ``l = to_light /
+    |to_light|`` with ``tfar = inf``; the point is lit iff nothing is hit.
+
+    Parameters
+    ----------
+    scene : TraceScene
+    points : (N, 3) float32 or float64
+        Surface points (as the G-buffer holds them).
+    normals : (N, 3) float
+        Geometric normals at the points (any orientation, non-zero).
+    to_light : (3,) float
+        Direction *toward* the light (the negated light direction), non-zero.
+
+    Returns
+    -------
+    (N,) float32 in {0, 1}
+    """
+    p = _points(points)
+    l = _light_vector("to_light", to_light)
+    norm = np.linalg.norm(l)
+    if norm == 0.0:
+        raise ValueError("to_light must be a non-zero vector")
+    l = (l / norm).astype(np.float32)
+    origins = offset_ray_origin(p, normals, l)
+    blocked = scene.occluded(origins, l, np.inf)
+    return (~blocked).astype(np.float32)
+
+
+def point_visibility(scene: TraceScene, points, normals, light_position) -> np.ndarray:
+    """Visibility of a point light (1 = lit, 0 = shadowed) at surface points.
+
+    For each point, ``o = offset_ray_origin(p, n, light - p)``; one occlusion
+    ray runs from ``o`` along the unit vector toward the light with ``tfar =
+    |light - o| * (1 - 1e-6)`` (distances in float64), so only geometry
+    strictly between the point and the light shadows it.
+
+    Parameters
+    ----------
+    scene : TraceScene
+    points : (N, 3) float32 or float64
+        Surface points (as the G-buffer holds them).
+    normals : (N, 3) float
+        Geometric normals at the points (any orientation, non-zero).
+    light_position : (3,) float
+        World position of the light.
+
+    Returns
+    -------
+    (N,) float32 in {0, 1}
+
+    Raises
+    ------
+    ValueError
+        On malformed input, or if a point coincides with the light.
+    """
+    p = _points(points)
+    light = _light_vector("light_position", light_position)
+    _require_apart(light - p.astype(np.float32).astype(np.float64))
+    origins = offset_ray_origin(p, normals, light - p.astype(np.float64))
+    to_light = light - origins.astype(np.float64)
+    distance = _require_apart(to_light)
+    directions = (to_light / distance[:, None]).astype(np.float32)
+    blocked = scene.occluded(origins, directions, distance * (1.0 - SEGMENT_SHORTEN))
+    return (~blocked).astype(np.float32)
+
+
+def _require_apart(to_light: np.ndarray) -> np.ndarray:
+    """Lengths of the vectors to a point light; a zero one has no direction."""
+    distance = np.linalg.norm(to_light, axis=1)
+    if np.any(distance == 0.0):
+        raise ValueError("a query point coincides with the point light; move the light off the surface")
+    return distance

@@ -1,0 +1,194 @@
+"""Waechter & Binder ray-origin offset: side, robustness at scale, size."""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from reference import TraceScene, offset_ray_origin
+
+RNG_SEED = 7
+
+
+# -- reference scalar port of the paper's listing -----------------------------
+
+def _f2i(x: float) -> int:
+    return struct.unpack("<i", struct.pack("<f", x))[0]
+
+
+def _i2f(i: int) -> float:
+    return struct.unpack("<f", struct.pack("<i", i))[0]
+
+
+def _f32(x: float) -> float:
+    return struct.unpack("<f", struct.pack("<f", x))[0]
+
+
+def _offset_ray_scalar(p, n):
+    """Line-by-line port of ``offset_ray`` (Ray Tracing Gems, ch. 6, listing 6-1)."""
+    out = []
+    for pc, nc in zip(p, n):
+        if abs(pc) < 1.0 / 32.0:
+            out.append(_f32(pc + _f32(nc / 65536.0)))
+        else:
+            of_i = int(_f32(256.0 * nc))  # C float->int truncates toward zero
+            out.append(_i2f(_f2i(pc) + (-of_i if pc < 0 else of_i)))
+    return out
+
+
+# -- test geometry --------------------------------------------------------------
+
+def _tilted_plane(shift: float):
+    """A 20 x 20 quad through ``shift * (1, 1, 1)``, tilted off every axis."""
+    rot = trimesh.transformations.rotation_matrix(0.7, [1.0, 0.3, 0.2])[:3, :3]
+    quad = np.array([[-10, 0, -10], [10, 0, -10], [10, 0, 10], [-10, 0, 10]], float) @ rot.T + shift
+    faces = np.array([[0, 2, 1], [0, 3, 2]])
+    normal = rot @ np.array([0.0, 1.0, 0.0])
+    return quad, faces, normal, rot
+
+
+def _plane_samples(shift: float, n: int, rng):
+    quad, faces, normal, rot = _tilted_plane(shift)
+    uv = rng.uniform(-8.0, 8.0, (n, 2))
+    local = np.stack([uv[:, 0], np.zeros(n), uv[:, 1]], axis=1)
+    # float32, as a G-buffer would hold them: off the plane by rounding.
+    points = (local @ rot.T + shift).astype(np.float32)
+    return quad, faces, normal, points
+
+
+def _hemisphere(normals, rng):
+    """Random unit directions with dot(d, n) > 0 for each row of ``normals``."""
+    d = rng.normal(size=normals.shape)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    return d * np.where(np.einsum("ij,ij->i", d, normals) < 0, -1.0, 1.0)[:, None]
+
+
+def _sphere_samples(shift: float, radius: float, n: int, rng):
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=radius)
+    vertices = sphere.vertices + shift
+    face = rng.integers(0, len(sphere.faces), n)
+    bary = rng.dirichlet(np.ones(3), n)
+    points = np.einsum("ij,ijk->ik", bary, vertices[sphere.faces[face]]).astype(np.float32)
+    return vertices, sphere.faces, sphere.face_normals[face], points
+
+
+def _self_hit_share(scene, origins, directions):
+    return scene.raw_occluded(origins, directions, np.inf).mean()
+
+
+# -- properties -------------------------------------------------------------------
+
+@pytest.mark.parametrize("shift", [0.0, 1e3, 1e5])
+def test_offset_origin_lies_strictly_on_the_rays_side_of_the_surface_plane(shift):
+    rng = np.random.default_rng(RNG_SEED)
+    quad, _, normal, points = _plane_samples(shift, 2000, rng)
+    # Both sides: rays leaving the front and rays leaving through the back.
+    directions = _hemisphere(np.broadcast_to(normal, points.shape), rng)
+    directions[::2] *= -1.0
+    origins = offset_ray_origin(points, normal, directions)
+    side = np.sign(directions @ normal)
+    height = (origins.astype(np.float64) - quad[0]) @ normal
+    assert np.all(side * height > 0.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    p=st.lists(st.floats(-1e6, 1e6, width=32), min_size=3, max_size=3),
+    n=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 1e-3),
+    flip=st.booleans(),
+)
+def test_offset_moves_origin_strictly_toward_the_ray_side_for_any_point_and_normal(p, n, flip):
+    p = np.array([p], np.float32)
+    n = np.array([n], np.float64)
+    d = -n if flip else n
+    o = offset_ray_origin(p, n, d).astype(np.float64)
+    n_side = (d / np.linalg.norm(d)).ravel()
+    assert float(((o - p.astype(np.float64)) @ n_side)[0]) > 0.0
+
+
+@pytest.mark.parametrize("shift", [0.0, 1e5])
+def test_rays_from_a_tilted_plane_self_hit_without_offset_and_never_with_it(shift):
+    rng = np.random.default_rng(RNG_SEED)
+    quad, faces, normal, points = _plane_samples(shift, 4000, rng)
+    scene = TraceScene(quad, faces)
+    directions = _hemisphere(np.broadcast_to(normal, points.shape), rng)
+    directions[::2] *= -1.0  # an open plane: leave through either side
+    assert _self_hit_share(scene, points, directions) > 0.1
+    origins = offset_ray_origin(points, normal, directions)
+    assert _self_hit_share(scene, origins, directions) == 0.0
+
+
+@pytest.mark.parametrize(("shift", "radius"), [(0.0, 1.0), (1e5, 100.0)])
+def test_rays_leaving_a_sphere_self_hit_without_offset_and_never_with_it(shift, radius):
+    rng = np.random.default_rng(RNG_SEED)
+    vertices, faces, normals, points = _sphere_samples(shift, radius, 4000, rng)
+    scene = TraceScene(vertices, faces)
+    # Outward rays from a convex closed mesh can hit nothing but their own face.
+    directions = _hemisphere(normals, rng)
+    assert _self_hit_share(scene, points, directions) > 0.1
+    origins = offset_ray_origin(points, normals, directions)
+    assert _self_hit_share(scene, origins, directions) == 0.0
+
+
+def test_offset_is_tiny_relative_to_point_magnitude():
+    rng = np.random.default_rng(RNG_SEED)
+    points = rng.uniform(-1.0, 1.0, (5000, 3)) * 10.0 ** rng.uniform(-4, 6, (5000, 1))
+    normals = rng.normal(size=points.shape)
+    origins = offset_ray_origin(points, normals, normals)
+    p32 = points.astype(np.float32).astype(np.float64)
+    step = np.linalg.norm(origins - p32, axis=1)
+    # At most 256 ULPs per coordinate, i.e. 256 * 2**-23 relative ...
+    far = np.all(np.abs(p32) >= 1.0 / 32.0, axis=1)
+    assert np.all(step[far] <= np.sqrt(3) * 256 * 2.0**-23 * np.linalg.norm(p32[far], axis=1))
+    # ... and at most 1/65536 per coordinate near zero.
+    assert np.all(np.abs(origins - p32) <= 2.0**-16 * 1.0001 + 256 * 2.0**-23 * np.abs(p32))
+    assert np.all(step > 0.0)
+
+
+def test_offset_matches_a_scalar_port_of_the_papers_listing_bit_for_bit():
+    rng = np.random.default_rng(RNG_SEED)
+    points = rng.normal(size=(300, 3)) * 10.0 ** rng.uniform(-3, 5, (300, 1))
+    points[:10, 0] = 0.0
+    points[10:20, 1] = -0.0
+    normals = rng.normal(size=(300, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    origins = offset_ray_origin(points, normals, normals)
+    p32 = points.astype(np.float32)
+    n32 = normals.astype(np.float32)
+    expected = np.array([_offset_ray_scalar(p, n) for p, n in zip(p32.tolist(), n32.tolist())], np.float32)
+    assert origins.dtype == np.float32
+    assert np.array_equal(origins.view(np.int32), expected.view(np.int32))
+
+
+def test_offset_depends_only_on_the_side_the_ray_leaves_not_on_normal_orientation():
+    rng = np.random.default_rng(RNG_SEED)
+    points = rng.normal(size=(100, 3)) * 50.0
+    normals = rng.normal(size=(100, 3))
+    directions = rng.normal(size=(100, 3))
+    a = offset_ray_origin(points, normals, directions)
+    b = offset_ray_origin(points, -normals, directions)
+    assert np.array_equal(a, b)
+
+
+def test_offset_of_float64_points_equals_offset_of_their_float32_rounding():
+    rng = np.random.default_rng(RNG_SEED)
+    points = rng.normal(size=(100, 3)) * 1e4
+    normals = rng.normal(size=(100, 3))
+    assert np.array_equal(
+        offset_ray_origin(points, normals, normals),
+        offset_ray_origin(points.astype(np.float32), normals, normals),
+    )
+
+
+def test_offset_rejects_zero_normals_and_non_finite_points():
+    with pytest.raises(ValueError, match="normal"):
+        offset_ray_origin(np.zeros((1, 3)), np.zeros((1, 3)), [0.0, 1.0, 0.0])
+    with pytest.raises(ValueError, match="points"):
+        offset_ray_origin(np.full((1, 3), np.nan), [0.0, 1.0, 0.0], [0.0, 1.0, 0.0])
+    with pytest.raises(ValueError, match="shape"):
+        offset_ray_origin(np.zeros((2, 2)), [0.0, 1.0, 0.0], [0.0, 1.0, 0.0])
