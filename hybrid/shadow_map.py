@@ -171,7 +171,8 @@ def _lookup_framebuffer(ctx, camera):
 class SamplingErrorPass(Pass):
     """The metric d of a shadow map per pixel: analytic with its two factors, and measured."""
 
-    WHAT = ("d", "d_perspective", "d_projective", "d_measured")
+    # d_valid: the receivers counted in d's statistics (light not grazing).
+    WHAT = ("d", "d_perspective", "d_projective", "d_measured", "d_valid")
 
     def __init__(self, technique, light):
         self.light = light
@@ -185,8 +186,7 @@ class SamplingErrorPass(Pass):
             resource(technique, light.name, "map"),
             resource(technique, light.name, "texel"),
         )
-        # d_valid: the receivers counted in d's statistics (light not grazing).
-        self.outputs = tuple(resource(technique, light.name, what) for what in self.WHAT + ("d_valid",))
+        self.outputs = tuple(resource(technique, light.name, what) for what in self.WHAT)
 
     def execute(self, frame, inputs):
         from .truth import receivers

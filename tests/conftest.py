@@ -12,3 +12,16 @@ def gl_ctx():
         return create_context()
     except GLUnavailableError as exc:
         pytest.skip(str(exc))
+
+
+@pytest.fixture
+def run_scene(gl_ctx):
+    """Analyse a built-in scene at a small resolution: ``run_scene(name, (W, H), shadow_map={...})``."""
+    from hybrid.analysis import analyze, select_techniques
+    from hybrid.builtin_scenes import builtin_scene
+
+    def run(name, resolution, **overrides):
+        scene = builtin_scene(name).with_resolution(*resolution)
+        return analyze(scene, select_techniques(scene, overrides), repeats=0)
+
+    return run

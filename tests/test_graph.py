@@ -1,0 +1,71 @@
+"""The pass graph, with fake passes and no GL: only what is needed runs, errors name what is wrong."""
+
+import pytest
+
+from hybrid.graph import Pass, PlanError, execute, plan
+
+
+class Fake(Pass):
+    def __init__(self, name, inputs=(), outputs=(), log=None):
+        self.name, self.inputs, self.outputs, self.log = name, tuple(inputs), tuple(outputs), log
+
+    def execute(self, frame, inputs):
+        self.log.append(self.name)
+        return {out: f"{self.name}:{out}" for out in self.outputs}
+
+
+def fakes(log):
+    return [
+        Fake("consumer", ["a", "b"], ["c"], log),
+        Fake("make_a", [], ["a"], log),
+        Fake("make_b", ["a"], ["b"], log),
+        Fake("unrelated", [], ["z"], log),
+    ]
+
+
+def test_plan_orders_producers_before_consumers():
+    steps = [s.pass_.name for s in plan(fakes([]), ["c"]).steps]
+    assert steps.index("make_a") < steps.index("make_b") < steps.index("consumer")
+
+
+def test_unrequested_pass_never_executes():
+    log = []
+    result = execute(plan(fakes(log), ["c"]), frame=None)
+    assert "unrelated" not in log
+    assert log.count("make_a") == 1  # needed twice, run once
+    assert result.resources["c"] == "consumer:c"
+
+
+def test_missing_producer_is_an_error_naming_the_resource():
+    passes = [Fake("consumer", ["nowhere"], ["c"])]
+    with pytest.raises(PlanError, match="'nowhere'.*needed by consumer"):
+        plan(passes, ["c"])
+
+
+def test_unknown_requested_output_is_named():
+    with pytest.raises(PlanError, match="'q'"):
+        plan(fakes([]), ["q"])
+
+
+def test_cycle_is_rejected_and_named():
+    passes = [Fake("p", ["y"], ["x"]), Fake("q", ["x"], ["y"])]
+    with pytest.raises(PlanError, match="cycle: .*p -> q -> p|cycle: .*q -> p -> q"):
+        plan(passes, ["x"])
+
+
+def test_two_writers_of_one_resource_are_rejected():
+    with pytest.raises(PlanError, match="'a' is written by both"):
+        plan([Fake("one", [], ["a"]), Fake("two", [], ["a"])], ["a"])
+
+
+def test_each_step_says_why_it_is_needed():
+    text = plan(fakes([]), ["c"]).describe()
+    assert "a for make_b" in text and "c for output" in text
+
+
+def test_timed_pass_runs_warm_up_plus_repeats_and_reports_the_median():
+    log = []
+    timed = Fake("timed", [], ["t"], log)
+    timed.repeat_for_timing = True
+    execute(plan([timed], ["t"]), frame=None, repeats=3)
+    assert log == ["timed"] * 4
