@@ -34,7 +34,7 @@ def _pillars():
         "name": "pillars",
         "camera": {"eye": [0, 6, 12], "target": [0, 1, -2], "fov": 45, "resolution": [640, 480], "near": 0.1, "far": 100},
         "mesh": meshes,
-        "light": [{"name": "sun", "type": "directional", "direction": [-0.45, -1.0, -0.35]}],
+        "light": [{"name": "sun", "type": "directional", "direction": [0.55, -1.0, 0.45]}],
     }
 
 

@@ -1,6 +1,7 @@
 """Checks made before any work starts, so a bad input fails in one line and leaves no partial report."""
 
 import os
+from pathlib import Path
 
 import numpy as np
 import trimesh
@@ -16,30 +17,83 @@ BYTES_PER_TEXEL = 16
 
 
 def available_memory():
-    """Bytes of physical memory this process may use."""
-    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+    """Bytes of physical memory this process may use.
+
+    Linux's MemAvailable (free memory plus reclaimable page cache) where there
+    is one, else the free pages; capped by a cgroup (container) memory limit.
+    """
+    have = _meminfo_available()
+    if have is None:
+        have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+    limit = _cgroup_headroom()
+    return have if limit is None else min(have, limit)
 
 
-def check_memory(scene, map_sizes, *, available=None):
+def _meminfo_available():
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def _cgroup_headroom():
+    """Bytes left under a cgroup v2 memory limit, or None where there is none."""
+    try:
+        limit = Path("/sys/fs/cgroup/memory.max").read_text().strip()
+        if limit == "max":
+            return None
+        used = int(Path("/sys/fs/cgroup/memory.current").read_text().strip())
+        return max(int(limit) - used, 0)
+    except (OSError, ValueError):
+        return None
+
+
+def check_memory(scene, map_sizes, *, available=None, source=None):
     """Refuse a run whose resolution or maps would not fit in memory."""
     camera = scene.camera
     need = camera.width * camera.height * BYTES_PER_PIXEL + sum(s * s * BYTES_PER_TEXEL for s in map_sizes)
     have = available_memory() if available is None else available
     if need > have:
+        maps = f" with shadow maps {', '.join(f'{s}x{s}' for s in map_sizes)}" if map_sizes else ""
         raise HybridError(
-            f"resolution {camera.width}x{camera.height} with maps {list(map_sizes)} needs about "
-            f"{need / 2**30:.1f} GiB but {have / 2**30:.1f} GiB is free; choose a smaller --resolution or map size"
+            f"{source or scene.name}: resolution {camera.width}x{camera.height}{maps} needs about "
+            f"{need / 2**30:.1f} GiB of memory but {have / 2**30:.1f} GiB is available; "
+            "choose a smaller --resolution or --shadow-map-size"
         )
 
 
-def check_camera_outside(scene):
+def check_camera_outside(scene, *, source=None):
     """Refuse a camera whose eye is inside a closed mesh: it would see only back faces."""
+    eye = np.asarray(scene.camera.eye, dtype=np.float64)
     for mesh in scene.meshes:
+        lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+        if np.any(eye < lo) or np.any(eye > hi):
+            continue  # outside the bounding box: cannot be inside
         tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
-        if tm.is_watertight and tm.contains(np.asarray([scene.camera.eye]))[0]:
-            raise HybridError(f"{scene.name}: camera.eye {tuple(scene.camera.eye)} is inside the closed mesh '{mesh.name}'; move the camera")
+        if tm.is_watertight and tm.contains(eye[None])[0]:
+            where = ", ".join(f"{v:g}" for v in eye)
+            raise HybridError(
+                f"{source or scene.name}: camera.eye ({where}) is inside the closed mesh '{mesh.name}'; "
+                "move the camera outside it"
+            )
 
 
-def preflight(scene, map_sizes):
-    check_memory(scene, map_sizes)
-    check_camera_outside(scene)
+def check_gl_limits(scene, map_sizes, ctx):
+    """Refuse an image or shadow map larger than the GL driver's texture limit."""
+    from .gl import check_texture_size
+
+    camera = scene.camera
+    check_texture_size(ctx, camera.width, camera.height, "resolution")
+    for size in map_sizes:
+        check_texture_size(ctx, size, size, "--shadow-map-size")
+
+
+def preflight(scene, map_sizes, *, source=None, ctx=None):
+    """All checks; ``source`` names the input in messages, ``ctx`` (a GL context) enables the GL limit check."""
+    check_memory(scene, map_sizes, source=source)
+    check_camera_outside(scene, source=source)
+    if ctx is not None:
+        check_gl_limits(scene, map_sizes, ctx)

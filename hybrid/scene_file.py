@@ -50,7 +50,9 @@ class SceneError(HybridError):
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: TOML has `inf` and `nan`, and neither is a usable
+    # coordinate, distance, scale or intensity.
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 def _finite(values):
@@ -63,6 +65,17 @@ def _nonzero(values):
     if not any(values):
         raise ValueError("must be a non-zero vector")
     return values
+
+
+def _positive(values):
+    if not all(v > 0 for v in values):
+        raise ValueError("must be positive in every component")
+    return values
+
+
+# Light names become parts of result keys, EXR layer names and file names
+# (``shadow_map:sun.visibility``, ``shadow_map-sun.d.png``).
+LIGHT_NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_-]*$"
 
 
 class CameraSpec(_Strict):
@@ -92,10 +105,11 @@ class MeshSpec(_Strict):
     scale: float = Field(1.0, gt=0.0)
 
     _check_finite = field_validator("size", "translate")(_finite)
+    _check_size = field_validator("size")(_positive)
 
 
 class LightSpec(_Strict):
-    name: str
+    name: Annotated[str, Field(pattern=LIGHT_NAME_PATTERN)]
     type: Literal["directional", "spot", "point"]
     direction: Vec3 | None = None
     position: Vec3 | None = None
@@ -134,12 +148,19 @@ def scene_from_dict(data, *, source, base_dir=None):
         spec = SceneSpec.model_validate(data)
     except ValidationError as err:
         first = err.errors()[0]
-        raise SceneError(f"{source}: {_key_path(first['loc'])}: {first['msg']}") from None
+        raise SceneError(f"{source}: {_key_path(first['loc'])}: {_message(first)}") from None
     meshes = tuple(_build_mesh(m, i, source, base_dir) for i, m in enumerate(spec.mesh))
     lights = tuple(_build_light(spec_light, i, source) for i, spec_light in enumerate(spec.light))
     _check_unique_light_names(lights, source)
     camera = _build_camera(spec.camera, source)
     return Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques)
+
+
+def _message(error):
+    """Pydantic's message for one error, without its "Value error, " prefix."""
+    if error["type"] == "string_pattern_mismatch":
+        return "must be letters, digits, '-' or '_', starting with a letter or digit"
+    return error["msg"].removeprefix("Value error, ")
 
 
 def _key_path(loc):
@@ -212,7 +233,11 @@ def _build_light(spec, index, source):
 
 
 def _check_unique_light_names(lights, source):
-    names = [light.name for light in lights]
-    for name in names:
-        if names.count(name) > 1:
-            raise SceneError(f"{source}: light: the name '{name}' is used twice; light names must be unique")
+    first = {}
+    for index, light in enumerate(lights):
+        if light.name in first:
+            raise SceneError(
+                f"{source}: light[{index}].name: '{light.name}' is already the name of light[{first[light.name]}]; "
+                "light names must be unique"
+            )
+        first[light.name] = index
