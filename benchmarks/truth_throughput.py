@@ -39,7 +39,7 @@ from hybrid.builtin_scenes import DEFAULT_SCENE, builtin_scene
 from hybrid.frame import Frame
 from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
 from hybrid.truth import receivers
-from reference import directional_visibility, offset_ray_origin
+from reference import TraceScene, directional_visibility, offset_ray_origin
 
 
 def parse_resolution(text):
@@ -67,13 +67,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.repeats < 1:
         parser.error("--repeats must be at least 1")
+    if args.threads is not None and args.threads < 1:
+        parser.error("--threads must be at least 1")
 
     scene = builtin_scene(DEFAULT_SCENE).with_resolution(*args.resolution)
     light = scene.lights[0]
     frame = Frame(scene)
-    trace = frame.trace_scene
-    if args.threads is not None:
-        trace.threads = args.threads
+    trace = TraceScene(*scene.triangles(), threads=args.threads)
     gbuf = GBufferPass().execute(frame, {})
     mask = receivers(light, gbuf[POSITION], gbuf[COVERAGE])
     points, normals = gbuf[POSITION][mask], gbuf[NORMAL][mask]
@@ -122,7 +122,7 @@ def main(argv=None):
         print(f"{name:<32}{n:>9}{ms:>11.1f}{n / ms / 1e3:>9.2f}{base / ms:>7.2f}")
     truth_ms = statistics.median(times["truth (directional_visibility)"])
     print(f"truth / raw run threaded = {statistics.median(times['raw run, threaded']) / truth_ms:.2f}")
-    print(f"visibility of truth and raw run identical: {'yes' if same else 'NO'} "
+    print(f"visibility identical in all four (truth == raw run): {'yes' if same else 'NO'} "
           f"({int(raw_lit.sum())} lit, {int((~raw_lit).sum())} shadowed)")
     return 0 if same else 1
 

@@ -14,12 +14,12 @@ from . import __version__, gbuffer
 from .error_classes import DEFAULT_EDGE_WIDTH
 from .errors import HybridError
 from .graph import execute, plan
-from .hard_shadow import ErrorClassPass
 from .frame import Frame
-from .shading import ShadePass
-from .techniques import TECHNIQUES, resource
-from .truth import HardShadowTruthPass, PrimaryVisibilityPass
-from . import shadow_map  # noqa: F401  (registers the technique)
+from .technique import TECHNIQUES, Settings
+from .techniques import load_all
+from .truth import PrimaryVisibilityPass
+
+load_all()
 
 
 @dataclass
@@ -52,34 +52,21 @@ def select_techniques(scene, overrides=None):
     return chosen
 
 
-def build_graph(scene, techniques, *, edge_width=DEFAULT_EDGE_WIDTH):
+def build_graph(scene, techniques, settings=Settings()):
     """All candidate passes and the requested outputs for ``scene``."""
-    passes = [gbuffer.GBufferPass(), PrimaryVisibilityPass()]
+    passes = {p.name: p for p in (gbuffer.GBufferPass(), PrimaryVisibilityPass())}
     requested = [gbuffer.POSITION, gbuffer.NORMAL, gbuffer.DEPTH, gbuffer.COVERAGE, "gbuffer.primary_agreement"]
-    for light in scene.lights:
-        passes.append(HardShadowTruthPass(light))
-        requested.append(f"truth:{light.name}.visibility")
-    passes.append(ShadePass("truth", scene, [f"truth:{light.name}.visibility" for light in scene.lights]))
-    requested.append("truth.image")
-    for name, technique in techniques.items():
-        shaded = []
-        for light in scene.lights:
-            if not technique.supports(light):
-                shaded.append(None)
-                continue
-            passes += technique.passes(light)
-            passes.append(ErrorClassPass(name, light, edge_width=edge_width))
-            visibility = resource(name, light.name, "visibility")
-            shaded.append(visibility)
-            requested += [visibility, resource(name, light.name, "error_class"), *technique.outputs(light)]
-        passes.append(ShadePass(name, scene, shaded))
-        requested.append(f"{name}.image")
-    return passes, requested
+    for technique in techniques.values():
+        technique_passes, technique_requested = technique.graph(scene, settings)
+        for pass_ in technique_passes:
+            passes.setdefault(pass_.name, pass_)
+        requested += [name for name in technique_requested if name not in requested]
+    return list(passes.values()), requested
 
 
 def analyze(scene, techniques, *, seed=0, edge_width=DEFAULT_EDGE_WIDTH, repeats=3, on_step=None):
     """Run the analysis of ``scene`` and return its :class:`Analysis`."""
-    passes, requested = build_graph(scene, techniques, edge_width=edge_width)
+    passes, requested = build_graph(scene, techniques, Settings(edge_width=edge_width, seed=seed))
     the_plan = plan(passes, requested)
     frame = Frame(scene, seed=seed)
     run = execute(the_plan, frame, repeats=repeats, on_step=on_step)
@@ -88,13 +75,13 @@ def analyze(scene, techniques, *, seed=0, edge_width=DEFAULT_EDGE_WIDTH, repeats
         "resolution": [scene.camera.width, scene.camera.height],
         "seed": seed,
         "versions": _versions(frame),
-        "results": _results(the_plan, run, techniques, edge_width, repeats),
+        "results": _results(the_plan, run, techniques, repeats),
     }
     layers = {name: _layer(run.resources[name]) for name in requested}
     return Analysis(document=document, layers=layers)
 
 
-def _results(the_plan, run, techniques, edge_width, repeats):
+def _results(the_plan, run, techniques, repeats):
     results = {}
     for step in the_plan.steps:
         pass_ = step.pass_

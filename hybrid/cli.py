@@ -39,12 +39,16 @@ def _load_scene(scene, resolution):
 
 
 def _parse_resolution(text):
+    from .scene_file import MAX_RESOLUTION
+
     try:
         width, height = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise HybridError(f"--resolution {text}: expected WIDTHxHEIGHT, e.g. 640x480") from None
     if width <= 0 or height <= 0:
         raise HybridError(f"--resolution {text}: width and height must be positive")
+    if width > MAX_RESOLUTION or height > MAX_RESOLUTION:
+        raise HybridError(f"--resolution {text}: width and height must be at most {MAX_RESOLUTION}")
     return width, height
 
 
@@ -108,18 +112,25 @@ def analyze(
     """
     from .analysis import analyze as run_analysis
     from .analysis import select_techniques
-    from .preflight import preflight
+    from .gl import create_context
+    from .preflight import check_gl_limits, preflight
     from .report import write_report
 
     loaded = _load_scene(scene, resolution)
     techniques = select_techniques(loaded, _overrides(shadow_map_size, constant_bias, slope_bias, max_slope))
     map_sizes = [t.options.size for t in techniques.values() if hasattr(t.options, "size")]
-    preflight(loaded, map_sizes)
+    preflight(loaded, map_sizes, source=scene)
     out = out or Path("reports") / loaded.name
+    if out.exists() and not out.is_dir():
+        raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
+    check_gl_limits(loaded, map_sizes, create_context())
     with _Progress(quiet) as progress:
         analysis = run_analysis(loaded, techniques, seed=seed, edge_width=edge_width, repeats=repeats, on_step=progress)
     options = {"edge_width": edge_width, "seed": seed, "repeats": repeats, **{n: t.options_dict() for n, t in techniques.items()}}
-    written = write_report(analysis, out, source=scene, options=options)
+    try:
+        written = write_report(analysis, out, source=scene, options=options)
+    except OSError as err:
+        raise HybridError(f"--out {out}: cannot write the report: {err.strerror or err}") from None
     if not quiet:
         _summary(analysis.document, out, written)
 

@@ -1,10 +1,49 @@
-"""The comparison every hard-shadow technique gets: its visibility against the ray-traced truth."""
+"""The hard-shadow family: every technique that writes a binary visibility per light.
+
+:class:`HardShadowTechnique` gives each such technique the same comparison:
+the light's ray-traced truth, the error classes of DESIGN.md, and images
+shaded with the technique's and the truth's visibility.
+"""
 
 from . import gbuffer
 from .error_classes import DEFAULT_EDGE_WIDTH, class_fractions, classify
 from .graph import METRICS, Pass
-from .techniques import resource
-from .truth import receivers
+from .shading import ShadePass
+from .technique import Technique, resource
+from .truth import HardShadowTruthPass, receivers
+
+
+class HardShadowTechnique(Technique):
+    """Base of techniques that write ``<technique>:<light>.visibility``.
+
+    Subclasses implement :meth:`light_passes` (their own work for one light)
+    and may list extra report outputs in :meth:`light_outputs`.
+    """
+
+    def light_passes(self, light):
+        raise NotImplementedError
+
+    def light_outputs(self, light):
+        return ()
+
+    def graph(self, scene, settings):
+        passes = [HardShadowTruthPass(light) for light in scene.lights]
+        passes.append(ShadePass("truth", scene, [f"truth:{light.name}.visibility" for light in scene.lights]))
+        requested = ["truth.image"]
+        shaded = []
+        for light in scene.lights:
+            if not self.supports(light):
+                shaded.append(None)
+                continue
+            visibility = resource(self.name, light.name, "visibility")
+            passes += self.light_passes(light)
+            passes.append(ErrorClassPass(self.name, light, edge_width=settings.edge_width))
+            shaded.append(visibility)
+            requested += [f"truth:{light.name}.visibility", visibility, resource(self.name, light.name, "error_class")]
+            requested += self.light_outputs(light)
+        passes.append(ShadePass(self.name, scene, shaded))
+        requested.append(f"{self.name}.image")
+        return passes, requested
 
 
 class ErrorClassPass(Pass):

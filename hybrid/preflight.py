@@ -9,8 +9,10 @@ import trimesh
 from .errors import HybridError
 
 # Peak host memory per screen pixel of one analysis (G-buffer read-backs,
-# float64 copies in the truth and metric passes, report layers), measured with
-# `benchmarks/memory_per_pixel.py`-style runs and rounded up generously.
+# float64 copies in the truth and metric passes, report layers). Measured:
+# peak RSS of `hybrid analyze pillars` grew by ~435 bytes per pixel from
+# 320x240 to 1280x960 (/usr/bin/time -v); kept ~4x above that as headroom for
+# the techniques still to come.
 BYTES_PER_PIXEL = 2048
 # Host memory per shadow-map texel (the read-back-free R32F map plus its depth buffer).
 BYTES_PER_TEXEL = 16

@@ -27,14 +27,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import gbuffer
-from .gl import read_texture
-from .graph import METRICS, Pass
-from .light_space import LightFrustum, fit_light
-from .sampling_error import analytic_d, measured_d
-from .shader_loader import load_program
-from .techniques import Technique, register, resource
-from .transforms import gl_matrix
+from .. import gbuffer
+from ..gl import read_texture
+from ..graph import METRICS, Pass
+from ..light_space import LightFrustum, fit_light
+from ..sampling_error import analytic_d, measured_d
+from ..shader_loader import load_program
+from ..hard_shadow import HardShadowTechnique
+from ..technique import register, resource
+from ..transforms import gl_matrix
 
 DEPTH_SHADER = "shadow_depth"
 LOOKUP_SHADER = "shadow_lookup"
@@ -59,20 +60,20 @@ class ShadowMap:
 
 
 @register
-class ShadowMapTechnique(Technique):
+class ShadowMapTechnique(HardShadowTechnique):
     name = "shadow_map"
     description = "uniform shadow map with constant and slope-scaled depth bias"
     light_kinds = ("directional", "spot")
     Options = ShadowMapOptions
 
-    def passes(self, light):
+    def light_passes(self, light):
         return [
             ShadowMapRenderPass(self.name, light, self.options),
             ShadowLookupPass(self.name, light, self.options),
             SamplingErrorPass(self.name, light),
         ]
 
-    def outputs(self, light):
+    def light_outputs(self, light):
         return tuple(resource(self.name, light.name, what) for what in SamplingErrorPass.WHAT)
 
 
@@ -189,7 +190,7 @@ class SamplingErrorPass(Pass):
         self.outputs = tuple(resource(technique, light.name, what) for what in self.WHAT)
 
     def execute(self, frame, inputs):
-        from .truth import receivers
+        from ..truth import receivers
 
         camera = frame.scene.camera
         positions, normals = inputs[gbuffer.POSITION], inputs[gbuffer.NORMAL]

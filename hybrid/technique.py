@@ -1,17 +1,27 @@
 """The technique registry: how a technique plugs into the pass graph.
 
-A technique is a class registered by name with :func:`register`. It says
-which lights it supports, which options it takes (a dataclass whose fields
-are the option keys of metrics.json), and which passes it adds for a light.
-Every hard-shadow technique writes ``<technique>:<light>.visibility``; the
-shared comparison passes (truth, error classes, shading) are added around it
-by :mod:`hybrid.analysis`, so nothing central changes when a technique is
-added.
+A technique is a class registered by name with :func:`register` (its module
+lives in :mod:`hybrid.techniques`). It says which lights it supports, which
+options it takes (a dataclass whose fields are the option keys of
+metrics.json), and, in :meth:`Technique.graph`, every pass it needs with the
+outputs a report shows. Families share their comparison passes through a base
+class (:class:`hybrid.hard_shadow.HardShadowTechnique`), so nothing central
+changes when a technique is added.
 """
 
-from dataclasses import asdict, fields, replace
+from dataclasses import asdict, dataclass, fields, replace
+
+from .error_classes import DEFAULT_EDGE_WIDTH
 
 TECHNIQUES = {}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Analysis-wide options every technique's comparison passes share."""
+
+    edge_width: int = DEFAULT_EDGE_WIDTH
+    seed: int = 0
 
 
 def register(cls):
@@ -55,13 +65,13 @@ class Technique:
     def options_dict(self):
         return asdict(self.options)
 
-    def passes(self, light):
-        """The passes this technique adds for ``light``."""
-        raise NotImplementedError
+    def graph(self, scene, settings):
+        """(passes, requested outputs) of this technique and its comparison with the truth.
 
-    def outputs(self, light):
-        """The resources of this technique, beyond its visibility, that a report shows."""
-        return ()
+        Passes of the same name from several techniques (a light's truth,
+        say) must be the same pass; the analysis keeps one.
+        """
+        raise NotImplementedError
 
 
 def resource(technique, light, what):
