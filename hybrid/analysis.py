@@ -88,15 +88,15 @@ def _results(the_plan, run, techniques, repeats):
         if pass_.result is None:
             continue
         entry = results.setdefault(pass_.result, {"options": {}, "metrics": {}, "time_ms": {"wall": 0.0, "gpu": None}})
+        technique = techniques.get(pass_.result.split(":")[0])
+        if technique is not None and not entry["options"]:
+            entry["options"].update(technique.options_dict())
         entry["metrics"].update(run.metrics[pass_.name])
         entry["options"].update(pass_.options())
         if pass_.counts_as_cost:
             entry["time_ms"]["wall"] += run.wall_ms[pass_.name]
             entry["time_ms"]["repeats"] = repeats if pass_.repeat_for_timing else 1
     for key, entry in results.items():
-        technique = key.split(":")[0]
-        if technique in techniques:
-            entry["options"].update(techniques[technique].options_dict())
         if key.startswith("truth:") and entry["time_ms"]["wall"] > 0:
             entry["metrics"]["rays_per_s"] = entry["metrics"]["rays"] / (entry["time_ms"]["wall"] / 1e3)
     return results

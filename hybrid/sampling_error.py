@@ -11,7 +11,9 @@ factor d_s*r_s/(r_i*theta_i) and the *projective* factor cos(beta)/cos(alpha).
 Two refinements make the formula exact per pixel rather than on the axis:
 theta_i is the square root of each pixel's own solid angle (smaller off
 axis), and d_s*r_s is the square root of the texel's solid angle times its
-distance (:meth:`hybrid.light_space.LightFrustum.texel_world_size`).
+distance, which :meth:`hybrid.light_space.LightFrustum.texel_world_size`
+measures from the map's projection Jacobian. With that local texel size the
+formula holds for split and warped maps as well as for uniform ones.
 
 The *measured* d comes from the shadow-map texel coordinates that the lookup
 wrote for each pixel. Their screen-space Jacobian J = d(texel)/d(pixel), by
@@ -68,7 +70,7 @@ def analytic_d(points, normals, eye, pixel_angle, to_light, texel_world):
     return {"d": perspective * projective, "perspective": perspective, "projective": projective, "valid": valid}
 
 
-def measured_d(texel, positions, normals, receivers, perspective):
+def measured_d(texel, positions, normals, receivers, perspective, *, labels=None):
     """d from the screen-space Jacobian of the texel coordinates, (H, W).
 
     Parameters
@@ -77,6 +79,8 @@ def measured_d(texel, positions, normals, receivers, perspective):
     positions, normals : (H, W, 3) G-buffer.
     receivers : (H, W) bool, pixels that hold a receiver.
     perspective : (H, W) the analytic perspective factor (any value off receivers).
+    labels : (H, W), optional: which map each pixel used (parallel splits);
+        neighbours in another map are not differenced.
 
     Returns
     -------
@@ -84,8 +88,9 @@ def measured_d(texel, positions, normals, receivers, perspective):
     exists along a screen axis (and there valid is False).
     """
     texel = np.asarray(texel, dtype=np.float64)
-    du_dx, ok_x = _derivative(texel, positions, normals, receivers, axis=1)
-    du_dy, ok_y = _derivative(texel, positions, normals, receivers, axis=0)
+    labels = np.zeros(receivers.shape) if labels is None else labels
+    du_dx, ok_x = _derivative(texel, positions, normals, receivers, labels, axis=1)
+    du_dy, ok_y = _derivative(texel, positions, normals, receivers, labels, axis=0)
     det = np.abs(du_dx[..., 0] * du_dy[..., 1] - du_dx[..., 1] * du_dy[..., 0])
     valid = receivers & ok_x & ok_y & (det > 0) & np.isfinite(perspective) & (perspective > 0)
     d = np.full(receivers.shape, np.inf)
@@ -93,25 +98,25 @@ def measured_d(texel, positions, normals, receivers, perspective):
     return d, valid
 
 
-def _derivative(values, positions, normals, receivers, axis):
+def _derivative(values, positions, normals, receivers, labels, axis):
     """Finite difference of ``values`` along a screen axis: central where both neighbours are on the pixel's plane, else one-sided."""
-    forward, ok_forward = _neighbour(values, positions, normals, receivers, axis, +1)
-    backward, ok_backward = _neighbour(values, positions, normals, receivers, axis, -1)
+    forward, ok_forward = _neighbour(values, positions, normals, receivers, labels, axis, +1)
+    backward, ok_backward = _neighbour(values, positions, normals, receivers, labels, axis, -1)
     central = (forward - backward) / 2.0
     derivative = np.where(ok_forward[..., None], forward - values, values - backward)
     derivative = np.where((ok_forward & ok_backward)[..., None], central, derivative)
     return derivative, ok_forward | ok_backward
 
 
-def _neighbour(values, positions, normals, receivers, axis, step):
-    """The neighbour's values one pixel along ``axis``, and whether it lies on this pixel's plane."""
-    shifted = [np.roll(a, -step, axis=axis) for a in (values, positions, normals, receivers)]
-    n_values, n_positions, n_normals, n_receivers = shifted
+def _neighbour(values, positions, normals, receivers, labels, axis, step):
+    """The neighbour's values one pixel along ``axis``, and whether it lies on this pixel's plane and map."""
+    shifted = [np.roll(a, -step, axis=axis) for a in (values, positions, normals, receivers, labels)]
+    n_values, n_positions, n_normals, n_receivers, n_labels = shifted
     offset = n_positions.astype(np.float64) - positions
     same_normal = np.einsum("...i,...i", n_normals, normals) > SAME_PLANE_COS
     off_plane = np.abs(np.einsum("...i,...i", offset, normals))
     in_plane = off_plane <= SAME_PLANE_TOLERANCE * np.linalg.norm(offset, axis=-1)
-    ok = receivers & n_receivers & same_normal & in_plane
+    ok = receivers & n_receivers & same_normal & in_plane & (n_labels == labels)
     edge = [slice(None)] * receivers.ndim
     edge[axis] = -1 if step > 0 else 0
     ok[tuple(edge)] = False  # np.roll wraps around the border

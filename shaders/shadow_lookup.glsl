@@ -1,41 +1,100 @@
 #version 330
-// Shadow-map lookup: for every G-buffer point, project into the map, fetch
-// the nearest texel's stored depth and compare with the point's own light
-// depth minus the bias. Writes (visibility, texel u, texel v, inside map);
-// the texel coordinates feed the measured sampling-error metric d.
+// Shadow-map lookup for uniform, parallel-split and warped maps.
 //
-// Bias (in units of the texel's world size at the receiver, so it scales with
-// the map): CONSTANT_BIAS + SLOPE_BIAS * min(tan(alpha), MAX_SLOPE).
+// For every G-buffer point: pick its split by view depth, project into that
+// split's tile of the atlas, and compare its light depth (minus the bias) with
+// the stored depths under the chosen filter. Writes (visibility, texel u,
+// texel v, split); the texel coordinates feed the measured metric d.
+//
+// Bias and normal offset are in units of the texel's world size at the
+// receiver, measured from the split's projection Jacobian, so they scale with
+// the map, the split and any warp:
+//     depth bias    = texel * (CONSTANT + SLOPE * min(tan(alpha), MAX_SLOPE))
+//     normal offset = texel * NORMAL_OFFSET, along the surface normal
 #include "fullscreen.glsl"
 
 #if defined FRAGMENT_SHADER
-#ifndef ORTHOGRAPHIC
-#define ORTHOGRAPHIC 1
+#ifndef MAX_SPLITS
+#define MAX_SPLITS 8
 #endif
+#ifndef FILTER
+#define FILTER FILTER_NONE
+#endif
+#define FILTER_NONE 0
+#define FILTER_PCF 1
+#define FILTER_BILINEAR 2
+#define FILTER_POISSON 3
+#ifndef KERNEL
+#define KERNEL 3
+#endif
+#ifndef SAMPLES
+#define SAMPLES 16
+#endif
+#ifndef DIRECTIONAL
+#define DIRECTIONAL 1
+#endif
+// Stored value of texels no geometry covers: farther than anything.
+#define EMPTY_DEPTH 3.0e38
 
-uniform sampler2D positions;   // G-buffer: xyz world, w coverage
-uniform sampler2D normals;     // G-buffer: xyz unit normal
-uniform sampler2D shadow_map;  // R32F linear light depth, nearest filtering
-uniform mat4 light_view;
-uniform mat4 light_projection;
-uniform float map_size;
-uniform vec3 to_light;         // directional: unit vector toward the light
-uniform vec3 light_position;   // spot: the light's position
-uniform float texel_size;      // ortho: world width of one texel
-uniform float texel_angle;     // perspective: 2 tan(fov/2) / R
+uniform sampler2D positions;         // G-buffer: xyz world, w coverage
+uniform sampler2D normals;           // G-buffer: xyz unit normal, w linear view depth
+uniform sampler2D shadow_atlas;      // R32F linear light depth, nearest
+uniform sampler2DShadow depth_atlas; // the same maps' window depth, hardware compare, bilinear
+uniform mat4 light_view;             // rigid light view: the map stores -z of this space
+uniform mat4 split_matrix[MAX_SPLITS];
+uniform vec2 split_tile[MAX_SPLITS]; // texel offset of each split's tile in the atlas
+uniform float split_far[MAX_SPLITS]; // view depth where each split ends
+uniform int split_count;
+uniform float map_size;              // texels per side of one split
+uniform vec2 atlas_size;
+uniform vec3 to_light;               // directional: unit vector toward the light
+uniform vec3 light_position;         // spot / point
 uniform float constant_bias;
 uniform float slope_bias;
+uniform float normal_offset;
 uniform float max_slope;
+uniform vec2 poisson_disk[SAMPLES];  // unit-disk offsets, seeded on the CPU
+uniform uint seed;
 out vec4 result;
 
-float texel_world_size(vec3 view_position) {
-#if ORTHOGRAPHIC
-    return texel_size;
+vec3 direction_to_light(vec3 p) {
+#if DIRECTIONAL
+    return to_light;
 #else
-    float distance_to_light = length(view_position);
-    float cos_off_axis = -view_position.z / distance_to_light;
-    return texel_angle * pow(cos_off_axis, 1.5) * distance_to_light;
+    return normalize(light_position - p);
 #endif
+}
+
+// World size of one texel at p, on the plane perpendicular to the light ray.
+float texel_world_size(mat4 m, vec3 p, vec3 l) {
+    vec4 clip = m * vec4(p, 1.0);
+    vec3 helper = abs(l.y) > 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+    vec3 e1 = normalize(cross(l, helper));
+    vec3 e2 = cross(l, e1);
+    vec3 w_row = vec3(m[0][3], m[1][3], m[2][3]);
+    vec3 row_x = (vec3(m[0][0], m[1][0], m[2][0]) * clip.w - clip.x * w_row) / (clip.w * clip.w);
+    vec3 row_y = (vec3(m[0][1], m[1][1], m[2][1]) * clip.w - clip.y * w_row) / (clip.w * clip.w);
+    mat2 jacobian = mat2(dot(row_x, e1), dot(row_y, e1), dot(row_x, e2), dot(row_y, e2)) * (0.5 * map_size);
+    return inversesqrt(abs(determinant(jacobian)));
+}
+
+vec2 texel_of(mat4 m, vec3 p) {
+    vec4 clip = m * vec4(p, 1.0);
+    return (clip.xy / clip.w * 0.5 + 0.5) * map_size;
+}
+
+// 1 where the receiver at `depth` is in front of the occluder in the split's texel.
+float compare(vec2 tile, vec2 texel, float depth) {
+    ivec2 index = clamp(ivec2(floor(texel)), ivec2(0), ivec2(map_size) - 1);
+    bool inside = all(greaterThanEqual(texel, vec2(0.0))) && all(lessThan(texel, vec2(map_size)));
+    float occluder = inside ? texelFetch(shadow_atlas, ivec2(tile) + index, 0).r : EMPTY_DEPTH;
+    return depth <= occluder ? 1.0 : 0.0;
+}
+
+uint hash(uint x) {  // PCG output permutation: a fixed, seedable per-pixel random number
+    uint state = x * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
 }
 
 void main() {
@@ -45,24 +104,50 @@ void main() {
         result = vec4(0.0);
         return;
     }
-    vec3 normal = texelFetch(normals, pixel, 0).xyz;
-#if ORTHOGRAPHIC
-    vec3 light_dir = to_light;
-#else
-    vec3 light_dir = normalize(light_position - position.xyz);
-#endif
-    vec4 view_position = light_view * vec4(position.xyz, 1.0);
-    vec4 clip = light_projection * view_position;
-    vec2 texel = (clip.xy / clip.w * 0.5 + 0.5) * map_size;
+    vec4 normal_depth = texelFetch(normals, pixel, 0);
+    vec3 p = position.xyz;
+    vec3 n = normal_depth.xyz;
 
-    float cos_alpha = dot(normal, light_dir);
+    int split = 0;
+    for (int i = 0; i < split_count - 1; ++i) {
+        if (normal_depth.w > split_far[i]) split = i + 1;
+    }
+    mat4 m = split_matrix[split];
+    vec2 tile = split_tile[split];
+    vec3 l = direction_to_light(p);
+    float texel_size = texel_world_size(m, p, l);
+
+    float cos_alpha = dot(n, l);
     float tan_alpha = sqrt(max(1.0 - cos_alpha * cos_alpha, 0.0)) / max(cos_alpha, 1.0 / max_slope);
-    float bias = texel_world_size(view_position.xyz) * (constant_bias + slope_bias * min(tan_alpha, max_slope));
+    float bias = texel_size * (constant_bias + slope_bias * min(tan_alpha, max_slope));
+    vec3 lookup = p + n * (normal_offset * texel_size);
+    vec2 texel = texel_of(m, lookup);
+    float depth = -(light_view * vec4(lookup, 1.0)).z - bias;
 
-    ivec2 index = ivec2(floor(texel));
-    bool inside = all(greaterThanEqual(index, ivec2(0))) && all(lessThan(index, ivec2(map_size)));
-    float occluder_depth = inside ? texelFetch(shadow_map, index, 0).r : 3.0e38;
-    float visibility = (-view_position.z - bias <= occluder_depth) ? 1.0 : 0.0;
-    result = vec4(visibility, texel, inside ? 1.0 : 0.0);
+    float visibility = 0.0;
+#if FILTER == FILTER_NONE
+    visibility = compare(tile, texel, depth);
+#elif FILTER == FILTER_PCF
+    for (int i = 0; i < KERNEL; ++i) {
+        for (int j = 0; j < KERNEL; ++j) {
+            vec2 offset = vec2(i, j) - 0.5 * float(KERNEL - 1);
+            visibility += compare(tile, texel + offset, depth);
+        }
+    }
+    visibility /= float(KERNEL * KERNEL);
+#elif FILTER == FILTER_BILINEAR
+    vec4 clip = m * vec4(lookup + l * bias, 1.0);  // the biased point, moved toward the light
+    float window_depth = clip.z / clip.w * 0.5 + 0.5;
+    vec2 uv = (tile + clamp(texel, vec2(0.5), vec2(map_size - 0.5))) / atlas_size;
+    visibility = texture(depth_atlas, vec3(uv, window_depth));
+#elif FILTER == FILTER_POISSON
+    float angle = 6.28318530718 * float(hash(uint(pixel.x) + 65536u * uint(pixel.y) + hash(seed))) / 4294967296.0;
+    mat2 rotation = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
+    for (int k = 0; k < SAMPLES; ++k) {
+        visibility += compare(tile, texel + rotation * poisson_disk[k] * (0.5 * float(KERNEL)), depth);
+    }
+    visibility /= float(SAMPLES);
+#endif
+    result = vec4(visibility, texel_of(m, p), float(split));
 }
 #endif

@@ -1,0 +1,344 @@
+"""The shadow-map family (Williams 1978): depth from the light, a comparison per receiver.
+
+Every member renders one or more maps into one atlas and looks them up with
+the same pass; members differ only in how they fit their light frusta:
+
+- ``shadow_map``: one uniform map (:mod:`hybrid.techniques.shadow_map`);
+- ``pssm``: one map per slice of the view frustum (:mod:`hybrid.techniques.pssm`);
+- ``lispsm``: one map with a perspective warp (:mod:`hybrid.techniques.lispsm`).
+
+Passes: :class:`ShadowMapRenderPass` fits the frusta to the receivers the
+camera sees and renders the linear light depth; :class:`ShadowLookupPass`
+filters the comparisons (nearest, an NxN box, the hardware's 2x2 bilinear
+compare, or a rotated, seeded Poisson disk); :class:`SamplingErrorPass`
+computes the metric d per pixel with each pixel's own texel size, and how much
+of the error d explains.
+
+Options shared by every member (biases in units of the receiver's texel size):
+
+=================  ============  ================================================
+option             default       meaning
+=================  ============  ================================================
+``size``           2048          texels per side of each map
+``constant_bias``  per light     depth bias in texels (float rounding, rasterisation)
+``slope_bias``     per light     depth bias in texels per unit tan(alpha)
+``normal_offset``  per light     lookup point moved along the normal, in texels
+``max_slope``      10            tan(alpha) is clamped here (grazing light)
+``filter``         ``none``      ``none`` | ``pcf`` | ``bilinear`` | ``poisson``
+``kernel``         3             PCF box width / Poisson disk diameter, texels
+``samples``        16            Poisson disk taps
+=================  ============  ================================================
+
+Per-light bias defaults (:data:`DEFAULT_BIAS`): a texel stores the depth at its
+centre and a receiver lies up to sqrt(2)/2 texel from it, where a plane tilted
+by alpha is tan(alpha) deeper per unit: ``slope_bias`` >= 0.71 removes acne on
+planes; the constant covers rounding. The same numbers serve directional and
+spot lights because the bias is measured in local texel sizes.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import gbuffer
+from .error_classes import FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE
+from .gl import check_texture_size, read_texture
+from .graph import METRICS, Pass
+from .hard_shadow import HardShadowTechnique
+from .sampling_error import analytic_d, measured_d
+from .shader_loader import load_program
+from .technique import resource
+from .transforms import gl_matrix
+from .truth import receivers
+
+DEPTH_SHADER = "shadow_depth"
+LOOKUP_SHADER = "shadow_lookup"
+FILTERS = {"none": 0, "pcf": 1, "bilinear": 2, "poisson": 3}
+MAX_SPLITS = 8
+MAX_POISSON_SAMPLES = 64
+# Cleared value of the map: farther than any geometry, so empty texels never shadow.
+EMPTY_DEPTH = 3.0e38
+DEFAULT_BIAS = {
+    "directional": {"constant_bias": 0.5, "slope_bias": 1.0, "normal_offset": 0.0},
+    "spot": {"constant_bias": 0.5, "slope_bias": 1.0, "normal_offset": 0.0},
+}
+
+
+@dataclass(frozen=True)
+class ShadowMapOptions:
+    size: int = 2048
+    constant_bias: float | None = None
+    slope_bias: float | None = None
+    normal_offset: float | None = None
+    max_slope: float = 10.0
+    filter: str = "none"
+    kernel: int = 3
+    samples: int = 16
+
+    def __post_init__(self):
+        if self.filter not in FILTERS:
+            raise ValueError(f"filter must be one of {', '.join(FILTERS)}, got '{self.filter}'")
+        if self.size < 1 or self.kernel < 1 or not 1 <= self.samples <= MAX_POISSON_SAMPLES:
+            raise ValueError(f"size and kernel must be >= 1 and samples in 1..{MAX_POISSON_SAMPLES}")
+
+    def biases(self, light):
+        """The three biases used for ``light``: given values, else the light type's defaults."""
+        defaults = DEFAULT_BIAS[light.kind]
+        return {key: defaults[key] if getattr(self, key) is None else getattr(self, key) for key in defaults}
+
+
+@dataclass
+class ShadowMapSet:
+    """Rendered maps: an atlas of tiles, one per split, with their frusta."""
+
+    color: object  # R32F linear light depth
+    depth: object  # the depth attachment, for the hardware compare
+    frusta: list
+    tiles: list  # (x, y) texel offset of each tile
+    split_far: list  # view depth where each split ends (inf for the last)
+    size: int
+    atlas_size: tuple
+
+
+class ShadowMapFamily(HardShadowTechnique):
+    """Base of the shadow-map techniques: subclasses implement :meth:`fit`."""
+
+    Options = ShadowMapOptions
+
+    def fit(self, frame, light, positions, coverage, depth):
+        """(frusta, split_far): the light frusta and the view depth where each ends."""
+        raise NotImplementedError
+
+    def light_passes(self, light):
+        return [ShadowMapRenderPass(self, light), ShadowLookupPass(self, light), SamplingErrorPass(self, light)]
+
+    def light_outputs(self, light):
+        return tuple(resource(self.name, light.name, what) for what in ("split", *SamplingErrorPass.WHAT))
+
+
+class ShadowMapRenderPass(Pass):
+    uses_gl = True
+    counts_as_cost = True
+    repeat_for_timing = True
+
+    def __init__(self, technique, light):
+        self.technique, self.light = technique, light
+        self.name = f"{technique.name}:{light.name}.render"
+        self.result = f"{technique.name}:{light.name}"
+        self.description = f"fit and render {technique.name} depth maps of '{light.name}' to the visible receivers"
+        self.inputs = (gbuffer.POSITION, gbuffer.COVERAGE, gbuffer.DEPTH)
+        self.outputs = (resource(technique.name, light.name, "map"),)
+
+    def execute(self, frame, inputs):
+        ctx, size = frame.gl, self.technique.options.size
+        frusta, split_far = self.technique.fit(
+            frame, self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.DEPTH]
+        )
+        columns = math.ceil(math.sqrt(len(frusta)))
+        rows = math.ceil(len(frusta) / columns)
+        atlas = (columns * size, rows * size)
+        check_texture_size(ctx, *atlas, f"{self.technique.name} map atlas ({len(frusta)} maps of {size}^2)")
+        fbo = frame.gl_object(("shadow_atlas", atlas), lambda: _atlas_framebuffer(ctx, atlas))
+        tiles = [((i % columns) * size, (i // columns) * size) for i in range(len(frusta))]
+        program = load_program(ctx, DEPTH_SHADER)
+        fbo.use()
+        fbo.clear(EMPTY_DEPTH, 0.0, 0.0, 0.0, depth=1.0)
+        ctx.enable(ctx.DEPTH_TEST)
+        ctx.disable(ctx.CULL_FACE)
+        vao = frame.triangle_vao(program)
+        for frustum, tile in zip(frusta, tiles):
+            fbo.viewport = (*tile, size, size)
+            program["light_view"].write(gl_matrix(frustum.view))
+            program["light_projection"].write(gl_matrix(frustum.projection))
+            vao.render()
+        fbo.viewport = (0, 0, *atlas)
+        maps = ShadowMapSet(fbo.color_attachments[0], fbo.depth_attachment, frusta, tiles, list(split_far), size, atlas)
+        return {self.outputs[0]: maps}
+
+
+def _atlas_framebuffer(ctx, atlas):
+    color = ctx.texture(atlas, 1, dtype="f4")
+    color.filter = (ctx.NEAREST, ctx.NEAREST)
+    depth = ctx.depth_texture(atlas)
+    depth.compare_func = "<="
+    depth.filter = (ctx.LINEAR, ctx.LINEAR)
+    return ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+
+
+class ShadowLookupPass(Pass):
+    uses_gl = True
+    counts_as_cost = True
+    repeat_for_timing = True
+
+    def __init__(self, technique, light):
+        self.technique, self.light = technique, light
+        name = technique.name
+        self.name = f"{name}:{light.name}.lookup"
+        self.result = f"{name}:{light.name}"
+        self.description = f"filter the depth comparisons of every G-buffer point ({technique.options.filter})"
+        self.inputs = (gbuffer.TEXTURES, resource(name, light.name, "map"))
+        self.outputs = tuple(resource(name, light.name, what) for what in ("visibility", "texel", "split"))
+
+    def options(self):
+        return self.technique.options.biases(self.light)
+
+    def execute(self, frame, inputs):
+        ctx, camera, options = frame.gl, frame.scene.camera, self.technique.options
+        maps, textures = inputs[self.inputs[1]], inputs[gbuffer.TEXTURES]
+        defines = {
+            "FILTER": FILTERS[options.filter],
+            "KERNEL": options.kernel,
+            "SAMPLES": options.samples,
+            "DIRECTIONAL": int(self.light.kind == "directional"),
+            "MAX_SPLITS": MAX_SPLITS,
+        }
+        program = load_program(ctx, LOOKUP_SHADER, defines)
+        self._set_uniforms(program, maps, frame.seed)
+        fbo = frame.gl_object(("lookup", camera.width, camera.height), lambda: _lookup_framebuffer(ctx, camera))
+        fbo.use()
+        for unit, texture in enumerate((textures.position, textures.normal, maps.color, maps.depth)):
+            texture.use(unit)
+        ctx.disable(ctx.DEPTH_TEST)
+        ctx.vertex_array(program, []).render(vertices=3)
+        result = read_texture(fbo.color_attachments[0], 4)
+        return dict(zip(self.outputs, (result[..., 0], result[..., 1:3], result[..., 3])))
+
+    def _set_uniforms(self, program, maps, seed):
+        options, light = self.technique.options, self.light
+        count = len(maps.frusta)
+        pad = MAX_SPLITS - count
+        values = {
+            "positions": 0,
+            "normals": 1,
+            "shadow_atlas": 2,
+            "depth_atlas": 3,
+            "split_count": count,
+            "map_size": float(maps.size),
+            "atlas_size": tuple(float(v) for v in maps.atlas_size),
+            "max_slope": options.max_slope,
+            "seed": seed % 2**32,
+            **options.biases(light),
+        }
+        if light.kind == "directional":
+            values["to_light"] = tuple(-light.direction / np.linalg.norm(light.direction))
+        else:
+            values["light_position"] = tuple(light.position)
+        for name, value in values.items():
+            if name in program:
+                program[name].value = value
+        program["light_view"].write(gl_matrix(maps.frusta[0].view))
+        matrices = [f.matrix for f in maps.frusta] + [np.eye(4)] * pad
+        program["split_matrix"].write(b"".join(gl_matrix(m) for m in matrices))
+        tiles = np.array(maps.tiles + [(0, 0)] * pad, dtype=np.float32)
+        program["split_tile"].write(tiles.tobytes())
+        far = np.array([min(f, 3.0e38) for f in maps.split_far] + [3.0e38] * pad, dtype=np.float32)
+        program["split_far"].write(far.tobytes())
+        if "poisson_disk" in program:
+            program["poisson_disk"].write(poisson_disk(options.samples, seed).astype(np.float32).tobytes())
+
+
+def _lookup_framebuffer(ctx, camera):
+    return ctx.framebuffer(color_attachments=[ctx.texture((camera.width, camera.height), 4, dtype="f4")])
+
+
+def poisson_disk(count, seed, candidates=32):
+    """``count`` well-spread points in the unit disk (Mitchell's best candidate), reproducible from ``seed``."""
+    rng = np.random.default_rng(seed)
+    points = np.zeros((0, 2))
+    for _ in range(count):
+        radius = np.sqrt(rng.random(candidates))
+        angle = rng.random(candidates) * 2 * np.pi
+        trial = np.stack([radius * np.cos(angle), radius * np.sin(angle)], axis=1)
+        if len(points) == 0:
+            points = trial[:1]
+            continue
+        spacing = np.linalg.norm(trial[:, None] - points[None], axis=-1).min(axis=1)
+        points = np.vstack([points, trial[np.argmax(spacing)]])
+    return points
+
+
+class SamplingErrorPass(Pass):
+    """d per pixel with its split's texel size (analytic, with both factors, and measured), and what d explains."""
+
+    # d_valid: the receivers counted in d's statistics (light not grazing).
+    WHAT = ("d", "d_perspective", "d_projective", "d_measured", "d_valid")
+
+    def __init__(self, technique, light):
+        self.light = light
+        name = technique.name
+        self.name = f"{name}:{light.name}.sampling_error"
+        self.result = f"{name}:{light.name}"
+        self.description = "the sampling-error metric d (Stamminger & Drettakis), analytic and measured"
+        self.inputs = (gbuffer.POSITION, gbuffer.NORMAL, gbuffer.COVERAGE) + tuple(
+            resource(name, light.name, what) for what in ("map", "texel", "split", "error_class")
+        )
+        self.outputs = tuple(resource(name, light.name, what) for what in self.WHAT)
+
+    def execute(self, frame, inputs):
+        positions, normals = inputs[gbuffer.POSITION], inputs[gbuffer.NORMAL]
+        mask = receivers(self.light, positions, inputs[gbuffer.COVERAGE])
+        maps, texel, split = (inputs[name] for name in self.inputs[3:6])
+        d, perspective, projective, valid = self._analytic(frame.scene.camera, positions, normals, mask, maps, split)
+        d_meas, _ = measured_d(texel, positions, normals, mask, perspective, labels=split)
+        layers = dict(zip(self.outputs, (d, perspective, projective, d_meas)))
+        layers = {key: value.astype(np.float32) for key, value in layers.items()}
+        metrics = {
+            **_d_statistics("d", d[valid]),
+            **_d_statistics("d_measured", d_meas[valid & np.isfinite(d_meas)]),
+            "d_masked": float(1 - valid[mask].mean()) if mask.any() else 0.0,
+            **explained_by_d(inputs[self.inputs[6]], d, perspective, projective, valid),
+        }
+        return {**layers, self.outputs[4]: valid, METRICS: metrics}
+
+    def _analytic(self, camera, positions, normals, mask, maps, split):
+        points = positions[mask].astype(np.float64)
+        to_light = self.light.to_light(points)
+        texel_world = np.empty(len(points))
+        labels = split[mask].astype(np.int64)
+        for index, frustum in enumerate(maps.frusta):
+            chosen = labels == index
+            texel_world[chosen] = frustum.texel_world_size(points[chosen], to_light[chosen])
+        analytic = analytic_d(points, normals[mask], camera.eye, camera.pixel_angle()[mask], to_light, texel_world)
+        layers = []
+        for what in ("d", "perspective", "projective"):
+            layer = np.full(mask.shape, np.inf)
+            layer[mask] = analytic[what]
+            layers.append(layer)
+        valid = np.zeros(mask.shape, dtype=bool)
+        valid[mask] = analytic["valid"]
+        return (*layers, valid)
+
+
+def _d_statistics(prefix, values):
+    if values.size == 0:
+        return {f"{prefix}_median": float("inf"), f"{prefix}_p95": float("inf"), f"{prefix}_above_1": 0.0}
+    return {
+        f"{prefix}_median": float(np.median(values)),
+        f"{prefix}_p95": float(np.percentile(values, 95)),
+        f"{prefix}_above_1": float((values > 1).mean()),
+    }
+
+
+def explained_by_d(classes, d, perspective, projective, valid):
+    """How much of the error the metric predicts.
+
+    ``edge_aliasing_where_d_above_1``: share of edge-aliasing pixels with d > 1
+    (undersampled, as d predicts); ``misclassified_perspective_dominated`` and
+    ``misclassified_projective_dominated``: shares of misclassified pixels whose
+    larger factor of d (in log scale, how far from 1) is the perspective or the
+    projective one. Pixels with masked d (grazing light) count in neither.
+    """
+    edge = np.isin(classes, (FALSE_SHADOW_EDGE, FALSE_LIGHT_EDGE))
+    wrong = edge | np.isin(classes, (FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        perspective_dominates = np.abs(np.log(perspective)) >= np.abs(np.log(projective))
+
+    def share(part, whole):
+        return float(part.sum() / whole.sum()) if whole.any() else 0.0
+
+    return {
+        "edge_aliasing_where_d_above_1": share(edge & valid & (d > 1), edge),
+        "misclassified_perspective_dominated": share(wrong & valid & perspective_dominates, wrong),
+        "misclassified_projective_dominated": share(wrong & valid & ~perspective_dominates, wrong),
+    }

@@ -1,0 +1,61 @@
+"""Parallel-split shadow maps (Zhang et al. 2006) for a directional light.
+
+The view depth range [near, far] of the camera is cut at the split positions
+of :mod:`hybrid.split_schemes`; each slice gets its own map, fitted tightly to
+the receivers in that slice (to the slice's frustum corners where it holds
+none). A pixel uses the map of its own slice, and d uses that map's texels.
+
+Options: the family's (:class:`hybrid.shadow_maps.ShadowMapOptions`, with
+``size`` per split) and
+
+==============  ============  =============================================
+option          default       meaning
+==============  ============  =============================================
+``splits``      4             number of maps m, 1 to 8
+``scheme``      ``practical`` ``uniform`` | ``log`` | ``practical``
+``lambda_``     0.5           weight of the log scheme in ``practical``
+==============  ============  =============================================
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..light_space import fit_directional, frustum_slice_corners
+from ..shadow_maps import MAX_SPLITS, ShadowMapFamily, ShadowMapOptions
+from ..split_schemes import SCHEMES, split_positions
+from ..technique import register
+
+
+@dataclass(frozen=True)
+class PSSMOptions(ShadowMapOptions):
+    size: int = 1024
+    splits: int = 4
+    scheme: str = "practical"
+    lambda_: float = 0.5
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not 1 <= self.splits <= MAX_SPLITS:
+            raise ValueError(f"splits must be 1 to {MAX_SPLITS}, got {self.splits}")
+        if self.scheme not in SCHEMES or not 0.0 <= self.lambda_ <= 1.0:
+            raise ValueError(f"scheme must be one of {', '.join(SCHEMES)} and lambda_ in [0, 1]")
+
+
+@register
+class PSSMTechnique(ShadowMapFamily):
+    name = "pssm"
+    description = "parallel-split shadow maps: one map per slice of the view frustum"
+    light_kinds = ("directional",)
+    Options = PSSMOptions
+
+    def fit(self, frame, light, positions, coverage, depth):
+        camera, options = frame.scene.camera, self.options
+        bounds = split_positions(camera.near, camera.far, options.splits, options.scheme, options.lambda_)
+        frusta = []
+        for near, far in zip(bounds[:-1], bounds[1:]):
+            in_slice = coverage & (depth >= near) & (depth <= far)
+            points = positions[in_slice] if in_slice.any() else frustum_slice_corners(camera, near, far)
+            frusta.append(fit_directional(light.direction, points, frame.scene.bounds(), options.size))
+        split_far = list(bounds[1:-1]) + [np.inf]
+        return frusta, split_far
