@@ -15,7 +15,7 @@ from .error_classes import DEFAULT_EDGE_WIDTH
 from .errors import HybridError
 from .graph import execute, plan
 from .frame import Frame
-from .technique import TECHNIQUES, Settings
+from .technique import TECHNIQUES, Settings, registered
 from .techniques import load_all
 from .truth import PrimaryVisibilityPass
 
@@ -33,7 +33,7 @@ class Analysis:
 def select_techniques(scene, overrides=None):
     """Technique instances for a scene: those it names (or all), with option overrides {name: {key: value}}."""
     overrides = overrides or {}
-    names = scene.techniques or tuple(TECHNIQUES)
+    names = scene.techniques or tuple(cls.name for cls in registered())
     unknown = [n for n in list(names) + list(overrides) if n not in TECHNIQUES]
     if unknown:
         raise HybridError(f"{scene.name}: unknown technique '{unknown[0]}' (known: {', '.join(TECHNIQUES)})")

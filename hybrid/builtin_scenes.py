@@ -67,10 +67,28 @@ def _spot_room():
     }
 
 
+def _long_field():
+    """Poles from 2 to 450 units ahead, each bigger with distance, under a low sun from the side."""
+    meshes = [_box("ground", [1200.0, 0.2, 1200.0], [0, -0.1, -500.0])]
+    distance = 2.0
+    for i in range(60):
+        width, height = 0.1 + 0.01 * distance, 0.6 + 0.04 * distance
+        x = (((i * 0.618034) % 1.0) - 0.5) * 0.9 * distance  # spread across the view (golden-ratio sequence)
+        meshes.append(_box(f"pole{i}", [width, height, width], [x, height / 2, -distance]))
+        distance *= 1.1
+    return {
+        "name": "long-field",
+        "camera": {"eye": [0, 1.7, 0], "target": [0, 0.2, -40], "fov": 55, "resolution": [640, 360], "near": 0.1, "far": 500},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [1.0, -0.35, 0.15]}],
+    }
+
+
 BUILTIN_SCENES = {
     "pillars": ("ground, boxes and spheres under a directional sun (the default)", _pillars),
     "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
     "spot-room": ("a spot light in a room with a table, a ball and a column", _spot_room),
+    "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
 }
 
 

@@ -7,6 +7,7 @@ line on stderr and exit status 2; only bugs show a traceback.
 
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -52,9 +53,31 @@ def _parse_resolution(text):
     return width, height
 
 
-def _overrides(shadow_map_size, constant_bias, slope_bias, max_slope):
-    shadow = {"size": shadow_map_size, "constant_bias": constant_bias, "slope_bias": slope_bias, "max_slope": max_slope}
-    return {"shadow_map": {k: v for k, v in shadow.items() if v is not None}}
+def _overrides(settings, shadow_map_size):
+    """Technique option overrides {technique: {option: value}} from --set and --shadow-map-size."""
+    from .technique import TECHNIQUES, parse_setting
+
+    overrides = {}
+    if shadow_map_size is not None:
+        for name, cls in TECHNIQUES.items():
+            if "size" in cls.option_names():
+                overrides.setdefault(name, {})["size"] = shadow_map_size
+    for text in settings:
+        try:
+            name, key, value = parse_setting(text)
+        except ValueError as err:
+            raise HybridError(str(err)) from None
+        overrides.setdefault(name, {})[key] = value
+    return overrides
+
+
+def _options_epilog():
+    from .analysis import load_all
+    from .technique import options_help
+
+    load_all()
+    lines = ["Technique options, set with --set TECHNIQUE.OPTION=VALUE (e.g. --set pssm.splits=4):", ""]
+    return "\n\n".join(lines[:1] + [f"  {line}" for line in options_help()])
 
 
 class _Progress:
@@ -91,15 +114,14 @@ class _Progress:
             self.bar.__exit__(*exc)
 
 
-@app.command()
+@app.command(epilog=_options_epilog())
 def analyze(
     scene: SceneArg = "pillars",
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE].")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
-    shadow_map_size: Annotated[Optional[int], typer.Option(min=1, help="Shadow-map resolution R (R x R texels) [default: 2048].")] = None,
-    constant_bias: Annotated[Optional[float], typer.Option(help="Constant depth bias, in texels at the receiver [default: 0.5].")] = None,
-    slope_bias: Annotated[Optional[float], typer.Option(help="Slope-scaled bias, in texels per unit tan(alpha) [default: 1.0].")] = None,
-    max_slope: Annotated[Optional[float], typer.Option(help="Clamp of tan(alpha) in the slope bias [default: 10].")] = None,
+    technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Run only this technique (repeatable) [default: the scene's, else all].")] = None,
+    setting: Annotated[Optional[list[str]], typer.Option("--set", help="A technique option, TECHNIQUE.OPTION=VALUE (repeatable; list below).")] = None,
+    shadow_map_size: Annotated[Optional[int], typer.Option(min=1, help="Map size R (R x R texels per map) of every shadow-map technique.")] = None,
     edge_width: Annotated[int, typer.Option(min=0, help="Pixels from a truth shadow boundary that count as edge aliasing.")] = 2,
     seed: Annotated[int, typer.Option(help="Seed of every stochastic estimate (recorded in metrics.json).")] = 0,
     repeats: Annotated[int, typer.Option(min=0, help="Timed repeats after a warm-up run; times are their median.")] = 3,
@@ -117,7 +139,9 @@ def analyze(
     from .report import write_report
 
     loaded = _load_scene(scene, resolution)
-    techniques = select_techniques(loaded, _overrides(shadow_map_size, constant_bias, slope_bias, max_slope))
+    if technique:
+        loaded = replace(loaded, techniques=tuple(technique))
+    techniques = select_techniques(loaded, _overrides(setting or [], shadow_map_size))
     map_sizes = [t.options.size for t in techniques.values() if hasattr(t.options, "size")]
     preflight(loaded, map_sizes, source=scene)
     out = out or Path("reports") / loaded.name

@@ -58,6 +58,7 @@ class ErrorClassPass(Pass):
             resource(technique, light.name, "visibility"),
             f"truth:{light.name}.visibility",
             gbuffer.POSITION,
+            gbuffer.NORMAL,
             gbuffer.COVERAGE,
         )
         self.outputs = (resource(technique, light.name, "error_class"),)
@@ -67,6 +68,6 @@ class ErrorClassPass(Pass):
 
     def execute(self, frame, inputs):
         raster, truth = inputs[self.inputs[0]], inputs[self.inputs[1]]
-        mask = receivers(self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE])
+        mask = receivers(self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.NORMAL])
         classes = classify(raster, truth, mask, edge_width=self.edge_width)
         return {self.outputs[0]: classes, METRICS: class_fractions(classes, raster, truth, mask)}

@@ -24,7 +24,7 @@ def shade(scene, positions, normals, coverage, visibilities):
     points, point_normals = positions[coverage].astype(np.float64), normals[coverage]
     radiance = np.full(len(points), scene.ambient)
     for light, visibility in zip(scene.lights, visibilities):
-        lit = receivers(light, positions, coverage)[coverage]
+        lit = receivers(light, positions, coverage, normals)[coverage]
         cos_theta = np.maximum(np.einsum("ij,ij->i", point_normals, light.to_light(points)), 0.0)
         v = 1.0 if visibility is None else visibility[coverage]
         radiance += lit * v * light.intensity * cos_theta

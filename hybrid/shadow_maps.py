@@ -14,20 +14,9 @@ compare, or a rotated, seeded Poisson disk); :class:`SamplingErrorPass`
 computes the metric d per pixel with each pixel's own texel size, and how much
 of the error d explains.
 
-Options shared by every member (biases in units of the receiver's texel size):
-
-=================  ============  ================================================
-option             default       meaning
-=================  ============  ================================================
-``size``           2048          texels per side of each map
-``constant_bias``  per light     depth bias in texels (float rounding, rasterisation)
-``slope_bias``     per light     depth bias in texels per unit tan(alpha)
-``normal_offset``  per light     lookup point moved along the normal, in texels
-``max_slope``      10            tan(alpha) is clamped here (grazing light)
-``filter``         ``none``      ``none`` | ``pcf`` | ``bilinear`` | ``poisson``
-``kernel``         3             PCF box width / Poisson disk diameter, texels
-``samples``        16            Poisson disk taps
-=================  ============  ================================================
+Options shared by every member are the fields of :class:`ShadowMapOptions`,
+each with its meaning (``hybrid analyze --help`` lists them); biases are in
+units of the receiver's texel size.
 
 Per-light bias defaults (:data:`DEFAULT_BIAS`): a texel stores the depth at its
 centre and a receiver lies up to sqrt(2)/2 texel from it, where a plane tilted
@@ -48,7 +37,7 @@ from .graph import METRICS, Pass
 from .hard_shadow import HardShadowTechnique
 from .sampling_error import analytic_d, measured_d
 from .shader_loader import load_program
-from .technique import resource
+from .technique import option, resource
 from .transforms import gl_matrix
 from .truth import receivers
 
@@ -67,14 +56,14 @@ DEFAULT_BIAS = {
 
 @dataclass(frozen=True)
 class ShadowMapOptions:
-    size: int = 2048
-    constant_bias: float | None = None
-    slope_bias: float | None = None
-    normal_offset: float | None = None
-    max_slope: float = 10.0
-    filter: str = "none"
-    kernel: int = 3
-    samples: int = 16
+    size: int = option(2048, "texels per side of each map")
+    constant_bias: float | None = option(None, "depth bias in texels (rounding, rasterisation); None: per light type")
+    slope_bias: float | None = option(None, "depth bias in texels per unit tan(alpha); None: per light type")
+    normal_offset: float | None = option(None, "lookup point moved along the normal, in texels; None: per light type")
+    max_slope: float = option(10.0, "tan(alpha) is clamped here in the slope bias (grazing light)")
+    filter: str = option("none", "none | pcf (NxN box) | bilinear (hardware 2x2 compare) | poisson (rotated disk)")
+    kernel: int = option(3, "PCF box width / Poisson disk diameter, in texels")
+    samples: int = option(16, f"Poisson disk taps (1 to {MAX_POISSON_SAMPLES})")
 
     def __post_init__(self):
         if self.filter not in FILTERS:
@@ -277,7 +266,7 @@ class SamplingErrorPass(Pass):
 
     def execute(self, frame, inputs):
         positions, normals = inputs[gbuffer.POSITION], inputs[gbuffer.NORMAL]
-        mask = receivers(self.light, positions, inputs[gbuffer.COVERAGE])
+        mask = receivers(self.light, positions, inputs[gbuffer.COVERAGE], normals)
         maps, texel, split = (inputs[name] for name in self.inputs[3:6])
         d, perspective, projective, valid = self._analytic(frame.scene.camera, positions, normals, mask, maps, split)
         d_meas, _ = measured_d(texel, positions, normals, mask, perspective, labels=split)

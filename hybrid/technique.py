@@ -9,7 +9,7 @@ class (:class:`hybrid.hard_shadow.HardShadowTechnique`), so nothing central
 changes when a technique is added.
 """
 
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 
 from .error_classes import DEFAULT_EDGE_WIDTH
 
@@ -22,6 +22,11 @@ class Settings:
 
     edge_width: int = DEFAULT_EDGE_WIDTH
     seed: int = 0
+
+
+def option(default, help):
+    """A technique option: a dataclass field with its one-line meaning (shown by ``--help``)."""
+    return field(default=default, metadata={"help": help})
 
 
 def register(cls):
@@ -42,6 +47,7 @@ class Technique:
     description = ""
     light_kinds = ()
     Options = None
+    order = 50  # position in reports and listings; the baseline technique of a family comes first
 
     def __init__(self, options=None):
         self.options = options if options is not None else self.Options()
@@ -77,3 +83,39 @@ class Technique:
 def resource(technique, light, what):
     """Resource name of a per-light result: ``resource('shadow_map', 'sun', 'visibility')``."""
     return f"{technique}:{light}.{what}"
+
+
+def registered():
+    """The registered technique classes, in report order (their ``order``, then name)."""
+    return sorted(TECHNIQUES.values(), key=lambda cls: (cls.order, cls.name))
+
+
+def options_help():
+    """Lines documenting every registered technique's options; options several share are listed once."""
+    rows = {}  # (option, default, help) -> technique names
+    for cls in registered():
+        for f in fields(cls.Options):
+            rows.setdefault((f.name, f.default, f.metadata.get("help", "")), []).append(cls.name)
+    return [f"{option} (default {default}; {', '.join(names)}): {text}" for (option, default, text), names in rows.items()]
+
+
+def parse_setting(text):
+    """``"pssm.splits=4"`` -> ("pssm", "splits", 4), the value typed as the option's default."""
+    target, sep, raw = text.partition("=")
+    name, dot, key = target.strip().partition(".")
+    if not sep or not dot:
+        raise ValueError(f"--set {text}: expected TECHNIQUE.OPTION=VALUE, e.g. pssm.splits=4")
+    if name not in TECHNIQUES:
+        raise ValueError(f"--set {text}: unknown technique '{name}' (known: {', '.join(TECHNIQUES)})")
+    known = {f.name: f for f in fields(TECHNIQUES[name].Options)}
+    if key not in known:
+        raise ValueError(f"--set {text}: {name} has no option '{key}' (options: {', '.join(known)})")
+    return name, key, _typed(raw.strip(), known[key], text)
+
+
+def _typed(raw, f, text):
+    kind = type(f.default) if f.default is not None else float
+    try:
+        return kind(raw) if kind is not bool else raw.lower() in ("1", "true", "yes")
+    except ValueError:
+        raise ValueError(f"--set {text}: '{raw}' is not a valid {kind.__name__}") from None

@@ -19,10 +19,18 @@ from .graph import METRICS, Pass
 PRIMARY_TOLERANCE = 1e-3
 
 
-def receivers(light, positions, coverage):
-    """Pixels that hold a surface the light can reach (inside a spot's cone), (H, W) bool."""
+def receivers(light, positions, coverage, normals):
+    """Pixels whose surface the light can reach: inside its cone and facing it, (H, W) bool.
+
+    A surface facing away from the light is in its own (attached) shadow and
+    its shading term N.L is zero whatever a technique's visibility says, so
+    such pixels are no receivers of that light: they are left out of the
+    comparison and of the error fractions.
+    """
     mask = coverage.copy()
-    mask[coverage] = light.illuminates(positions[coverage])
+    points = positions[coverage].astype(np.float64)
+    facing = np.einsum("ij,ij->i", normals[coverage], light.to_light(points)) > 0.0
+    mask[coverage] = light.illuminates(points) & facing
     return mask
 
 
@@ -44,7 +52,7 @@ class HardShadowTruthPass(Pass):
 
     def execute(self, frame, inputs):
         positions, normals = inputs[gbuffer.POSITION], inputs[gbuffer.NORMAL]
-        mask = receivers(self.light, positions, inputs[gbuffer.COVERAGE])
+        mask = receivers(self.light, positions, inputs[gbuffer.COVERAGE], normals)
         points, point_normals = positions[mask], normals[mask]
         if self.light.kind == "directional":
             lit = directional_visibility(frame.trace_scene, points, point_normals, -self.light.direction)

@@ -65,7 +65,10 @@ def test_grazing_or_back_light_gives_infinite_masked_d_never_nan(gl_ctx, directi
         assert not np.isnan(layers[f"shadow_map:sun.{what}"]).any(), what
     assert np.isinf(layers["shadow_map:sun.d"][top]).all()
     assert not (layers["shadow_map:sun.d_valid"][top] > 0.5).any()
-    assert metrics["d_masked"] > 0.5  # the top face is most of the image, and masked
+    if direction[1] < 0:  # grazing: the top face is most of the image, a receiver, and masked
+        assert metrics["d_masked"] > 0.5
+    else:  # from below: no visible face looks at the light, so there is no receiver at all
+        assert metrics["receivers"] == 0 and metrics["misclassified"] == 0
 
 
 def test_analytic_d_factors_multiply_and_mask_grazing_points():

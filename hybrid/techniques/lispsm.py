@@ -19,6 +19,7 @@ from ..technique import register
 class LiSPSMTechnique(ShadowMapFamily):
     name = "lispsm"
     description = "light-space perspective shadow map: one map warped along the view direction"
+    order = 2
     light_kinds = ("directional",)
 
     def fit(self, frame, light, positions, coverage, depth):

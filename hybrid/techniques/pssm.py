@@ -6,15 +6,7 @@ the receivers in that slice (to the slice's frustum corners where it holds
 none). A pixel uses the map of its own slice, and d uses that map's texels.
 
 Options: the family's (:class:`hybrid.shadow_maps.ShadowMapOptions`, with
-``size`` per split) and
-
-==============  ============  =============================================
-option          default       meaning
-==============  ============  =============================================
-``splits``      4             number of maps m, 1 to 8
-``scheme``      ``practical`` ``uniform`` | ``log`` | ``practical``
-``lambda_``     0.5           weight of the log scheme in ``practical``
-==============  ============  =============================================
+``size`` per split) and those of :class:`PSSMOptions`.
 """
 
 from dataclasses import dataclass
@@ -24,15 +16,15 @@ import numpy as np
 from ..light_space import fit_directional, frustum_slice_corners
 from ..shadow_maps import MAX_SPLITS, ShadowMapFamily, ShadowMapOptions
 from ..split_schemes import SCHEMES, split_positions
-from ..technique import register
+from ..technique import option, register
 
 
 @dataclass(frozen=True)
 class PSSMOptions(ShadowMapOptions):
-    size: int = 1024
-    splits: int = 4
-    scheme: str = "practical"
-    lambda_: float = 0.5
+    size: int = option(1024, "texels per side of each split's map")
+    splits: int = option(4, f"number of splits m, 1 to {MAX_SPLITS}")
+    scheme: str = option("practical", "split scheme: uniform | log | practical")
+    lambda_: float = option(0.5, "weight of the log scheme in 'practical' (0: uniform, 1: log)")
 
     def __post_init__(self):
         super().__post_init__()
@@ -46,6 +38,7 @@ class PSSMOptions(ShadowMapOptions):
 class PSSMTechnique(ShadowMapFamily):
     name = "pssm"
     description = "parallel-split shadow maps: one map per slice of the view frustum"
+    order = 1
     light_kinds = ("directional",)
     Options = PSSMOptions
 

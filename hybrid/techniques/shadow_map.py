@@ -15,6 +15,7 @@ from ..technique import register
 class ShadowMapTechnique(ShadowMapFamily):
     name = "shadow_map"
     description = "uniform shadow map (constant, slope-scaled and normal-offset bias; optional PCF)"
+    order = 0
     light_kinds = ("directional", "spot")
 
     def fit(self, frame, light, positions, coverage, depth):
