@@ -16,8 +16,9 @@ measures from the map's projection Jacobian. With that local texel size the
 formula holds for split and warped maps as well as for uniform ones.
 
 The *measured* d comes from the shadow-map texel coordinates that the lookup
-wrote for each pixel. Their screen-space Jacobian J = d(texel)/d(pixel), by
-finite differences between neighbours on the same plane, gives the area of
+wrote for each pixel. Their screen-space Jacobian J = d(texel)/d(pixel), from
+differences between neighbours on the same plane (exact for the projective
+maps a plane undergoes, see :func:`_derivative`), gives the area of
 one texel's footprint on screen, 1/|det J| pixels^2. On a planar receiver
 that area is exactly d_perspective * d in every configuration (the paper's
 1D formula is a 2D-plane analysis; the footprint area is its orientation-free
@@ -84,8 +85,8 @@ def measured_d(texel, positions, normals, receivers, perspective, *, labels=None
 
     Returns
     -------
-    (d_measured, valid): d_measured is +inf where no same-plane neighbour
-    exists along a screen axis (and there valid is False).
+    (d_measured, valid): d_measured is +inf where a pixel lacks a same-plane
+    neighbour on either side along a screen axis (and there valid is False).
     """
     texel = np.asarray(texel, dtype=np.float64)
     labels = np.zeros(receivers.shape) if labels is None else labels
@@ -99,13 +100,23 @@ def measured_d(texel, positions, normals, receivers, perspective, *, labels=None
 
 
 def _derivative(values, positions, normals, receivers, labels, axis):
-    """Finite difference of ``values`` along a screen axis: central where both neighbours are on the pixel's plane, else one-sided."""
+    """Derivative of ``values`` along a screen axis from the pixel and its same-plane neighbours.
+
+    On a plane, texel coordinates are a projective function of the pixel
+    position, and along one pixel row each is a Moebius map x -> (ax+b)/(cx+d).
+    For such a map the harmonic mean of the forward and backward differences,
+    2fb/(f+b), is its exact derivative (a central difference is off by
+    c^2/((cx+d)^2 - c^2), e.g. 30% near the horizon of a ground plane). Where
+    f and b differ in sign (the component is ~0) the central difference is
+    used. A pixel without a same-plane neighbour on both sides is not
+    measured: a one-sided difference can be off by 100% where the view grazes.
+    """
     forward, ok_forward = _neighbour(values, positions, normals, receivers, labels, axis, +1)
     backward, ok_backward = _neighbour(values, positions, normals, receivers, labels, axis, -1)
-    central = (forward - backward) / 2.0
-    derivative = np.where(ok_forward[..., None], forward - values, values - backward)
-    derivative = np.where((ok_forward & ok_backward)[..., None], central, derivative)
-    return derivative, ok_forward | ok_backward
+    f, b = forward - values, values - backward
+    with np.errstate(divide="ignore", invalid="ignore"):
+        derivative = np.where(f * b > 0, 2.0 * f * b / (f + b), (f + b) / 2.0)
+    return derivative, ok_forward & ok_backward
 
 
 def _neighbour(values, positions, normals, receivers, labels, axis, step):

@@ -216,15 +216,17 @@ class ShadowLookupPass(Pass):
         for name, value in values.items():
             if name in program:
                 program[name].value = value
-        program["light_view"].write(gl_matrix(maps.frusta[0].view))
         matrices = [f.matrix for f in maps.frusta] + [np.eye(4)] * pad
-        program["split_matrix"].write(b"".join(gl_matrix(m) for m in matrices))
-        tiles = np.array(maps.tiles + [(0, 0)] * pad, dtype=np.float32)
-        program["split_tile"].write(tiles.tobytes())
-        far = np.array([min(f, 3.0e38) for f in maps.split_far] + [3.0e38] * pad, dtype=np.float32)
-        program["split_far"].write(far.tobytes())
-        if "poisson_disk" in program:
-            program["poisson_disk"].write(poisson_disk(options.samples, seed).astype(np.float32).tobytes())
+        arrays = {
+            "light_view": gl_matrix(maps.frusta[0].view),
+            "split_matrix": b"".join(gl_matrix(m) for m in matrices),
+            "split_tile": np.array(maps.tiles + [(0, 0)] * pad, dtype=np.float32).tobytes(),
+            "split_far": np.array([min(f, 3.0e38) for f in maps.split_far] + [3.0e38] * pad, dtype=np.float32).tobytes(),
+            "poisson_disk": poisson_disk(options.samples, seed).astype(np.float32).tobytes(),
+        }
+        for name, data in arrays.items():
+            if name in program:  # the compiler drops what a filter does not use
+                program[name].write(data)
 
 
 def _lookup_framebuffer(ctx, camera):

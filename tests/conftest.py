@@ -25,3 +25,18 @@ def run_scene(gl_ctx):
         return analyze(scene, select_techniques(scene, overrides), repeats=0)
 
     return run
+
+
+@pytest.fixture
+def run_techniques(gl_ctx):
+    """Analyse a built-in scene with only the named techniques: ``run_techniques(name, (W, H), {technique: options})``."""
+    from dataclasses import replace
+
+    from hybrid.analysis import analyze, select_techniques
+    from hybrid.builtin_scenes import builtin_scene
+
+    def run(name, resolution, techniques, seed=0):
+        scene = replace(builtin_scene(name).with_resolution(*resolution), techniques=tuple(techniques))
+        return analyze(scene, select_techniques(scene, techniques), seed=seed, repeats=0)
+
+    return run

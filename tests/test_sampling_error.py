@@ -92,8 +92,21 @@ def test_measured_d_of_an_affine_texel_map_is_its_inverse_determinant():
     normals = np.broadcast_to([0.0, 1.0, 0.0], (h, w, 3))
     receivers = np.ones((h, w), dtype=bool)
     d, valid = measured_d(texel, positions, normals, receivers, np.full((h, w), 4.0))
-    assert valid.all()
-    np.testing.assert_allclose(d, 1.0 / (0.5 * 4.0))
+    assert valid[1:-1, 1:-1].all() and not valid[0].any() and not valid[:, -1].any()  # borders lack a neighbour
+    np.testing.assert_allclose(d[valid], 1.0 / (0.5 * 4.0))
+
+
+def test_measured_d_is_exact_for_a_projective_texel_map():
+    # texel u = (2x + 1) / (0.3x + 1): a Moebius map along x, as a plane seen in perspective gives
+    h, w = 5, 12
+    y, x = np.mgrid[0:h, 0:w].astype(np.float64)
+    denominator = 0.3 * x + 1.0
+    texel = np.stack([(2.0 * x + 1.0) / denominator, y], axis=-1)
+    positions = np.stack([x, np.zeros_like(x), y], axis=-1)
+    normals = np.broadcast_to([0.0, 1.0, 0.0], (h, w, 3))
+    d, valid = measured_d(texel, positions, normals, np.ones((h, w), dtype=bool), np.ones((h, w)))
+    du_dx = (2.0 - 0.3) / denominator**2  # exact derivative: (a d - b c) / (c x + d)^2
+    np.testing.assert_allclose(d[valid], 1.0 / du_dx[valid], rtol=1e-9)
 
 
 def test_measured_d_is_masked_without_a_same_plane_neighbour():
