@@ -20,9 +20,12 @@ units of the receiver's texel size.
 
 Per-light bias defaults (:data:`DEFAULT_BIAS`): a texel stores the depth at its
 centre and a receiver lies up to sqrt(2)/2 texel from it, where a plane tilted
-by alpha is tan(alpha) deeper per unit: ``slope_bias`` >= 0.71 removes acne on
-planes; the constant covers rounding. The same numbers serve directional and
-spot lights because the bias is measured in local texel sizes.
+by alpha is tan(alpha) deeper per unit, so ``slope_bias`` >= 0.71 removes acne
+on planes; the constant covers rounding. ``benchmarks/bias_defaults.py``
+sweeps a grid: slope 2 beat slope 1 on spot-room (perspective map) and on
+long-field (large texels), and equalled it on pillars; a normal offset helped
+only long-field's 1024^2 map. Because biases are in local texel sizes, the
+same numbers serve both light types.
 """
 
 import math
@@ -49,8 +52,8 @@ MAX_POISSON_SAMPLES = 64
 # Cleared value of the map: farther than any geometry, so empty texels never shadow.
 EMPTY_DEPTH = 3.0e38
 DEFAULT_BIAS = {
-    "directional": {"constant_bias": 0.5, "slope_bias": 1.0, "normal_offset": 0.0},
-    "spot": {"constant_bias": 0.5, "slope_bias": 1.0, "normal_offset": 0.0},
+    "directional": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},
+    "spot": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},
 }
 
 
