@@ -87,19 +87,34 @@ def _results(the_plan, run, techniques, repeats):
         pass_ = step.pass_
         if pass_.result is None:
             continue
-        entry = results.setdefault(pass_.result, {"options": {}, "metrics": {}, "time_ms": {"wall": 0.0, "gpu": None}})
+        entry = results.setdefault(pass_.result, {"options": {}, "metrics": {}, "time_ms": None})
         technique = techniques.get(pass_.result.split(":")[0])
         if technique is not None and not entry["options"]:
             entry["options"].update(technique.options_dict())
         entry["metrics"].update(run.metrics[pass_.name])
         entry["options"].update(pass_.options())
         if pass_.counts_as_cost:
-            entry["time_ms"]["wall"] += run.wall_ms[pass_.name]
-            entry["time_ms"]["repeats"] = repeats if pass_.repeat_for_timing else 1
+            entry["time_ms"] = _add_cost(entry["time_ms"], run.timings[pass_.name])
     for key, entry in results.items():
-        if key.startswith("truth:") and entry["time_ms"]["wall"] > 0:
+        entry["time_ms"] = entry["time_ms"] or {"wall": 0.0, "cpu": 0.0, "gpu": None, "repeats": 0, "source": "no cost"}
+        if "rays" in entry["metrics"] and entry["time_ms"]["wall"] > 0:
             entry["metrics"]["rays_per_s"] = entry["metrics"]["rays"] / (entry["time_ms"]["wall"] / 1e3)
     return results
+
+
+def _add_cost(total, timing):
+    """Sum the cost of a result's passes; a GPU time only if every pass had a credible one."""
+    if total is None:
+        return timing.as_dict()
+    gpu = None if total["gpu"] is None or timing.gpu is None else total["gpu"] + timing.gpu
+    sources = total["source"] if timing.source == total["source"] else f"{total['source']}; {timing.source}"
+    return {
+        "wall": total["wall"] + timing.wall,
+        "cpu": total["cpu"] + timing.cpu,
+        "gpu": gpu,
+        "repeats": min(total["repeats"], timing.repeats),
+        "source": sources,
+    }
 
 
 def _layer(value):

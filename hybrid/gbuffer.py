@@ -41,6 +41,7 @@ class GBufferPass(Pass):
     result = "gbuffer"
     counts_as_cost = True
     repeat_for_timing = True
+    reusable = True
 
     def execute(self, frame, inputs):
         ctx, camera = frame.gl, frame.scene.camera

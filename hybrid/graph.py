@@ -9,8 +9,6 @@ order, each step with the reason it is there. A pass nobody needs is never
 executed. Modelled on Falcor's render-graph compiler.
 """
 
-import statistics
-import time
 from dataclasses import dataclass, field
 
 from .errors import HybridError
@@ -44,6 +42,9 @@ class Pass:
     result = None
     counts_as_cost = False
     repeat_for_timing = False
+    # True for passes whose outputs depend on the scene alone (G-buffer,
+    # truth): a sweep computes them once and reuses them for every setting.
+    reusable = False
 
     def options(self):
         """The options this pass runs with, as plain data (goes into metrics.json)."""
@@ -131,35 +132,43 @@ def _producer_of(resource, producers, needed_by):
 @dataclass
 class RunResult:
     resources: dict
-    wall_ms: dict  # pass name -> wall milliseconds of execute() (median of the timed repeats)
+    timings: dict  # pass name -> hybrid.timing.Timing
     metrics: dict  # pass name -> the summary numbers it reported
 
 
-def execute(plan_, frame, *, repeats=3, on_step=None):
+def execute(plan_, frame, *, repeats=3, on_step=None, reuse=None):
     """Run a plan's passes in order; ``on_step(index, total, pass_)`` reports progress.
 
-    A pass marked ``repeat_for_timing`` runs once to warm up (shader
-    compilation, allocation) and then ``repeats`` more times; its time is the
-    median. Other passes run once.
+    Each pass is timed by :func:`hybrid.timing.measure`: a pass marked
+    ``repeat_for_timing`` runs once to warm up and then ``repeats`` more
+    times (the median counts); other passes run once. ``reuse`` (a dict kept
+    by the caller) holds the outputs of passes marked ``reusable`` (those that
+    depend on the scene only, like the truth): a later run with the same dict
+    takes them from there instead of computing them again.
     """
-    resources, wall_ms, metrics = {}, {}, {}
+    from .timing import measure
+
+    resources, timings, metrics = {}, {}, {}
     for index, step in enumerate(plan_.steps):
         pass_ = step.pass_
         if on_step is not None:
             on_step(index, len(plan_.steps), pass_)
+        if reuse is not None and pass_.reusable and pass_.name in reuse:
+            outputs, timings[pass_.name], metrics[pass_.name] = reuse[pass_.name]
+            resources.update(outputs)
+            continue
         inputs = {name: resources[name] for name in pass_.inputs}
-        runs = 1 + repeats if pass_.repeat_for_timing and repeats > 0 else 1
-        times = []
-        for _ in range(runs):
-            start = time.perf_counter()
-            outputs = pass_.execute(frame, inputs)
-            if pass_.uses_gl:
-                frame.gl.finish()  # GL is asynchronous: time the work, not its submission
-            times.append((time.perf_counter() - start) * 1e3)
-        wall_ms[pass_.name] = statistics.median(times[1:] if runs > 1 else times)
+        outputs, timing = measure(
+            lambda: pass_.execute(frame, inputs),
+            repeats=repeats if pass_.repeat_for_timing else 0,
+            ctx=frame.gl if pass_.uses_gl else None,
+        )
+        timings[pass_.name] = timing
         metrics[pass_.name] = outputs.pop(METRICS, {})
         missing = set(pass_.outputs) - set(outputs)
         if missing:
             raise RuntimeError(f"pass {pass_.name} did not produce {sorted(missing)}")
         resources.update(outputs)
-    return RunResult(resources=resources, wall_ms=wall_ms, metrics=metrics)
+        if reuse is not None and pass_.reusable:
+            reuse[pass_.name] = (outputs, timing, metrics[pass_.name])
+    return RunResult(resources=resources, timings=timings, metrics=metrics)

@@ -38,6 +38,7 @@ class HardShadowTruthPass(Pass):
     """Binary visibility of each receiver to a light: an Embree occlusion query from the offset point."""
 
     counts_as_cost = True
+    reusable = True
 
     def __init__(self, light):
         self.light = light
@@ -68,6 +69,7 @@ class PrimaryVisibilityPass(Pass):
 
     name = "validate.primary"
     result = "gbuffer"
+    reusable = True
     description = "check G-buffer points against Embree primary hits through the pixel centres"
     inputs = (gbuffer.POSITION, gbuffer.COVERAGE, gbuffer.TRIANGLE)
     outputs = ("gbuffer.primary_agreement",)

@@ -69,3 +69,15 @@ def test_timed_pass_runs_warm_up_plus_repeats_and_reports_the_median():
     timed.repeat_for_timing = True
     execute(plan([timed], ["t"]), frame=None, repeats=3)
     assert log == ["timed"] * 4
+
+
+def test_reusable_pass_runs_once_across_runs_that_share_a_cache():
+    log = []
+    scene_only = Fake("truth", [], ["t"], log)
+    scene_only.reusable = True
+    setting = Fake("technique", ["t"], ["v"], log)
+    cache = {}
+    for _ in range(3):
+        result = execute(plan([scene_only, setting], ["v"]), frame=None, reuse=cache)
+    assert log.count("truth") == 1 and log.count("technique") == 3
+    assert result.resources["t"] == "truth:t"

@@ -1,0 +1,80 @@
+"""The timing protocol every pass is measured with.
+
+Wall time is taken after ``ctx.finish()`` (GL is asynchronous: without it a
+draw is timed by its submission only), as the median of ``repeats`` runs after
+one warm-up run (shader compilation, allocation, caches). GPU time comes from
+GL timer queries, but only where they are meaningful: on Mesa's software
+rasteriser they are not (measured here: a clear whose wall time after
+``finish()`` was 17 ms read 8 ms, and the first query of a context read
+4295 ms), so a GPU time is reported only when the renderer is a hardware one
+*and* its queries agree with the wall time (:func:`gpu_time_is_credible`);
+``source`` says which was used and why. CPU time (``time.process_time``, all
+threads) is kept too: for the ray-traced truth it is the real cost.
+"""
+
+import statistics
+import time
+from dataclasses import asdict, dataclass
+
+SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast", "lavapipe")
+# A GPU time is credible when it is at most the wall time (plus rounding) and
+# not a vanishing fraction of it: the query then brackets the real work.
+CREDIBLE_GPU_FRACTION = (0.2, 1.05)
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Median times of one pass in milliseconds, and how they were measured."""
+
+    wall: float
+    cpu: float
+    gpu: float | None
+    repeats: int
+    source: str
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def gpu_time_is_credible(renderer, wall_ms, gpu_ms):
+    """True only for a hardware renderer whose timer query agrees with the wall time."""
+    if gpu_ms is None or any(name in renderer.lower() for name in SOFTWARE_RENDERERS):
+        return False
+    low, high = CREDIBLE_GPU_FRACTION
+    return low * wall_ms <= gpu_ms <= high * wall_ms
+
+
+def measure(fn, *, repeats=3, ctx=None):
+    """Run ``fn()`` once to warm up, then ``repeats`` times; returns (last result, :class:`Timing`).
+
+    With ``ctx`` (a moderngl context) each run ends with ``ctx.finish()`` and
+    is bracketed by a timer query. ``repeats=0`` runs once, untimed warm-up
+    included, for passes too costly to repeat (the truth).
+    """
+    runs = 1 + repeats if repeats > 0 else 1
+    walls, cpus, gpus = [], [], []
+    query = ctx.query(time=True) if ctx is not None else None
+    for _ in range(runs):
+        wall0, cpu0 = time.perf_counter(), time.process_time()
+        if query is not None:
+            with query:
+                result = fn()
+            ctx.finish()
+            gpus.append(query.elapsed / 1e6)
+        else:
+            result = fn()
+        walls.append((time.perf_counter() - wall0) * 1e3)
+        cpus.append((time.process_time() - cpu0) * 1e3)
+    timed = slice(1, None) if runs > 1 else slice(None)
+    wall, cpu = statistics.median(walls[timed]), statistics.median(cpus[timed])
+    gpu = statistics.median(gpus[timed]) if gpus else None
+    return result, _labelled(ctx, wall, cpu, gpu, runs - 1 if runs > 1 else 1)
+
+
+def _labelled(ctx, wall, cpu, gpu, repeats):
+    if ctx is None:
+        return Timing(wall, cpu, None, repeats, "wall (CPU pass)")
+    renderer = ctx.info.get("GL_RENDERER", "unknown")
+    if gpu_time_is_credible(renderer, wall, gpu):
+        return Timing(wall, cpu, gpu, repeats, f"gpu timer query ({renderer})")
+    return Timing(wall, cpu, None, repeats, f"wall after ctx.finish(); timer queries not meaningful on {renderer}")

@@ -1,0 +1,31 @@
+"""The timing protocol: warm-up plus median of repeats, and GPU times only where credible."""
+
+from hybrid.timing import gpu_time_is_credible, measure
+
+
+def test_measure_runs_a_warm_up_and_the_repeats():
+    calls = []
+    result, timing = measure(lambda: calls.append(1) or len(calls), repeats=4)
+    assert len(calls) == 5 and result == 5 and timing.repeats == 4
+
+
+def test_zero_repeats_runs_once():
+    calls = []
+    _, timing = measure(lambda: calls.append(1), repeats=0)
+    assert len(calls) == 1 and timing.repeats == 1 and timing.gpu is None
+
+
+def test_software_renderer_timer_queries_are_never_trusted():
+    assert not gpu_time_is_credible("llvmpipe (LLVM 15.0.6, 256 bits)", wall_ms=136.0, gpu_ms=130.0)
+
+
+def test_hardware_timer_query_is_trusted_only_when_it_agrees_with_wall_time():
+    assert gpu_time_is_credible("NVIDIA H100 PCIe/PCIe/SSE2", wall_ms=10.0, gpu_ms=8.0)
+    assert not gpu_time_is_credible("NVIDIA H100 PCIe/PCIe/SSE2", wall_ms=136.0, gpu_ms=1.3)  # submission only
+    assert not gpu_time_is_credible("NVIDIA H100 PCIe/PCIe/SSE2", wall_ms=2.0, gpu_ms=4295.0)  # first query
+    assert not gpu_time_is_credible("NVIDIA H100 PCIe/PCIe/SSE2", wall_ms=2.0, gpu_ms=None)
+
+
+def test_gl_pass_timing_names_its_source(gl_ctx):
+    _, timing = measure(lambda: gl_ctx.clear(), repeats=2, ctx=gl_ctx)
+    assert timing.gpu is None and "llvmpipe" in timing.source or timing.gpu is not None
