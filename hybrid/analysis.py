@@ -64,12 +64,16 @@ def build_graph(scene, techniques, settings=Settings()):
     return list(passes.values()), requested
 
 
-def analyze(scene, techniques, *, seed=0, edge_width=DEFAULT_EDGE_WIDTH, repeats=3, on_step=None):
-    """Run the analysis of ``scene`` and return its :class:`Analysis`."""
+def analyze(scene, techniques, *, seed=0, edge_width=DEFAULT_EDGE_WIDTH, repeats=3, on_step=None, frame=None, reuse=None):
+    """Run the analysis of ``scene`` and return its :class:`Analysis`.
+
+    A sweep passes the same ``frame`` (GL objects, Embree scene) and ``reuse``
+    dict to every configuration, so the truth and the G-buffer are computed once.
+    """
     passes, requested = build_graph(scene, techniques, Settings(edge_width=edge_width, seed=seed))
     the_plan = plan(passes, requested)
-    frame = Frame(scene, seed=seed)
-    run = execute(the_plan, frame, repeats=repeats, on_step=on_step)
+    frame = frame or Frame(scene, seed=seed)
+    run = execute(the_plan, frame, repeats=repeats, on_step=on_step, reuse=reuse)
     document = {
         "scene": scene.name,
         "resolution": [scene.camera.width, scene.camera.height],

@@ -14,6 +14,7 @@ from typing import Annotated, Optional
 import typer
 
 from .errors import HybridError
+from .scene_source import load_scene
 
 app = typer.Typer(
     help="Measure real-time shadow techniques against ray-traced (Embree) truth, pixel by pixel.",
@@ -26,31 +27,6 @@ SceneArg = Annotated[
     str,
     typer.Argument(help="A built-in scene name (see 'hybrid scenes') or a .toml scene file."),
 ]
-
-
-def _load_scene(scene, resolution):
-    from .builtin_scenes import builtin_scene
-    from .scene_file import load_scene_file
-
-    loaded = load_scene_file(scene) if scene.endswith(".toml") or Path(scene).is_file() else builtin_scene(scene)
-    if resolution:
-        width, height = _parse_resolution(resolution)
-        loaded = loaded.with_resolution(width, height)
-    return loaded
-
-
-def _parse_resolution(text):
-    from .scene_file import MAX_RESOLUTION
-
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise HybridError(f"--resolution {text}: expected WIDTHxHEIGHT, e.g. 640x480") from None
-    if width <= 0 or height <= 0:
-        raise HybridError(f"--resolution {text}: width and height must be positive")
-    if width > MAX_RESOLUTION or height > MAX_RESOLUTION:
-        raise HybridError(f"--resolution {text}: width and height must be at most {MAX_RESOLUTION}")
-    return width, height
 
 
 def _overrides(settings, shadow_map_size):
@@ -66,7 +42,7 @@ def _overrides(settings, shadow_map_size):
         try:
             name, key, value = parse_setting(text)
         except ValueError as err:
-            raise HybridError(str(err)) from None
+            raise HybridError(f"--set {err}") from None
         overrides.setdefault(name, {})[key] = value
     return overrides
 
@@ -138,7 +114,7 @@ def analyze(
     from .preflight import check_gl_limits, preflight
     from .report import write_report
 
-    loaded = _load_scene(scene, resolution)
+    loaded = load_scene(scene, resolution)
     if technique:
         loaded = replace(loaded, techniques=tuple(technique))
     techniques = select_techniques(loaded, _overrides(setting or [], shadow_map_size))
@@ -178,13 +154,167 @@ def _summary(document, out, written):
     console.print(f"wrote {len(written)} files to {out}/")
 
 
+DEFAULT_SWEEP_METRICS = ("misclassified", "edge_aliasing", "mae")
+
+
+@app.command()
+def sweep(
+    scene: SceneArg = "pillars",
+    param: Annotated[Optional[list[str]], typer.Option("--param", "-p", help="TECHNIQUE.OPTION=V1,V2,... (repeatable); each technique is swept over the product of its options.")] = None,
+    file: Annotated[Optional[Path], typer.Option("--file", help="A TOML sweep file: [param] \"technique.option\" = [values]; optional scene, resolution.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE]; records go to OUT/sweep/.")] = None,
+    resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
+    metric: Annotated[Optional[list[str]], typer.Option("--metric", "-m", help="Error metrics to chart against time (repeatable) [default: misclassified, edge_aliasing, mae].")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of every stochastic estimate.")] = 0,
+    repeats: Annotated[int, typer.Option(min=0, help="Timed repeats after a warm-up run; times are their median.")] = 3,
+    workers: Annotated[int, typer.Option(min=0, help="Run configurations on a local Dask cluster of N worker processes.")] = 0,
+    scheduler: Annotated[Optional[str], typer.Option(help="Run configurations on the Dask cluster at this address (tcp://HOST:PORT).")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+):
+    """Sweep technique options: each setting's error against truth and its cost, Pareto fronts, CSV and charts.
+
+    Truth is computed once and reused. Each configuration is stored as it
+    finishes; an interrupted sweep run again skips what it has.
+    """
+    from functools import partial
+
+    from .pareto import plot_fronts, write_front_files
+    from .sweep import SweepStore, configurations, load_sweep_file, parse_params, run_configuration
+
+    params = list(param or [])
+    if file is not None:
+        data, file_params = load_sweep_file(file)
+        params += file_params
+        scene = data.get("scene", scene)
+        resolution = resolution or ("x".join(str(v) for v in data["resolution"]) if "resolution" in data else None)
+    if not params:
+        raise HybridError("sweep: give at least one --param TECHNIQUE.OPTION=V1,V2 (or --file)")
+    try:
+        grid = parse_params(params)
+    except ValueError as err:
+        raise HybridError(f"--param {err}") from None
+    loaded = load_scene(scene, resolution)
+    out = out or Path("reports") / loaded.name
+    size = [loaded.camera.width, loaded.camera.height]
+    store = SweepStore(out, {"scene": loaded.name, "source": scene, "resolution": size, "seed": seed})
+    todo = configurations(grid)
+    pending = [c for c in todo if not store.done(c)]
+    _say(quiet, f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
+    run = partial(run_configuration, scene, tuple(size), seed, repeats)
+    with _SweepProgress(quiet, len(pending)) as progress, _dask_client(workers, scheduler) as client:
+        from .sweep import run_sweep
+
+        run_sweep(store, pending, run, client=client, on_done=progress)
+    records = store.records()
+    metrics = list(metric or DEFAULT_SWEEP_METRICS)
+    write_front_files(out, records, metrics)
+    renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
+    charts = [plot_fronts(out, records, m, renderer=renderer) for m in metrics]
+    _say(quiet, f"wrote {out}/pareto.csv, pareto.json and {', '.join(c + '.png/.svg' for c in charts)}")
+
+
+def _say(quiet, text):
+    if not quiet:
+        print(text, file=sys.stderr, flush=True)
+
+
+class _SweepProgress:
+    """A bar with ETA on a terminal, one line per configuration otherwise."""
+
+    def __init__(self, quiet, total):
+        from rich.console import Console
+
+        self.console, self.quiet, self.total, self.count, self.bar = Console(stderr=True), quiet, total, 0, None
+
+    def __enter__(self):
+        if self.console.is_terminal and not self.quiet and self.total:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=self.console)
+            self.bar.__enter__()
+            self.task = self.bar.add_task("sweep", total=self.total)
+        return self
+
+    def __call__(self, configuration):
+        self.count += 1
+        if self.bar is not None:
+            self.bar.update(self.task, advance=1, description=configuration.describe())
+        elif not self.quiet:
+            print(f"[{self.count}/{self.total}] {configuration.describe()}", file=sys.stderr, flush=True)
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.__exit__(*exc)
+
+
+class _dask_client:
+    """A Dask client for --workers N (a local cluster) or --scheduler ADDRESS; None for a local loop."""
+
+    def __init__(self, workers, scheduler):
+        self.workers, self.scheduler, self.client, self.cluster = workers, scheduler, None, None
+
+    def __enter__(self):
+        if not self.workers and not self.scheduler:
+            return None
+        from distributed import Client, LocalCluster
+
+        if self.scheduler:
+            try:
+                self.client = Client(self.scheduler, timeout="10s")
+            except (OSError, TimeoutError) as err:
+                raise HybridError(f"--scheduler {self.scheduler}: cannot connect: {err}") from None
+        else:
+            self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+            self.client = Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+@app.command()
+def recommend(
+    scene: SceneArg = "pillars",
+    metric: Annotated[str, typer.Option(help="The error metric the budget is on.")] = "edge_aliasing",
+    max_error: Annotated[float, typer.Option(help="The largest acceptable value of --metric.")] = 0.01,
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder of the sweep [default: reports/SCENE].")] = None,
+    resolution: Annotated[Optional[str], typer.Option(help="The sweep's image size, if not the scene's.")] = None,
+    seed: Annotated[int, typer.Option(help="The sweep's seed.")] = 0,
+):
+    """The cheapest measured configuration within an error budget (from a finished `hybrid sweep`).
+
+    Exit status 0 when one meets the budget, 1 when none does (the closest is named).
+    """
+    from .recommend import describe
+    from .recommend import recommend as choose
+    from .sweep import SweepStore
+
+    loaded = load_scene(scene, resolution)
+    out = out or Path("reports") / loaded.name
+    store = SweepStore(out, {"scene": loaded.name, "source": scene, "resolution": [loaded.camera.width, loaded.camera.height], "seed": seed})
+    records = store.records()
+    if not records:
+        raise HybridError(f"no sweep of {loaded.name} at this resolution and seed in {out}/sweep; run 'hybrid sweep {scene}' first")
+    best, closest = choose(records, metric, max_error)
+    if closest is None:
+        raise HybridError(f"--metric {metric}: no stored configuration measured it")
+    if best is not None:
+        print(f"cheapest within {metric} <= {max_error}: {describe(best, metric)}")
+        return
+    print(f"no measured configuration meets {metric} <= {max_error}; closest: {describe(closest, metric)}")
+    raise typer.Exit(1)
+
+
 @app.command("plan")
 def plan_command(scene: SceneArg = "pillars"):
     """Print the passes an analysis of SCENE runs, in order, and why each is needed."""
     from .analysis import build_graph, select_techniques
     from .graph import plan
 
-    loaded = _load_scene(scene, None)
+    loaded = load_scene(scene, None)
     passes, requested = build_graph(loaded, select_techniques(loaded))
     the_plan = plan(passes, requested)
     skipped = [p.name for p in passes if p.name not in {s.pass_.name for s in the_plan.steps}]

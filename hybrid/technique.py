@@ -85,8 +85,15 @@ def resource(technique, light, what):
     return f"{technique}:{light}.{what}"
 
 
+def _load():
+    from .techniques import load_all  # late: technique modules import this one
+
+    load_all()
+
+
 def registered():
     """The registered technique classes, in report order (their ``order``, then name)."""
+    _load()
     return sorted(TECHNIQUES.values(), key=lambda cls: (cls.order, cls.name))
 
 
@@ -101,15 +108,16 @@ def options_help():
 
 def parse_setting(text):
     """``"pssm.splits=4"`` -> ("pssm", "splits", 4), the value typed as the option's default."""
+    _load()
     target, sep, raw = text.partition("=")
     name, dot, key = target.strip().partition(".")
     if not sep or not dot:
-        raise ValueError(f"--set {text}: expected TECHNIQUE.OPTION=VALUE, e.g. pssm.splits=4")
+        raise ValueError(f"{text}: expected TECHNIQUE.OPTION=VALUE, e.g. pssm.splits=4")
     if name not in TECHNIQUES:
-        raise ValueError(f"--set {text}: unknown technique '{name}' (known: {', '.join(TECHNIQUES)})")
+        raise ValueError(f"{text}: unknown technique '{name}' (known: {', '.join(TECHNIQUES)})")
     known = {f.name: f for f in fields(TECHNIQUES[name].Options)}
     if key not in known:
-        raise ValueError(f"--set {text}: {name} has no option '{key}' (options: {', '.join(known)})")
+        raise ValueError(f"{text}: {name} has no option '{key}' (options: {', '.join(known)})")
     return name, key, _typed(raw.strip(), known[key], text)
 
 
@@ -118,4 +126,4 @@ def _typed(raw, f, text):
     try:
         return kind(raw) if kind is not bool else raw.lower() in ("1", "true", "yes")
     except ValueError:
-        raise ValueError(f"--set {text}: '{raw}' is not a valid {kind.__name__}") from None
+        raise ValueError(f"{text}: '{raw}' is not a valid {kind.__name__}") from None

@@ -1,0 +1,100 @@
+"""Pareto fronts of accuracy against time: which settings no other setting beats on both.
+
+A configuration *dominates* another when its error and its time are both no
+larger and at least one is smaller. The front is the set of configurations no
+other dominates; exact duplicates do not dominate each other, so both stay.
+"""
+
+import csv
+import io
+import json
+
+import numpy as np
+
+from .atomic import atomic_write_bytes, atomic_write_text
+
+
+def pareto_front(errors, times):
+    """Indices of the non-dominated points, sorted by time then error."""
+    errors, times = np.asarray(errors, dtype=np.float64), np.asarray(times, dtype=np.float64)
+    keep = []
+    for i in range(len(errors)):
+        no_worse = (errors <= errors[i]) & (times <= times[i])
+        better = (errors < errors[i]) | (times < times[i])
+        if not np.any(no_worse & better):
+            keep.append(i)
+    return sorted(keep, key=lambda i: (times[i], errors[i]))
+
+
+def fronts(records, metric):
+    """{result key: (all records of it, the front's records)} for one error metric; records lacking it are left out."""
+    grouped = {}
+    for record in records:
+        if metric in record["metrics"] and record["metrics"][metric] is not None:
+            grouped.setdefault(record["result"], []).append(record)
+    out = {}
+    for key, group in grouped.items():
+        front = pareto_front([r["metrics"][metric] for r in group], [r["time_ms"]["wall"] for r in group])
+        out[key] = (group, [group[i] for i in front])
+    return out
+
+
+def write_front_files(out_dir, records, metrics):
+    """pareto.csv and pareto.json: every configuration with, per metric, whether it is on the front."""
+    rows = []
+    for metric in metrics:
+        for key, (group, front) in fronts(records, metric).items():
+            on_front = {id(r) for r in front}
+            for record in group:
+                rows.append(
+                    {
+                        "result": key,
+                        "metric": metric,
+                        "error": record["metrics"][metric],
+                        "time_ms": record["time_ms"]["wall"],
+                        "on_front": id(record) in on_front,
+                        "options": json.dumps(record["options"], sort_keys=True),
+                    }
+                )
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=["result", "metric", "error", "time_ms", "on_front", "options"])
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(out_dir / "pareto.csv", buffer.getvalue())
+    atomic_write_text(out_dir / "pareto.json", json.dumps(rows, indent=2, sort_keys=True) + "\n")
+
+
+def plot_fronts(out_dir, records, metric, *, renderer):
+    """One chart (PNG and SVG) with every technique's configurations and Pareto front for ``metric``."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(7, 4.5), dpi=110)
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot()
+    for key, (group, front) in sorted(fronts(records, metric).items()):
+        times = [r["time_ms"]["wall"] for r in group]
+        errors = [r["metrics"][metric] for r in group]
+        points = axes.scatter(times, errors, alpha=0.35, s=18)
+        axes.plot([r["time_ms"]["wall"] for r in front], [r["metrics"][metric] for r in front], "-o", color=points.get_facecolor()[0][:3], label=key, ms=4)
+        for r in front:
+            axes.annotate(_label(r["options"], group), (r["time_ms"]["wall"], r["metrics"][metric]), fontsize=6, alpha=0.8, xytext=(3, 3), textcoords="offset points")
+    axes.set_xscale("log")
+    axes.set_xlabel(f"time per frame, ms (wall after ctx.finish(); {renderer})")
+    axes.set_ylabel(metric)
+    axes.set_title(f"{metric} against time: Pareto fronts")
+    axes.grid(True, alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    stem = f"pareto_{metric}"
+    for extension in ("png", "svg"):
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format=extension)
+        atomic_write_bytes(out_dir / f"{stem}.{extension}", buffer.getvalue())
+    return stem
+
+
+def _label(options, group):
+    """The options that vary within the group, e.g. ``size=1024``."""
+    varying = [k for k in options if len({json.dumps(r["options"].get(k)) for r in group}) > 1]
+    return ", ".join(f"{k}={options[k]}" for k in varying)

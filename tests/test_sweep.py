@@ -1,0 +1,91 @@
+"""Sweeps: grids, error against map size, resuming after SIGKILL, and a Dask cluster of two workers."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from hybrid.sweep import Configuration, configurations, parse_params
+
+HYBRID = [str(Path(sys.executable).parent / "hybrid")]
+TINY = ["--resolution", "64x48", "--repeats", "0", "-q"]
+
+
+def stored(out):
+    return {p.name: p.read_text() for p in sorted((out / "sweep").glob("*/*.json"))}
+
+
+def metrics_of(out):
+    """{configuration: metrics} of a finished sweep, timings left out."""
+    return {json.loads(text)["configuration"]: [r["metrics"] for r in json.loads(text)["records"]] for text in stored(out).values()}
+
+
+def strip_rates(metrics):
+    return {k: [{m: v for m, v in r.items() if m != "rays_per_s"} for r in records] for k, records in metrics.items()}
+
+
+def test_grid_is_swept_per_technique_over_the_product_of_its_options():
+    grid = parse_params(["shadow_map.size=256,512", "shadow_map.filter=none,pcf", "pssm.splits=2,4"])
+    found = configurations(grid)
+    assert len(found) == 4 + 2
+    assert Configuration("shadow_map", (("filter", "pcf"), ("size", 512))) in found
+
+
+def test_unknown_option_in_a_grid_is_named():
+    with pytest.raises(ValueError, match="no option 'sizes'"):
+        parse_params(["shadow_map.sizes=1"])
+
+
+@pytest.mark.gl
+def test_map_size_sweep_error_falls_and_writes_front_csv_and_charts(tmp_path):
+    out = tmp_path / "report"
+    sizes = "256,512,1024,2048,4096"
+    subprocess.run([*HYBRID, "sweep", "pillars", "--resolution", "160x120", "--param", f"shadow_map.size={sizes}", "--repeats", "0", "-q", "--out", str(out)], check=True)
+    records = sorted((r for rs in metrics_of(out).values() for r in rs), key=lambda m: m["receivers"])
+    by_size = {}
+    for text in stored(out).values():
+        record = json.loads(text)["records"][0]
+        by_size[record["options"]["size"]] = record["metrics"]["misclassified"]
+    errors = [by_size[s] for s in sorted(by_size)]
+    assert all(a > b for a, b in zip(errors, errors[1:])), errors
+    for name in ("pareto.csv", "pareto.json", "pareto_misclassified.png", "pareto_misclassified.svg"):
+        assert (out / name).stat().st_size > 0
+    assert records
+
+
+@pytest.mark.gl
+def test_sweep_killed_midway_resumes_without_recomputing_and_matches_a_full_run(tmp_path):
+    grid = ["--param", "shadow_map.size=64,128,256,512,1024,2048"]
+    full, killed = tmp_path / "full", tmp_path / "killed"
+    subprocess.run([*HYBRID, "sweep", "sphere-over-plane", *grid, *TINY, "--out", str(full)], check=True)
+
+    process = subprocess.Popen([*HYBRID, "sweep", "sphere-over-plane", *grid, *TINY, "--out", str(killed)])
+    deadline = time.monotonic() + 120
+    while len(stored(killed)) < 2 and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.05)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    before = stored(killed)
+    assert 0 < len(before) < 6, f"kill landed after {len(before)} of 6 configurations"
+    assert not list((killed / "sweep").glob("*/.*"))  # no temp file survives as a record
+    mtimes = {p.name: p.stat().st_mtime_ns for p in (killed / "sweep").glob("*/*.json")}
+
+    subprocess.run([*HYBRID, "sweep", "sphere-over-plane", *grid, *TINY, "--out", str(killed)], check=True)
+    after = {p.name: p.stat().st_mtime_ns for p in (killed / "sweep").glob("*/*.json")}
+    assert all(after[name] == mtime for name, mtime in mtimes.items()), "a finished configuration was recomputed"
+    assert strip_rates(metrics_of(killed)) == strip_rates(metrics_of(full))
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_dask_cluster_of_two_workers_gives_the_same_results(tmp_path):
+    grid = ["--param", "shadow_map.size=64,128,256", "--param", "pssm.splits=1,2"]
+    local, cluster = tmp_path / "local", tmp_path / "cluster"
+    subprocess.run([*HYBRID, "sweep", "sphere-over-plane", *grid, *TINY, "--out", str(local)], check=True)
+    subprocess.run([*HYBRID, "sweep", "sphere-over-plane", *grid, *TINY, "--workers", "2", "--out", str(cluster)], check=True, timeout=300)
+    assert strip_rates(metrics_of(cluster)) == strip_rates(metrics_of(local))
