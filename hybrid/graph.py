@@ -63,8 +63,11 @@ class Step:
     needed_for: list = field(default_factory=list)  # (resource, consumer) pairs
 
     def reason(self):
-        parts = [f"{resource} for {consumer}" for resource, consumer in self.needed_for]
-        return "; ".join(parts)
+        """``the report (a, b); pass1, pass2``: requested outputs first, then the passes that read this one."""
+        outputs = [resource for resource, consumer in self.needed_for if consumer == "output"]
+        consumers = list(dict.fromkeys(consumer for _, consumer in self.needed_for if consumer != "output"))
+        parts = [f"the report ({', '.join(outputs)})"] if outputs else []
+        return "; ".join(parts + consumers)
 
 
 @dataclass
@@ -76,7 +79,7 @@ class Plan:
         lines = []
         for i, step in enumerate(self.steps, 1):
             lines.append(f"{i}. {step.pass_.name}: {step.pass_.description}")
-            lines.append(f"   needed for: {step.reason()}")
+            lines.append(f"   needed by: {step.reason()}")
         return "\n".join(lines)
 
 

@@ -331,7 +331,7 @@ def test_plan_prints_each_pass_of_sphere_over_plane_with_a_needed_for_reason():
     steps = [(i, m.group(1)) for i, line in enumerate(lines) if (m := re.match(r"\d+\. (\S+): \S", line))]
     assert len(steps) == count
     for i, name in steps:
-        assert re.match(r"\s+needed for: \S", lines[i + 1]), f"pass {name} has no reason: {lines[i + 1]!r}"
+        assert re.match(r"\s+needed by: \S", lines[i + 1]), f"pass {name} has no reason: {lines[i + 1]!r}"
     names = [name for _, name in steps]
     for expected in ("gbuffer", "truth:sun", "shadow_map:sun.render", "shadow_map:sun.lookup", "shadow_map:sun.error_class"):
         assert expected in names, names

@@ -60,7 +60,7 @@ def test_two_writers_of_one_resource_are_rejected():
 
 def test_each_step_says_why_it_is_needed():
     text = plan(fakes([]), ["c"]).describe()
-    assert "a for make_b" in text and "c for output" in text
+    assert "needed by: consumer; make_b" in text and "needed by: the report (c)" in text
 
 
 def test_timed_pass_runs_warm_up_plus_repeats_and_reports_the_median():
