@@ -14,6 +14,8 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(BIN)/hybrid analyze pillars --out reports/demo
+	$(BIN)/hybrid sweep pillars --out reports/demo --param shadow_map.size=256,512,1024,2048,4096 --param pssm.splits=1,2,4
+	@echo "open reports/demo/index.html"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -209,8 +209,21 @@ def sweep(
     metrics = list(metric or DEFAULT_SWEEP_METRICS)
     write_front_files(out, records, metrics)
     renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
-    charts = [plot_fronts(out, records, m, renderer=renderer) for m in metrics]
+    title = f"({loaded.name}, {size[0]}x{size[1]})"
+    charts = [plot_fronts(out, records, m, renderer=renderer, title=title) for m in metrics]
     _say(quiet, f"wrote {out}/pareto.csv, pareto.json and {', '.join(c + '.png/.svg' for c in charts)}")
+    _refresh_html(out)
+
+
+def _refresh_html(out):
+    """Re-write index.html of an analysed report folder, so it shows the sweep's charts too."""
+    import json
+
+    from .html_report import write_html_report
+
+    metrics = out / "metrics.json"
+    if metrics.is_file():
+        write_html_report(out, json.loads(metrics.read_text()), sorted(out.glob("*.png")))
 
 
 def _say(quiet, text):

@@ -64,7 +64,7 @@ def write_front_files(out_dir, records, metrics):
     atomic_write_text(out_dir / "pareto.json", json.dumps(rows, indent=2, sort_keys=True) + "\n")
 
 
-def plot_fronts(out_dir, records, metric, *, renderer):
+def plot_fronts(out_dir, records, metric, *, renderer, title=""):
     """One chart (PNG and SVG) with every technique's configurations and Pareto front for ``metric``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -82,7 +82,7 @@ def plot_fronts(out_dir, records, metric, *, renderer):
     axes.set_xscale("log")
     axes.set_xlabel(f"time per frame, ms (wall after ctx.finish(); {renderer})")
     axes.set_ylabel(metric)
-    axes.set_title(f"{metric} against time: Pareto fronts")
+    axes.set_title(f"{metric} against time: Pareto fronts {title}".strip())
     axes.grid(True, alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()

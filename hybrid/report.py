@@ -1,4 +1,4 @@
-"""Writing an analysis to disk: report.exr, metrics.json and PNG previews.
+"""Writing an analysis to disk: report.exr, metrics.json, PNG previews and index.html.
 
 Every file is written atomically (temp file + rename), after the whole
 analysis has finished, so a failed or interrupted run never leaves a partial
@@ -12,6 +12,7 @@ import numpy as np
 
 from .error_classes import CLASS_LABELS
 from .exr import write_exr
+from .html_report import write_html_report
 from .metrics_json import write_metrics_json
 from .previews import save_error_class_png, save_heatmap_png, save_image_png
 
@@ -34,7 +35,9 @@ def write_report(analysis, out_dir, *, source, options):
     written = [out / EXR_NAME, out / METRICS_NAME]
     write_exr(written[0], layers, metadata)
     write_metrics_json(written[1], document)
-    written += _previews(out, layers)
+    previews = _previews(out, layers)
+    written += previews
+    written.append(write_html_report(out, document, previews))
     return written
 
 

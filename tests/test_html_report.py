@@ -1,0 +1,222 @@
+"""index.html: each result's previews and metrics, escaped data, and a page that renders in headless Chromium."""
+
+import shutil
+from dataclasses import replace
+from html.parser import HTMLParser
+from urllib.parse import quote
+
+import numpy as np
+import pytest
+
+from hybrid.html_report import HTML_NAME, format_metric, group_previews, write_html_report
+from hybrid.previews import save_image_png
+
+CHROMIUM = shutil.which("chromium") or shutil.which("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+PAGE_TAGS = {
+    "html", "head", "meta", "link", "title", "style", "body", "header", "main", "div", "h1", "h2", "h3",
+    "dl", "dt", "dd", "p", "code", "a", "table", "thead", "tbody", "tr", "th", "td", "section", "figure",
+    "img", "figcaption",
+}  # fmt: skip
+
+
+class _Page(HTMLParser):
+    """The tags, attributes and images of a page, each image under the result section it is in."""
+
+    def __init__(self, text):
+        super().__init__()
+        self.tags, self.attributes, self.images = set(), set(), {}
+        self.section = self.heading = None
+        self.in_heading = False
+        self.feed(text)
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        self.tags.add(tag)
+        self.attributes |= set(attrs)
+        if tag == "section":
+            self.section = attrs.get("id")
+        elif tag == "h3":
+            self.in_heading = True
+        elif tag == "img":
+            self.images.setdefault(self.heading if self.section else None, []).append(attrs)
+
+    def handle_endtag(self, tag):
+        if tag == "section":
+            self.section = self.heading = None
+        elif tag == "h3":
+            self.in_heading = False
+
+    def handle_data(self, data):
+        if self.in_heading:
+            self.heading = data
+
+    def sources(self, result):
+        return [image["src"] for image in self.images.get(result, [])]
+
+
+def _result(metrics, options=None):
+    return {"options": options or {}, "metrics": metrics, "time_ms": {"wall": 1.5, "gpu": None, "source": "wall"}}
+
+
+def _document(results, scene="tiny"):
+    versions = {"hybrid": "0", "gl_renderer": "llvmpipe (test)"}
+    return {"scene": scene, "resolution": [6, 4], "seed": 7, "versions": versions, "results": results}
+
+
+def _pngs(folder, names):
+    for name in names:
+        save_image_png(folder / name, np.zeros((4, 6, 3)))
+    return [folder / name for name in names]
+
+
+def _write(folder, document, names):
+    return _Page(write_html_report(folder, document, _pngs(folder, names)).read_text(encoding="utf-8"))
+
+
+def test_previews_are_grouped_by_the_result_they_show():
+    results = ["gbuffer", "truth:sun", "shadow_map:sun", "shadow_map:lamp", "ssao", "truth.ao", "truth.ao.cosine"]
+    names = [
+        "shadow_map.png", "shadow_map-sun.error_class.png", "shadow_map-sun.d.png", "shadow_map-lamp.d.png",
+        "truth.png", "ssao.png", "truth.ao.png", "truth.ao.cosine.png", "stray.png",
+    ]  # fmt: skip
+    groups, unmatched = group_previews(results, names)
+    assert groups["shadow_map:sun"] == {
+        "image": "shadow_map.png",
+        "error_class": "shadow_map-sun.error_class.png",
+        "d": "shadow_map-sun.d.png",
+    }
+    assert groups["shadow_map:lamp"] == {"image": "shadow_map.png", "d": "shadow_map-lamp.d.png"}
+    assert groups["truth:sun"] == {"image": "truth.png"}
+    assert groups["ssao"] == {"image": "ssao.png"}
+    assert groups["truth.ao"] == {"image": "truth.ao.png"}
+    assert groups["truth.ao.cosine"] == {"image": "truth.ao.cosine.png"}
+    assert groups["gbuffer"] == {}
+    assert unmatched == ["stray.png"]
+
+
+def test_each_result_shows_its_image_the_truth_and_its_maps(tmp_path):
+    results = {
+        "truth:sun": _result({"rays": 24}),
+        "shadow_map:sun": _result({"misclassified": 0.25, "d_median": 1.23456}, {"size": 256}),
+        "truth.ao.cosine": _result({"rays": 99}),
+        "ssao": _result({"mae": 0.1}, {"truth": "truth.ao.cosine"}),
+    }
+    names = ["shadow_map.png", "shadow_map-sun.error_class.png", "shadow_map-sun.d.png", "truth.png",
+             "ssao.png", "truth.ao.cosine.png", "extra.png"]  # fmt: skip
+    page = _write(tmp_path, _document(results), names)
+    assert page.sources("shadow_map:sun") == [
+        "shadow_map.png", "truth.png", "shadow_map-sun.error_class.png", "shadow_map-sun.d.png"
+    ]
+    assert page.sources("ssao") == ["ssao.png", "truth.ao.cosine.png"]
+    assert page.sources("truth:sun") == ["truth.png"]
+    assert page.sources(None) == ["extra.png"]  # under "Other previews"
+    for images in page.images.values():
+        for image in images:
+            assert image["alt"] and image["width"] == "6" and image["height"] == "4"
+
+
+def test_metrics_are_formatted_fractions_as_percent_d_to_three_digits():
+    assert format_metric("edge_aliasing", 0.012345) == "1.23 %"
+    assert format_metric("unresolved_fraction", 0.5) == "50.00 %"
+    assert format_metric("d_median", 1.23456) == "1.23"
+    assert format_metric("d_p95", 0.000123456) == "0.000123"
+    assert format_metric("d_p95", None) == "—"
+    assert format_metric("d_p95", float("inf")) == "∞"
+    assert format_metric("receivers", 5174) == "5,174"
+    assert format_metric("meshes_not_closed", []) == "none"
+    assert format_metric("mode_used", "zpass") == "zpass"
+
+
+def test_data_is_escaped_in_text_attributes_and_links(tmp_path):
+    hostile = '<script>alert("x")</script>&"\'#?'
+    key = '<b onmouseover="x">&\'#?:sun'  # a file name too, so no "/"
+    results = {key: _result({hostile: 0.5}, {hostile: hostile}) | {"time_ms": {"wall": 1.0, "source": hostile}}}
+    document = _document(results, scene=hostile)
+    document["versions"]["gl_renderer"] = hostile
+    stem = key.replace(":", "-")
+    page = _write(tmp_path, document, [f"{stem}.d.png"])
+    text = (tmp_path / HTML_NAME).read_text(encoding="utf-8")
+    assert "<script" not in text
+    assert "&lt;script&gt;alert(&quot;x&quot;)&lt;/script&gt;" in text
+    assert page.tags <= PAGE_TAGS
+    assert not any(name.startswith("on") for name in page.attributes)
+    assert page.sources(key) == [quote(f"{stem}.d.png", safe="")]
+
+
+def test_no_pareto_section_without_a_sweep(tmp_path):
+    _write(tmp_path, _document({"shadow_map:sun": _result({"mae": 0.1})}), ["shadow_map.png"])
+    assert "Accuracy vs time" not in (tmp_path / HTML_NAME).read_text(encoding="utf-8")
+
+
+def test_pareto_charts_svgs_and_csv_are_shown_where_a_sweep_wrote_them(tmp_path):
+    (tmp_path / "pareto.csv").write_text("result,size,error,wall_ms\n")
+    (tmp_path / "pareto_mae.svg").write_text("<svg/>")
+    page = _write(tmp_path, _document({"shadow_map:sun": _result({"mae": 0.1})}), ["pareto_mae.png", "pareto_edge_aliasing.png"])
+    text = (tmp_path / HTML_NAME).read_text(encoding="utf-8")
+    assert "Accuracy vs time" in text and 'href="pareto.csv"' in text and 'href="pareto_mae.svg"' in text
+    assert [image["src"] for image in page.images[None]] == ["pareto_edge_aliasing.png", "pareto_mae.png"]
+
+
+@pytest.fixture(scope="module")
+def report(gl_ctx, tmp_path_factory):
+    """A real report of sphere-over-plane at 96x72: (folder, files written)."""
+    from hybrid.analysis import analyze, select_techniques
+    from hybrid.builtin_scenes import builtin_scene
+    from hybrid.report import write_report
+
+    scene = replace(builtin_scene("sphere-over-plane").with_resolution(96, 72), techniques=("shadow_map",))
+    analysis = analyze(scene, select_techniques(scene, {"shadow_map": {"size": 256}}), repeats=0)
+    out = tmp_path_factory.mktemp("report")
+    return out, write_report(analysis, out, source="sphere-over-plane", options={})
+
+
+@pytest.mark.gl
+def test_write_report_writes_an_index_showing_every_preview(report):
+    out, written = report
+    assert out / HTML_NAME in written
+    page = _Page((out / HTML_NAME).read_text(encoding="utf-8"))
+    shown = {image["src"] for images in page.images.values() for image in images}
+    assert shown == {path.name for path in out.glob("*.png")}
+    assert page.sources("shadow_map:sun") == [
+        "shadow_map.png", "truth.png", "shadow_map-sun.error_class.png", "shadow_map-sun.d.png"
+    ]
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium binary (Debian: apt-get install chromium; .ci/run does)")
+def test_the_page_renders_in_headless_chromium_with_every_image_and_no_console_error(report, tmp_path):
+    from playwright.sync_api import sync_playwright
+
+    out, _ = report
+    problems, requests = [], []
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, timeout=60_000)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page.on("console", lambda message: message.type == "error" and problems.append(message.text))
+            page.on("pageerror", lambda error: problems.append(str(error)))
+            page.on("requestfailed", lambda request: problems.append(f"failed: {request.url}"))
+            page.on("request", lambda request: requests.append(request.url))
+            page.goto((out / HTML_NAME).as_uri(), wait_until="load")
+            heading = page.inner_text("h1")
+            images = page.eval_on_selector_all(
+                "img", "all => all.map(i => [i.getAttribute('src'), i.complete && i.naturalWidth > 0])"
+            )
+            height = page.evaluate("document.body.scrollHeight")
+        finally:
+            browser.close()
+    assert "sphere-over-plane" in heading
+    assert height > 500
+    assert {src for src, _ in images} == {path.name for path in out.glob("*.png")}
+    assert [src for src, loaded in images if not loaded] == []
+    assert problems == []
+    assert all(url.startswith("file://") for url in requests), requests
