@@ -84,11 +84,32 @@ def _long_field():
     }
 
 
+def _corner_room():
+    """Ambient occlusion's cases: creases, a resting sphere, thin slats, an overhang, edges over empty space."""
+    meshes = [
+        _box("floor", [7.0, 0.2, 6.0], [0.5, -0.1, 0.0]),  # ends in mid-air at x = 4 and z = 3
+        _box("back-wall", [7.0, 3.5, 0.2], [0.5, 1.75, -3.1]),
+        _box("left-wall", [0.2, 3.5, 6.0], [-3.1, 1.75, 0.0]),
+        _box("shelf", [1.8, 0.08, 0.45], [1.6, 1.5, -2.775]),  # an overhang on the back wall
+        _sphere("ball", 0.6, [-1.4, 0.6, -0.9], subdivisions=4),  # resting on the floor
+        _box("block", [0.8, 1.6, 0.8], [3.1, 0.8, 0.4]),  # near the floor's edge: empty space behind
+    ]
+    for i in range(8):  # a screen of thin slats, gaps narrower than the AO radius
+        meshes.append(_box(f"slat{i}", [0.05, 1.3, 0.4], [0.3 + 0.15 * i, 0.65, -1.6]))
+    return {
+        "name": "corner-room",
+        "camera": {"eye": [3.9, 2.5, 5.4], "target": [-0.4, 0.5, -1.5], "fov": 50, "resolution": [512, 384], "near": 0.1, "far": 40},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [-0.4, -1.0, -0.3]}],
+    }
+
+
 BUILTIN_SCENES = {
     "pillars": ("ground, boxes and spheres under a directional sun (the default)", _pillars),
     "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
     "spot-room": ("a spot light in a room with a table, a ball and a column", _spot_room),
     "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
+    "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
 }
 
 

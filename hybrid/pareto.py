@@ -30,13 +30,17 @@ def fronts(records, metric):
     """{result key: (all records of it, the front's records)} for one error metric; records lacking it are left out."""
     grouped = {}
     for record in records:
-        if metric in record["metrics"] and record["metrics"][metric] is not None:
+        if _is_number(record["metrics"].get(metric)):  # None (inf) and "unresolved" have no place on a chart
             grouped.setdefault(record["result"], []).append(record)
     out = {}
     for key, group in grouped.items():
         front = pareto_front([r["metrics"][metric] for r in group], [r["time_ms"]["wall"] for r in group])
         out[key] = (group, [group[i] for i in front])
     return out
+
+
+def _is_number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def write_front_files(out_dir, records, metrics):

@@ -14,15 +14,21 @@ visibility
     Binary hard-shadow truth for directional and point lights.
 primary
     Closest hits of camera rays, to validate the raster G-buffer.
+ambient_occlusion
+    Hemisphere-sampled ambient occlusion with per-point standard errors.
 """
 
+from .ambient_occlusion import AOEstimate, adaptive_ambient_occlusion, ambient_occlusion
 from .embree_scene import TraceScene, embree_rays
 from .primary import primary_hits
 from .ray_offset import offset_ray_origin
 from .visibility import directional_visibility, point_visibility
 
 __all__ = [
+    "AOEstimate",
     "TraceScene",
+    "adaptive_ambient_occlusion",
+    "ambient_occlusion",
     "directional_visibility",
     "embree_rays",
     "offset_ray_origin",

@@ -27,3 +27,15 @@ def test_equal_time_keeps_only_the_more_accurate():
 def test_single_and_empty_inputs():
     assert pareto_front([0.4], [3.0]) == [0]
     assert pareto_front([], []) == []
+
+
+def test_unresolved_and_masked_errors_are_left_off_the_front():
+    from hybrid.pareto import fronts
+
+    records = [
+        {"result": "ssao", "metrics": {"mae": 0.1}, "time_ms": {"wall": 1.0}, "options": {}},
+        {"result": "ssao", "metrics": {"mae": "unresolved"}, "time_ms": {"wall": 0.5}, "options": {}},
+        {"result": "ssao", "metrics": {"mae": None}, "time_ms": {"wall": 0.2}, "options": {}},
+    ]
+    group, front = fronts(records, "mae")["ssao"]
+    assert len(group) == 1 and front[0]["metrics"]["mae"] == 0.1

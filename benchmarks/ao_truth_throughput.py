@@ -1,0 +1,127 @@
+"""Throughput of the AO truth against raw Embree OCCLUDED queries on the same rays.
+
+The rays are those of ``reference.ambient_occlusion`` for every G-buffer
+point of the built-in scene ``corner-room``: ``--samples`` per point, over
+the hemisphere of the point's normal, each an occlusion query of length r
+(``--falloff none``) or of a random length (``linear``, ``quadratic``).
+Three ways of tracing them are timed side by side, interleaved (so machine
+noise hits all of them), after one warm-up each:
+
+- ``truth``: ``reference.ambient_occlusion(scene, points, normals, ...)``,
+  the full truth: the Waechter & Binder offset, the shifted point set, the
+  directions and lengths built per chunk, the threaded Embree queries and
+  the per-point counts and standard errors;
+- ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
+  the same rays prepared up front as float32 arrays: Embree alone, on one
+  thread. This is the baseline of the ratio (as in truth_throughput.py);
+- ``raw run, threaded``: the prepared rays in chunks on a pool of the same
+  thread count: what Embree alone does with every core busy.
+
+Goal: ratio (truth / raw run) >= 0.9. The AO of ``truth`` and of
+``raw run`` must be identical, or the script exits non-zero.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from hybrid.builtin_scenes import builtin_scene
+from hybrid.frame import Frame
+from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from reference import TraceScene, ambient_occlusion
+from reference.ambient_occlusion import FALLOFFS, _Sampler
+
+SCENE = "corner-room"
+RADIUS = 1.0
+
+
+def parse_resolution(text):
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"resolution must look like 640x480, got {text!r}") from None
+    if width < 1 or height < 1:
+        raise argparse.ArgumentTypeError(f"resolution must be positive, got {text!r}")
+    return width, height
+
+
+def prepared_rays(trace, points, normals, samples, falloff, seed):
+    """The truth's rays as Embree traces them: float32 origins, directions and tfar, point-major."""
+    sampler = _Sampler(trace, points, normals, RADIUS, "uniform", falloff, "sobol", seed, samples)
+    every = np.arange(len(points))
+    directions = sampler._directions(every, slice(0, samples)).reshape(-1, 3)
+    lengths = np.ascontiguousarray(sampler._lengths(every, slice(0, samples)).reshape(-1))
+    origins = np.repeat(sampler.origins, samples, axis=0)
+    return origins, np.ascontiguousarray(directions), lengths
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--resolution", type=parse_resolution, default=(512, 384), help="WxH of the G-buffer (default 512x384)")
+    parser.add_argument("--samples", type=int, default=64, help="rays per point (default 64)")
+    parser.add_argument("--falloff", choices=FALLOFFS, default="none", help="falloff of the definition (default none)")
+    parser.add_argument("--repeats", type=int, default=5, help="timed runs of each method; the median is reported (default 5)")
+    parser.add_argument("--threads", type=int, default=None, help="worker threads (default os.cpu_count())")
+    args = parser.parse_args(argv)
+    if args.repeats < 1 or args.samples < 1:
+        parser.error("--repeats and --samples must be at least 1")
+
+    scene = builtin_scene(SCENE).with_resolution(*args.resolution)
+    trace = TraceScene(*scene.triangles(), threads=args.threads)
+    gbuf = GBufferPass().execute(Frame(scene), {})
+    points, normals = gbuf[POSITION][gbuf[COVERAGE]], gbuf[NORMAL][gbuf[COVERAGE]]
+    seed = 0
+    origins, directions, tfar = prepared_rays(trace, points, normals, args.samples, args.falloff, seed)
+    n_rays = len(origins)
+    embree = trace._scene
+
+    def raw_threaded():
+        bounds = np.linspace(0, n_rays, 4 * trace.threads + 1).astype(int)
+        slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+        with ThreadPoolExecutor(trace.threads) as pool:
+            return np.concatenate(list(pool.map(lambda s: embree.run(origins[s], directions[s], dists=tfar[s], query="OCCLUDED"), slices)))
+
+    methods = {
+        "truth (ambient_occlusion)": lambda: ambient_occlusion(
+            trace, points, normals, radius=RADIUS, samples=args.samples, falloff=args.falloff, seed=seed
+        ),
+        "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=tfar, query="OCCLUDED"),
+        "raw run, threaded": raw_threaded,
+    }
+    times = {name: [] for name in methods}
+    results = {name: fn() for name, fn in methods.items()}  # warm-up
+    for _ in range(args.repeats):
+        for name, fn in methods.items():
+            start = time.perf_counter()
+            fn()
+            times[name].append((time.perf_counter() - start) * 1e3)
+
+    open_rays = (results["raw run (1 call, 1 thread)"] != 0).reshape(len(points), args.samples)
+    raw_ao = open_rays.sum(axis=1) / args.samples
+    same = np.array_equal(results["truth (ambient_occlusion)"].ao, raw_ao)
+    same = same and np.array_equal(results["raw run, threaded"], results["raw run (1 call, 1 thread)"])
+
+    print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {len(points)} points x {args.samples} "
+          f"AO rays (uniform, falloff {args.falloff}, r = {RADIUS:g}) = {n_rays} rays")
+    print(f"os.cpu_count() = {os.cpu_count()}, threads used = {trace.threads}, repeats = {args.repeats} (median)")
+    base = statistics.median(times["raw run (1 call, 1 thread)"])
+    print(f"{'method':<30}{'rays':>10}{'median ms':>11}{'Mrays/s':>9}{'ratio':>7}")
+    for name in methods:
+        ms = statistics.median(times[name])
+        print(f"{name:<30}{n_rays:>10}{ms:>11.1f}{n_rays / ms / 1e3:>9.2f}{base / ms:>7.2f}")
+    truth_ms = statistics.median(times["truth (ambient_occlusion)"])
+    print(f"ratio truth / raw run = {base / truth_ms:.2f} (goal >= 0.9); "
+          f"truth / raw run threaded = {statistics.median(times['raw run, threaded']) / truth_ms:.2f}")
+    print(f"AO identical (truth == raw run): {'yes' if same else 'NO'} (mean AO {raw_ao.mean():.4f})")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,208 @@
+"""Ray-traced AO truth (reference.ambient_occlusion) against closed forms, and its error bars.
+
+Every expected value is a closed form for an idealised scene built from
+closed boxes and a fine icosphere:
+
+- an open plane is fully open (AO = 1) under both weightings;
+- a point at the foot of a tall, wide wall sees half the hemisphere (both
+  weightings: the wall's plane contains the normal);
+- under a sphere of radius R whose centre c is at distance D from p, fully
+  above the horizon, r = inf: the sphere covers the solid angle
+  2 pi (1 - sqrt(1 - (R/D)^2)), so uniform AO = sqrt(1 - (R/D)^2); its
+  projected solid angle is pi R^2 (c - p)_y / D^3, so cosine AO =
+  1 - R^2 (c - p)_y / D^3;
+- under an infinite ceiling at height h with radius r >= h, the ray at
+  cos(theta) = z hits at t = h / z, so (z uniform for the uniform weighting,
+  z^2 uniform for the cosine one) AO = h/r (uniform, no falloff),
+  (h/r)^2 (cosine), 1 - (1 - h/r)^2 (uniform, quadratic falloff) and
+  h/r + (h/r) ln(r/h) (uniform, linear falloff).
+
+"Within 3 standard errors" uses the estimate's own standard error, as the
+comparisons of the AO techniques do; failures print both values.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+from reference import TraceScene, adaptive_ambient_occlusion, ambient_occlusion
+
+UP = np.array([0.0, 1.0, 0.0])
+HUGE = 1000.0
+SEQUENCES = ("sobol", "stratified")
+WEIGHTINGS = ("uniform", "cosine")
+
+
+def _box(low, high):
+    mesh = trimesh.creation.box(bounds=[low, high])
+    return mesh.vertices, mesh.faces
+
+
+def _sphere(centre, radius, subdivisions=5):
+    mesh = trimesh.creation.icosphere(subdivisions=subdivisions, radius=radius)
+    return mesh.vertices + centre, mesh.faces
+
+
+def _scene(*meshes):
+    vertices, faces, offset = [], [], 0
+    for v, f in meshes:
+        vertices.append(v)
+        faces.append(f + offset)
+        offset += len(v)
+    return TraceScene(np.concatenate(vertices), np.concatenate(faces))
+
+
+def _floor():
+    """A slab whose top face is the plane y = 0, far wider than any ray here reaches sideways."""
+    return _box([-HUGE, -1.0, -HUGE], [HUGE, 0.0, HUGE])
+
+
+def _up(n):
+    return np.tile(UP, (n, 1))
+
+
+def _assert_within_3_stderr(estimate, expected, what):
+    z = (estimate.ao - expected) / estimate.stderr
+    assert np.all(np.abs(z) <= 3.0), f"{what}: estimate {estimate.ao}, expected {expected}, stderr {estimate.stderr}"
+
+
+# -- closed forms ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("weighting", WEIGHTINGS)
+def test_open_plane_is_fully_open(weighting):
+    points = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, -7.0], [-20.0, 0.0, 15.0]])
+    estimate = ambient_occlusion(_scene(_floor()), points, _up(3), samples=1024, weighting=weighting)
+    np.testing.assert_array_equal(estimate.ao, 1.0)
+    np.testing.assert_array_equal(estimate.stderr, 0.0)
+
+
+@pytest.mark.parametrize("weighting", WEIGHTINGS)
+def test_foot_of_a_tall_wall_is_half_open(weighting):
+    wall = _box([0.0, -1.0, -HUGE], [1.0, HUGE, HUGE])  # its face x = 0 stands on the floor
+    points = np.array([[-1e-4, 0.0, 0.0], [-1e-3, 0.0, 4.0]])
+    estimate = ambient_occlusion(_scene(_floor(), wall), points, _up(2), samples=4096, weighting=weighting)
+    _assert_within_3_stderr(estimate, 0.5, f"foot of a wall, {weighting}")
+
+
+SPHERE_CENTRE = np.array([0.0, 3.0, 0.0])
+SPHERE_RADIUS = 1.0
+UNDER_SPHERE = np.array([[0.0, 0.0, 0.0], [0.7, 0.0, 0.2], [-1.2, 0.0, 0.9], [2.0, 0.0, -1.5]])
+
+
+def _under_sphere(weighting, sequence):
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS))
+    points = UNDER_SPHERE
+    return ambient_occlusion(scene, points, _up(len(points)), samples=16384, weighting=weighting, sequence=sequence)
+
+
+@pytest.mark.parametrize("sequence", SEQUENCES)
+def test_uniform_ao_under_a_sphere_is_one_minus_its_solid_angle_fraction(sequence):
+    distance = np.linalg.norm(SPHERE_CENTRE - UNDER_SPHERE, axis=1)
+    expected = np.sqrt(1.0 - (SPHERE_RADIUS / distance) ** 2)
+    _assert_within_3_stderr(_under_sphere("uniform", sequence), expected, f"uniform under a sphere, {sequence}")
+
+
+@pytest.mark.parametrize("sequence", SEQUENCES)
+def test_cosine_ao_under_a_sphere_is_one_minus_its_projected_solid_angle(sequence):
+    offset = SPHERE_CENTRE - UNDER_SPHERE
+    distance = np.linalg.norm(offset, axis=1)
+    expected = 1.0 - SPHERE_RADIUS**2 * offset[:, 1] / distance**3
+    _assert_within_3_stderr(_under_sphere("cosine", sequence), expected, f"cosine under a sphere, {sequence}")
+
+
+CEILING_HEIGHT, AO_RADIUS = 0.5, 1.0
+CEILING_CASES = {  # (weighting, falloff): AO under the ceiling, with q = h / r
+    ("uniform", "none"): lambda q: q,
+    ("cosine", "none"): lambda q: q**2,
+    ("uniform", "quadratic"): lambda q: 1.0 - (1.0 - q) ** 2,
+    ("uniform", "linear"): lambda q: q + q * math.log(1.0 / q),
+}
+
+
+@pytest.mark.parametrize("weighting, falloff", CEILING_CASES)
+def test_radius_and_falloff_under_a_ceiling_match_the_closed_form(weighting, falloff):
+    ceiling = _box([-HUGE, CEILING_HEIGHT, -HUGE], [HUGE, CEILING_HEIGHT + 1.0, HUGE])
+    points = np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 2.0]])
+    estimate = ambient_occlusion(
+        _scene(_floor(), ceiling), points, _up(2), samples=4096, radius=AO_RADIUS, weighting=weighting, falloff=falloff
+    )
+    expected = CEILING_CASES[weighting, falloff](CEILING_HEIGHT / AO_RADIUS)
+    _assert_within_3_stderr(estimate, expected, f"ceiling, {weighting}, falloff {falloff}")
+
+
+# -- standard error and reproducibility ----------------------------------------
+
+
+def _partly_occluded_points(n=64):
+    """Floor points under the sphere, AO between about 0.75 and 0.95: neither open nor closed."""
+    rng = np.random.default_rng(1)
+    xz = rng.uniform(-1.5, 1.5, size=(n, 2))
+    return np.column_stack([xz[:, 0], np.zeros(n), xz[:, 1]])
+
+
+@pytest.mark.parametrize("sequence", SEQUENCES)
+def test_standard_error_halves_when_the_samples_quadruple(sequence):
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
+    points = _partly_occluded_points()
+    few, many = (ambient_occlusion(scene, points, _up(len(points)), samples=n, sequence=sequence) for n in (256, 1024))
+    ratio = many.stderr.mean() / few.stderr.mean()
+    assert ratio == pytest.approx(0.5, rel=0.1), f"stderr {few.stderr.mean():.5f} -> {many.stderr.mean():.5f}"
+
+
+def test_the_same_seed_gives_bit_identical_estimates_whatever_the_threads():
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
+    points = _partly_occluded_points(200)
+    runs = [ambient_occlusion(scene, points, _up(200), samples=64, seed=7, threads=t) for t in (1, 2, 2)]
+    for run in runs[1:]:
+        np.testing.assert_array_equal(run.ao, runs[0].ao)
+        np.testing.assert_array_equal(run.stderr, runs[0].stderr)
+    other = ambient_occlusion(scene, points, _up(200), samples=64, seed=8)
+    assert not np.array_equal(other.ao, runs[0].ao)
+
+
+# -- adaptive sampling -----------------------------------------------------------
+
+
+def test_adaptive_sampling_stops_each_point_at_the_tolerance_or_the_maximum():
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
+    points = np.concatenate([_partly_occluded_points(100), [[40.0, 0.0, 40.0]]])  # the last one is open
+    estimate = adaptive_ambient_occlusion(scene, points, _up(len(points)), tolerance=0.02, max_samples=512)
+    done = (estimate.stderr <= 0.02) | (estimate.samples == 512)
+    assert done.all()
+    assert estimate.samples[-1] < estimate.samples[:-1].min(), "an open point needs fewer rays"
+
+
+def test_adaptive_sampling_run_to_the_maximum_is_the_fixed_count_estimate():
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
+    points = _partly_occluded_points(50)
+    fixed = ambient_occlusion(scene, points, _up(50), samples=256, seed=3)
+    adaptive = adaptive_ambient_occlusion(scene, points, _up(50), tolerance=1e-9, max_samples=256, batch=64, seed=3)
+    np.testing.assert_array_equal(adaptive.samples, 256)
+    np.testing.assert_array_equal(adaptive.ao, fixed.ao)
+
+
+# -- input checks -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "options, named",
+    [
+        ({"weighting": "cos"}, "weighting"),
+        ({"falloff": "cubic"}, "falloff"),
+        ({"falloff": "linear"}, "finite radius"),
+        ({"radius": 0.0}, "radius"),
+        ({"samples": 0}, "samples"),
+        ({"sequence": "halton"}, "sequence"),
+    ],
+)
+def test_bad_options_are_refused_by_name(options, named):
+    with pytest.raises(ValueError, match=named):
+        ambient_occlusion(_scene(_floor()), np.zeros((1, 3)), _up(1), **options)
+
+
+def test_zero_normals_are_refused():
+    with pytest.raises(ValueError, match="normals"):
+        ambient_occlusion(_scene(_floor()), np.zeros((1, 3)), np.zeros((1, 3)))

@@ -1,0 +1,202 @@
+"""SSAO, HBAO and GTAO against their matched ray-traced truths, and the AO comparison itself.
+
+The GL tests run the three techniques on tiny images (96 x 72) of the
+built-in scene corner-room and of an open plane; the comparison's pieces
+(definitions, the halo region, the unresolved rule, the noise tile, the SSAO
+kernel) are checked without GL.
+"""
+
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from hybrid.ambient_occlusion import (
+    CLASSIC_TRUTH,
+    UNRESOLVED,
+    AOTruthPass,
+    Definition,
+    HaloRegionPass,
+    error_summary,
+)
+from hybrid.analysis import analyze, build_graph, select_techniques
+from hybrid.builtin_scenes import builtin_scene
+from hybrid.scene_file import scene_from_dict
+from hybrid.screen_space_ao import NOISE_SIZE, noise_tile
+from hybrid.technique import TECHNIQUES, Settings
+from hybrid.techniques.ssao import SSAOOptions, kernel
+
+AO_TECHNIQUES = ("ssao", "hbao", "gtao")
+SMALL = (96, 72)
+# Each technique's own truth, by its definition.
+OWN_TRUTH = {"ssao": "truth.ao.uniform-quadratic", "hbao": "truth.ao.uniform-quadratic", "gtao": "truth.ao.cosine"}
+COMPARISON_METRICS = (
+    "mae", "rmse", "mean_error", "mae_halo", "rmse_halo", "mae_interior", "rmse_interior",
+    "mae_classic", "rmse_classic", "definitional_bias_mae", "definitional_bias_rmse",
+    "definitional_bias_mean_error", "ssim", "flip", "halo_fraction", "unresolved_fraction", "truth_stderr_rms",
+)  # fmt: skip
+
+
+def _ao_only(scene, seed=0, **overrides):
+    scene = replace(scene, techniques=AO_TECHNIQUES)
+    return analyze(scene, select_techniques(scene, overrides), seed=seed, repeats=0)
+
+
+@pytest.fixture(scope="module")
+def corner_room(gl_ctx):
+    return _ao_only(builtin_scene("corner-room").with_resolution(*SMALL))
+
+
+@pytest.fixture(scope="module")
+def open_plane(gl_ctx):
+    scene = scene_from_dict(
+        {
+            "name": "open-plane",
+            "camera": {"eye": [0, 3, 6], "target": [0, 0, -2], "fov": 60, "resolution": list(SMALL)},
+            "mesh": [{"shape": "box", "size": [40, 0.2, 40], "translate": [0, -0.1, 0]}],
+            "light": [{"name": "sun", "type": "directional", "direction": [0, -1, 0]}],
+        },
+        source="test",
+    )
+    return _ao_only(scene)
+
+
+# -- the techniques -------------------------------------------------------------
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("technique", AO_TECHNIQUES)
+def test_an_open_plane_stays_open(open_plane, technique):
+    covered = open_plane.layers["gbuffer.coverage"] > 0.5
+    ao = open_plane.layers[f"{technique}.ao"][covered]
+    assert ao.mean() >= 0.995 and ao.min() >= 0.97, f"{technique}: mean {ao.mean():.4f}, min {ao.min():.4f}"
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("technique", AO_TECHNIQUES)
+def test_each_technique_is_clearly_closer_to_its_own_truth_than_no_occlusion_is(corner_room, technique):
+    metrics = corner_room.document["results"][technique]["metrics"]
+    truth = corner_room.layers[f"{OWN_TRUTH[technique]}.ao"]
+    covered = corner_room.layers["gbuffer.coverage"] > 0.5
+    no_occlusion = np.abs(1.0 - truth[covered]).mean()
+    assert isinstance(metrics["mae"], float) and metrics["mae"] < 0.65 * no_occlusion, (metrics["mae"], no_occlusion)
+    assert isinstance(metrics["rmse"], float) and metrics["rmse"] < 0.15
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("technique", AO_TECHNIQUES)
+def test_comparison_reports_estimator_error_definitional_bias_and_halos_apart(corner_room, technique):
+    result = corner_room.document["results"][technique]
+    missing = [name for name in COMPARISON_METRICS if name not in result["metrics"]]
+    assert not missing, missing
+    assert result["options"]["truth"] == OWN_TRUTH[technique]
+    assert 0.0 < result["metrics"]["halo_fraction"] < 1.0
+    assert result["time_ms"]["wall"] > 0.0
+
+
+@pytest.mark.gl
+def test_report_layers_are_named_as_in_the_design_finite_and_at_the_resolution(corner_room):
+    names = [f"{t}.{what}" for t in AO_TECHNIQUES for what in ("ao", "error", "unresolved", "image")]
+    names += [f"{CLASSIC_TRUTH}.{what}" for what in ("ao", "stderr", "samples", "image")]
+    names += ["truth.ao.uniform-quadratic.ao", "truth.ao.cosine.ao", "ao.halo_region"]
+    for name in names:
+        layer = corner_room.layers[name]
+        assert layer.shape[:2] == SMALL[::-1] and layer.dtype == np.float32, name
+        assert np.isfinite(layer).all(), name
+    truth, stderr = corner_room.layers["truth.ao.ao"], corner_room.layers["truth.ao.stderr"]
+    assert truth.min() >= 0.0 and truth.max() <= 1.0 and stderr.max() <= 0.5
+
+
+@pytest.mark.gl
+def test_truth_of_a_definition_is_traced_once_for_the_techniques_sharing_it(corner_room):
+    results = corner_room.document["results"]
+    for name in (CLASSIC_TRUTH, "truth.ao.uniform-quadratic", "truth.ao.cosine"):
+        assert results[name]["metrics"]["rays"] > 0, name
+    assert "truth.ao.uniform-linear" not in results
+
+
+@pytest.mark.gl
+def test_the_same_seed_reproduces_every_ao_layer_bit_for_bit(gl_ctx):
+    scene = builtin_scene("corner-room").with_resolution(48, 36)
+    first, second, other = (_ao_only(scene, seed=s) for s in (5, 5, 6))
+    for name, layer in first.layers.items():
+        np.testing.assert_array_equal(layer, second.layers[name], err_msg=name)
+    assert not np.array_equal(first.layers["truth.ao.ao"], other.layers["truth.ao.ao"])
+    assert not np.array_equal(first.layers["ssao.ao"], other.layers["ssao.ao"])
+
+
+@pytest.mark.gl
+def test_the_classic_sphere_kernel_leaves_a_plane_open_after_its_factor_two(gl_ctx):
+    scene = scene_from_dict(
+        {
+            "name": "plane-from-above",
+            "camera": {"eye": [0, 5, 0.5], "target": [0, 0, 0], "fov": 40, "resolution": [48, 36]},
+            "mesh": [{"shape": "box", "size": [40, 0.2, 40], "translate": [0, -0.1, 0]}],
+            "light": [{"name": "sun", "type": "directional", "direction": [0, -1, 0]}],
+        },
+        source="test",
+    )
+    analysis = _ao_only(scene, ssao={"kernel": "sphere"})
+    np.testing.assert_allclose(analysis.layers["ssao.ao"], 1.0)
+
+
+# -- the comparison's pieces, without GL -------------------------------------------
+
+
+def test_definitions_name_their_truths():
+    assert Definition().truth == CLASSIC_TRUTH
+    assert Definition("cosine").truth == "truth.ao.cosine"
+    assert Definition("uniform", "quadratic").truth == "truth.ao.uniform-quadratic"
+    assert Definition("uniform", "none", 2.0).truth == "truth.ao.r2"
+    assert Definition("cosine", "linear", 0.5).classic() == Definition("uniform", "none", 0.5)
+
+
+def test_ao_techniques_need_no_light_and_share_truth_passes():
+    scene = replace(builtin_scene("corner-room"), lights=())
+    assert all(TECHNIQUES[name].supports(None) for name in AO_TECHNIQUES)
+    passes, requested = build_graph(scene, {n: TECHNIQUES[n]() for n in AO_TECHNIQUES}, Settings())
+    truth_passes = [p.name for p in passes if isinstance(p, AOTruthPass)]
+    assert sorted(truth_passes) == [CLASSIC_TRUTH, "truth.ao.cosine", "truth.ao.uniform-quadratic"]
+    assert "ssao.ao" in requested and "truth.ao.stderr" in requested
+
+
+def test_halo_region_is_the_far_surface_around_a_nearer_one():
+    depth = np.full((40, 40), 10.0, dtype=np.float32)
+    depth[15:25, 15:25] = 5.0  # a near square, 5 in front of the far plane
+    coverage = np.ones(depth.shape, dtype=bool)
+    camera = SimpleNamespace(height=40, fov_y=60.0)
+    frame = SimpleNamespace(scene=SimpleNamespace(camera=camera))
+    halo = HaloRegionPass(1.0).execute(frame, {"gbuffer.depth": depth, "gbuffer.coverage": coverage})["ao.halo_region"]
+    # r = 1 at depth 10 spans 40 / (2 tan 30 deg) / 10 = 3.46 px.
+    assert not halo[15:25, 15:25].any(), "the near square is not its own halo"
+    assert halo[20, 12] and halo[20, 27] and not halo[20, 10] and not halo[20, 30]
+
+
+def test_an_error_within_the_truths_noise_is_unresolved():
+    truth = np.full(10_000, 0.5)
+    stderr = np.full(10_000, 0.02)
+    noisy = truth + np.random.default_rng(0).normal(0.0, 0.02, truth.shape)
+    mask = np.ones(truth.shape, dtype=bool)
+    assert error_summary(noisy, truth, stderr, mask) == {"mae": UNRESOLVED, "rmse": UNRESOLVED, "mean_error": UNRESOLVED}
+    summary = error_summary(noisy + 0.1, truth, stderr, mask)
+    assert summary["mae"] == pytest.approx(0.1, abs=0.005) and summary["mean_error"] == pytest.approx(0.1, abs=0.001)
+
+
+def test_noise_tile_takes_every_stratum_once_per_channel():
+    tile = noise_tile(0, "ssao")
+    cells = NOISE_SIZE * NOISE_SIZE
+    for channel in range(2):
+        strata = np.sort(np.floor(tile[..., channel].ravel() * cells))
+        np.testing.assert_array_equal(strata, np.arange(cells))
+    assert not np.array_equal(tile, noise_tile(0, "hbao"))
+    np.testing.assert_array_equal(tile, noise_tile(0, "ssao"))
+
+
+@pytest.mark.parametrize("kernel_shape", ("hemisphere", "sphere"))
+def test_ssao_kernel_lies_in_the_unit_ball_on_the_normals_side(kernel_shape):
+    points = kernel(SSAOOptions(samples=32, kernel=kernel_shape), seed=0)
+    assert points.shape == (32, 3)
+    assert np.all(np.linalg.norm(points, axis=1) <= 1.0 + 1e-6)
+    below = np.mean(points[:, 2] < 0.0)
+    assert below == (0.0 if kernel_shape == "hemisphere" else pytest.approx(0.5, abs=0.1))
