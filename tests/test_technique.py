@@ -1,0 +1,31 @@
+"""The technique registry: every option documented in --help, settable, and recorded as run."""
+
+from dataclasses import fields
+
+import pytest
+from typer.testing import CliRunner
+
+from hybrid.cli import app
+from hybrid.technique import parse_setting, registered
+
+
+def test_every_technique_option_is_listed_in_analyze_help():
+    result = CliRunner().invoke(app, ["analyze", "--help"], env={"COLUMNS": "200"})
+    assert result.exit_code == 0
+    text = " ".join(result.output.split())
+    for cls in registered():
+        for f in fields(cls.Options):
+            assert f"{f.name} (default {f.default};" in text and cls.name in text, f"{cls.name}.{f.name}"
+            assert f.metadata.get("help"), f"{cls.name}.{f.name} has no help text"
+
+
+def test_settings_are_typed_like_the_option_default():
+    assert parse_setting("pssm.splits=4") == ("pssm", "splits", 4)
+    assert parse_setting("shadow_map.filter=pcf") == ("shadow_map", "filter", "pcf")
+    assert parse_setting("shadow_map.constant_bias=0.25") == ("shadow_map", "constant_bias", 0.25)
+
+
+@pytest.mark.parametrize("text", ["pssm.splits", "nosuch.size=1", "pssm.nosuch=1", "pssm.splits=four"])
+def test_bad_settings_are_named(text):
+    with pytest.raises(ValueError, match=text.split("=")[0].split(".")[0]):
+        parse_setting(text)
