@@ -15,14 +15,11 @@ def gl_ctx():
 
 
 @pytest.fixture
-def run_scene(gl_ctx):
-    """Analyse a built-in scene at a small resolution: ``run_scene(name, (W, H), shadow_map={...})``."""
-    from hybrid.analysis import analyze, select_techniques
-    from hybrid.builtin_scenes import builtin_scene
+def run_scene(run_techniques):
+    """Analyse a built-in scene at a small resolution with the named techniques only: ``run_scene(name, (W, H), shadow_map={...})``."""
 
-    def run(name, resolution, **overrides):
-        scene = builtin_scene(name).with_resolution(*resolution)
-        return analyze(scene, select_techniques(scene, overrides), repeats=0)
+    def run(name, resolution, **techniques):
+        return run_techniques(name, resolution, techniques)
 
     return run
 
