@@ -31,6 +31,7 @@ import numpy as np
 from hybrid.builtin_scenes import builtin_scene
 from hybrid.frame import Frame
 from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from hybrid.scene_source import parse_resolution
 from reference import TraceScene, adaptive_ambient_occlusion, ambient_occlusion
 
 SCENE = "corner-room"
@@ -38,14 +39,6 @@ RADIUS = 1.0
 SEED = 0
 
 
-def parse_resolution(text):
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"resolution must look like 256x192, got {text!r}") from None
-    if width < 1 or height < 1:
-        raise argparse.ArgumentTypeError(f"resolution must be positive, got {text!r}")
-    return width, height
 
 
 def smallest_fixed_count(trace, points, normals, tolerance, batch, limit):

@@ -35,6 +35,7 @@ import numpy as np
 from hybrid.builtin_scenes import builtin_scene
 from hybrid.frame import Frame
 from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from hybrid.scene_source import parse_resolution
 from reference import TraceScene, ambient_occlusion
 from reference.ambient_occlusion import FALLOFFS, _Sampler
 
@@ -42,14 +43,6 @@ SCENE = "corner-room"
 RADIUS = 1.0
 
 
-def parse_resolution(text):
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"resolution must look like 640x480, got {text!r}") from None
-    if width < 1 or height < 1:
-        raise argparse.ArgumentTypeError(f"resolution must be positive, got {text!r}")
-    return width, height
 
 
 def prepared_rays(trace, points, normals, samples, falloff, seed):

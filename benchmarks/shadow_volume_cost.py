@@ -56,20 +56,13 @@ import numpy as np
 from hybrid.frame import Frame
 from hybrid.gl import renderer_name
 from hybrid.scene_file import scene_from_dict
+from hybrid.scene_source import parse_resolution
 from hybrid.silhouette import edge_adjacency
 from hybrid.techniques.shadow_volume import COUNT_THRESHOLD, DepthPass, build_volume, count_volume, uses_zfail
 
 METHODS = ("silhouette", "naive")
 
 
-def parse_resolution(text):
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"resolution must look like 640x480, got {text!r}") from None
-    if width < 1 or height < 1:
-        raise argparse.ArgumentTypeError(f"resolution must be positive, got {text!r}")
-    return width, height
 
 
 def sphere_scene(subdivisions, resolution):

@@ -5,6 +5,10 @@ from pathlib import Path
 from .errors import HybridError
 
 
+class ResolutionError(HybridError, ValueError):
+    """A --resolution that is not WIDTHxHEIGHT within limits (a ValueError too, so argparse reports it)."""
+
+
 def load_scene(source, resolution=None):
     """The scene ``source`` names (built-in or file); ``resolution`` is "WxH", (W, H) or None."""
     from .builtin_scenes import builtin_scene
@@ -24,9 +28,9 @@ def parse_resolution(text):
     try:
         width, height = (int(v) for v in text.lower().split("x"))
     except ValueError:
-        raise HybridError(f"--resolution {text}: expected WIDTHxHEIGHT, e.g. 640x480") from None
+        raise ResolutionError(f"--resolution {text}: expected WIDTHxHEIGHT, e.g. 640x480") from None
     if width <= 0 or height <= 0:
-        raise HybridError(f"--resolution {text}: width and height must be positive")
+        raise ResolutionError(f"--resolution {text}: width and height must be positive")
     if width > MAX_RESOLUTION or height > MAX_RESOLUTION:
-        raise HybridError(f"--resolution {text}: width and height must be at most {MAX_RESOLUTION}")
+        raise ResolutionError(f"--resolution {text}: width and height must be at most {MAX_RESOLUTION}")
     return width, height
