@@ -6,8 +6,9 @@ the sun, unbounded. Four ways of tracing them are timed side by side,
 interleaved (so machine noise hits all of them), after one warm-up each:
 
 - ``truth``: ``reference.directional_visibility(scene, points, normals,
-  to_light)``, the full truth path: input validation, the Waechter & Binder
-  origin offset, float32 conversion and the threaded Embree queries;
+  to_light)``, the full truth path: input validation, then, chunk by chunk
+  on the scene's thread pool, the Waechter & Binder origin offset and the
+  Embree query;
 - ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
   the same offset origins, directions and ``tfar`` prepared up front as
   float32 arrays: Embree alone, on one thread. This is the baseline;
@@ -75,7 +76,7 @@ def main(argv=None):
     frame = Frame(scene)
     trace = TraceScene(*scene.triangles(), threads=args.threads)
     gbuf = GBufferPass().execute(frame, {})
-    mask = receivers(light, gbuf[POSITION], gbuf[COVERAGE])
+    mask = receivers(light, gbuf[POSITION], gbuf[COVERAGE], gbuf[NORMAL])
     points, normals = gbuf[POSITION][mask], gbuf[NORMAL][mask]
     to_light = -light.direction
     n = len(points)

@@ -296,7 +296,7 @@ class _Sampler:
         origins = np.repeat(self.origins[points], count, axis=0)
         # Valid by construction (finite float32, unit directions), so the
         # rays go to Embree without TraceScene.occluded's per-ray checks.
-        hit = self.scene._occluded_chunk(origins, directions.reshape(-1, 3), lengths.reshape(-1))
+        hit = self.scene.occluded_prepared(origins, directions.reshape(-1, 3), lengths.reshape(-1))
         return count - hit.reshape(len(points), count).sum(axis=1, dtype=np.int64)
 
     def _directions(self, points, samples) -> np.ndarray:

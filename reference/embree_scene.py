@@ -17,17 +17,28 @@ Behaviour of ``embreex`` 4.4 this module relies on (measured):
   -1, Ng 0 and keeps its tfar. It writes ``tfar`` back *into* ``dists``, so a
   private copy is passed;
 - all arrays must be float32 (float64 raises); ``dists`` may be ``inf``;
+- ``dists`` must be writable (a read-only array raises); origins and
+  directions may be read-only strided views, such as one direction
+  broadcast to every ray with stride 0;
 - ``run`` releases the GIL, so chunks traced on a thread pool run in
   parallel. Its first call commits the scene, which is not thread-safe, so
   the constructor commits it with one dummy ray;
 - a direction array with a single row is silently broadcast to all origins;
-  this module always passes full (N, 3) arrays.
+  this module always passes (N, 3) arrays (a shared direction as a
+  broadcast view).
+
+Batches are cut into chunks traced on a thread pool that the scene keeps.
+:meth:`TraceScene.occluded_chunked` also builds each chunk's rays on the
+pool, so that the caller's numpy work (which releases the GIL too) runs on
+every core next to Embree: that is how the hard-shadow truth offsets its ray
+origins.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
@@ -38,8 +49,11 @@ __all__ = ["TraceScene", "embree_rays"]
 
 #: Rays per chunk below which splitting is not worth a thread hand-off.
 _MIN_CHUNK = 4096
-#: Chunks per worker: several, so that uneven chunks still balance.
-_CHUNKS_PER_WORKER = 4
+#: Rays per chunk above which more chunks are made, so that the numpy work
+#: on a chunk (offsetting its origins, say) stays close to the caches.
+_MAX_CHUNK = 65536
+#: Chunks per worker, at least: several, so that uneven chunks still balance.
+_CHUNKS_PER_WORKER = 8
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
@@ -65,46 +79,54 @@ def _validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     return v.astype(np.float64), f
 
 
+def _as_float32(array) -> np.ndarray:
+    """``array`` rounded to C-contiguous float32 (through float64 unless it is float32 already)."""
+    a = np.asarray(array)
+    if a.dtype != np.float32:
+        a = np.asarray(a, dtype=np.float64)
+    return np.ascontiguousarray(a, dtype=np.float32)
+
+
 def embree_rays(origins, directions, *, normalise: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Validate rays and return them as Embree traces them: float32 (N, 3) arrays.
 
-    A (3,) direction is repeated for every origin. With ``normalise`` the
-    directions are divided by their length in float64 before rounding to
-    float32, so that ``t`` along them is a distance.
+    A (3,) direction is checked once and repeated for every origin, as a
+    read-only broadcast view. With ``normalise`` the directions are divided
+    by their length in float64 before rounding to float32, so that ``t``
+    along them is a distance. Valid float32 rays come back without a copy,
+    so validating each chunk of a batch again costs little.
     """
-    o = np.asarray(origins, dtype=np.float64)
-    d = np.asarray(directions, dtype=np.float64)
-    if o.ndim != 2 or o.shape[1] != 3:
-        raise ValueError(f"origins must have shape (N, 3), got {o.shape}")
-    if d.ndim == 1:
-        d = d[None, :]
-    if d.ndim != 2 or d.shape[1] != 3 or d.shape[0] not in (1, len(o)):
-        raise ValueError(f"directions must have shape (3,) or ({len(o)}, 3), got {np.shape(directions)}")
-    d = np.broadcast_to(d, o.shape)
-    o32 = np.ascontiguousarray(o, np.float32)
-    d32 = np.ascontiguousarray(d, np.float32)
+    shape = np.shape(origins)
+    if len(shape) != 2 or shape[1] != 3:
+        raise ValueError(f"origins must have shape (N, 3), got {shape}")
+    if np.shape(directions) not in ((3,), (1, 3), (shape[0], 3)):
+        raise ValueError(f"directions must have shape (3,) or ({shape[0]}, 3), got {np.shape(directions)}")
+    o32 = _as_float32(origins)
+    d32 = _as_float32(directions).reshape(-1, 3)
     if not (np.all(np.isfinite(o32)) and np.all(np.isfinite(d32))):
         raise ValueError("ray origins and directions must be finite in float32")
     if np.any(np.all(d32 == 0.0, axis=1)):
         raise ValueError("ray directions contain zero vectors")
     if normalise:
+        d = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
         d32 = (d / np.linalg.norm(d, axis=1, keepdims=True)).astype(np.float32)
-    return o32, d32
+    return o32, (d32 if len(d32) == len(o32) else np.broadcast_to(d32, o32.shape))
 
 
 def _validate_tfar(tfar, n: int) -> np.ndarray:
+    """``tfar`` as a fresh, writable float32 (n,) array (embreex may write to it).
+
+    Rounded toward zero, never past the requested end: a shadow segment must
+    not grow onto the light. A scalar is rounded once and repeated.
+    """
     t = np.asarray(tfar, dtype=np.float64)
     if t.ndim > 1 or (t.ndim == 1 and t.shape[0] != n):
         raise ValueError(f"tfar must be a scalar or have shape ({n},), got {t.shape}")
     if np.any(np.isnan(t)) or np.any(t < 0.0):
         raise ValueError("tfar must be non-negative (inf allowed)")
-    t = np.broadcast_to(t, (n,))
-    # Round toward zero, never past the requested end: a shadow segment must
-    # not grow onto the light. np.array gives a fresh buffer (embreex may write to it).
-    t32 = np.array(np.where(t > _FLOAT32_MAX, np.inf, t), dtype=np.float32)
-    up = t32.astype(np.float64) > t
-    t32[up] = np.nextafter(t32[up], np.float32(0))
-    return t32
+    t32 = np.where(t > _FLOAT32_MAX, np.inf, t).astype(np.float32)
+    t32 = np.where(t32.astype(np.float64) > t, np.nextafter(t32, np.float32(0)), t32)
+    return np.full(n, t32, dtype=np.float32) if t.ndim == 0 else t32
 
 
 class TraceScene:
@@ -133,6 +155,8 @@ class TraceScene:
         self.vertices = v
         self.faces = f
         self.threads = _resolve_threads(threads, os.cpu_count() or 1)
+        self._pools: dict[tuple[int, int], ThreadPoolExecutor] = {}
+        self._pools_lock = threading.Lock()
         self._scene = rtcore_scene.EmbreeScene(robust=robust)
         # Embree keeps its own copy; the triangle soup keeps primID == face index.
         self._triangles = np.ascontiguousarray(v[f], dtype=np.float32).reshape(-1, 3, 3)
@@ -157,14 +181,35 @@ class TraceScene:
         """
         o, d = embree_rays(origins, directions)
         t = _validate_tfar(tfar, len(o))
-        hit = self._map_chunks(lambda s: self._occluded_chunk(o[s], d[s], t[s]), len(o), threads)
-        return np.concatenate(hit) if hit else np.zeros(0, bool)
+        return self._occluded_map(lambda s: (o[s], d[s], t[s]), len(o), threads)
+
+    def occluded_chunked(self, n: int, rays: Callable[[slice], tuple], *, threads: int | None = None) -> np.ndarray:
+        """:meth:`occluded` of ``n`` rays that ``rays`` builds chunk by chunk on the worker threads.
+
+        ``rays(s)`` returns ``(origins, directions, tfar)`` of the rays in the
+        slice ``s`` of ``range(n)``, in any form :meth:`occluded` accepts (a
+        (3,) direction and a scalar ``tfar`` are shared by the chunk); each
+        chunk is validated as it is traced. Building the rays inside the pool
+        lets the caller's per-ray numpy work, which releases the GIL, run in
+        parallel with Embree instead of before it. The result equals
+        :meth:`occluded` of all the rays at once, bit for bit. ``rays`` runs
+        on the scene's threads, so it must not query the scene itself.
+        """
+
+        def valid_rays(s: slice):
+            origins, directions, tfar = rays(s)
+            o, d = embree_rays(origins, directions)
+            if len(o) != s.stop - s.start:
+                raise ValueError(f"rays({s}) built {len(o)} rays, expected {s.stop - s.start}")
+            return o, d, _validate_tfar(tfar, len(o))
+
+        return self._occluded_map(valid_rays, n, threads)
 
     def raw_occluded(self, origins, directions, tfar) -> np.ndarray:
         """:meth:`occluded` as a single ``embreex`` call on one thread (benchmark baseline)."""
         o, d = embree_rays(origins, directions)
         t = _validate_tfar(tfar, len(o))
-        return self._occluded_chunk(o, d, t)
+        return self.occluded_prepared(o, d, t)
 
     def first_hit(self, origins, directions, *, threads: int | None = None):
         """Closest hit along each ray.
@@ -190,12 +235,24 @@ class TraceScene:
         t, prim, ng = (np.concatenate(x) for x in zip(*parts))
         return t, prim, ng
 
-    # -- internals -------------------------------------------------------------
+    def occluded_prepared(self, o, d, t) -> np.ndarray:
+        """One Embree occlusion call, on this thread, of rays already in Embree's form.
 
-    def _occluded_chunk(self, o, d, t) -> np.ndarray:
+        For callers that build valid rays themselves on their own threads (the
+        AO truth): ``o``, ``d`` float32 (N, 3), ``t`` a writable float32 (N,)
+        tfar, as :func:`embree_rays` and :meth:`occluded` would prepare them;
+        nothing is checked. Returns True where blocked.
+        """
         if len(o) == 0:
             return np.zeros(0, bool)
         return self._scene.run(o, d, dists=t, query="OCCLUDED") == 0
+
+    # -- internals -------------------------------------------------------------
+
+    def _occluded_map(self, rays: Callable[[slice], tuple], n: int, threads: int | None) -> np.ndarray:
+        """Occlusion of valid float32 rays ``rays(s)``, traced chunk by chunk on the thread pool."""
+        hit = self._map_chunks(lambda s: self.occluded_prepared(*rays(s)), n, threads)
+        return np.concatenate(hit) if hit else np.zeros(0, bool)
 
     def _first_hit_chunk(self, o, d):
         if len(o) == 0:
@@ -212,14 +269,31 @@ class TraceScene:
         return t, prim, ng
 
     def _map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None) -> list:
-        """Run ``work`` on consecutive slices of ``range(n)``, in order, on a thread pool."""
+        """Run ``work`` on consecutive slices of ``range(n)`` on the thread pool; results in order.
+
+        ``work`` must not query this scene itself: it would wait for a free
+        thread of the same pool.
+        """
         workers = _resolve_threads(threads, self.threads)
-        chunk = max(_MIN_CHUNK, math.ceil(n / (workers * _CHUNKS_PER_WORKER)))
+        per_worker = max(_CHUNKS_PER_WORKER, math.ceil(n / (workers * _MAX_CHUNK)))
+        chunk = max(_MIN_CHUNK, math.ceil(n / (workers * per_worker)))
         slices = [slice(i, min(i + chunk, n)) for i in range(0, n, chunk)]
         if workers == 1 or len(slices) <= 1:
             return [work(s) for s in slices]
-        with ThreadPoolExecutor(max_workers=min(workers, len(slices))) as pool:
-            return list(pool.map(work, slices))
+        return list(self._pool(workers).map(work, slices))
+
+    def _pool(self, workers: int) -> ThreadPoolExecutor:
+        """The scene's pool of ``workers`` threads, started on first use and kept.
+
+        Starting threads anew for every query costs milliseconds, a tenth of
+        tracing a million shadow rays. Pools are per process: a child made by
+        ``fork()`` inherits no threads, so it starts its own.
+        """
+        key = (os.getpid(), workers)
+        with self._pools_lock:
+            if key not in self._pools:
+                self._pools[key] = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="TraceScene")
+            return self._pools[key]
 
 
 def _resolve_threads(threads: int | None, default: int) -> int:

@@ -17,14 +17,19 @@ fall back to a small absolute offset:
     https://doi.org/10.1007/978-1-4842-4427-2_6
 
 The arithmetic is done on the float32 representation of the point, because
-that is what the GPU G-buffer holds and what Embree traces.
+that is what the GPU G-buffer holds and what Embree traces. Normals are
+normalised in float64 before rounding to float32.
+
+The work is whole-array numpy, which releases the GIL, so callers may offset
+disjoint chunks of a batch on several threads; each ray's origin depends on
+its own row only, so chunking never changes a bit of it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["offset_ray_origin", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
+__all__ = ["offset_ray_origin", "broadcast_rows", "vector_lengths", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
 
 #: Below this magnitude a coordinate is offset by an absolute amount.
 ORIGIN = np.float32(1.0 / 32.0)
@@ -34,29 +39,86 @@ FLOAT_SCALE = np.float32(1.0 / 65536.0)
 INT_SCALE = np.float32(256.0)
 
 
-def _as_rows(name: str, array, n: int | None = None) -> np.ndarray:
-    """Return ``array`` as a float64 (N, 3) array, broadcasting a single (3,) row."""
-    a = np.asarray(array, dtype=np.float64)
-    if a.ndim == 1:
-        a = a[None, :]
-    if a.ndim != 2 or a.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (N, 3) or (3,), got {np.shape(array)}")
-    if n is not None and a.shape[0] not in (1, n):
-        raise ValueError(f"{name} has {a.shape[0]} rows, expected 1 or {n}")
-    if not np.all(np.isfinite(a)):
+def _rows(name: str, array, n: int) -> np.ndarray:
+    """``array`` as a (1, 3) or (n, 3) array, checking only its shape."""
+    a = np.asarray(array)
+    rows = a[None, :] if a.ndim == 1 else a
+    if rows.ndim != 2 or rows.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (N, 3) or (3,), got {a.shape}")
+    if rows.shape[0] not in (1, n):
+        raise ValueError(f"{name} has {rows.shape[0]} rows, expected 1 or {n}")
+    return rows
+
+
+def broadcast_rows(name: str, array, n: int) -> np.ndarray:
+    """Return ``array`` as an (n, 3) array; a single (3,) or (1, 3) row becomes a read-only view repeating it.
+
+    Only the shape is checked (no pass over the data), so this is how a caller
+    prepares per-ray arguments for slicing into chunks.
+    """
+    return np.broadcast_to(_rows(name, array, n), (n, 3))
+
+
+def vector_lengths(x, y, z) -> np.ndarray:
+    """Euclidean lengths ``sqrt((x*x + y*y) + z*z)`` of vectors given by their float64 coordinates.
+
+    Summed in the order ``np.linalg.norm(v, axis=1)`` sums the rows of an
+    (N, 3) array, so ``vector_lengths(*v.T)`` is bit-identical to it, but
+    several times faster.
+    """
+    return np.sqrt(x * x + y * y + z * z)
+
+
+def _finite_rows(name: str, array, n: int) -> np.ndarray:
+    """``array`` as float (1, 3) or (n, 3) rows, rejecting NaN and inf.
+
+    float32 and float64 are kept as they are (float32 -> float64 is exact);
+    any other type is converted to float64.
+    """
+    rows = _rows(name, array, n)
+    if rows.dtype not in (np.float32, np.float64):
+        rows = rows.astype(np.float64)
+    if not np.all(np.isfinite(rows)):
         raise ValueError(f"{name} contains NaN or infinite values")
-    return a
+    return rows
 
 
-def _unit_normals_facing(normals: np.ndarray, directions: np.ndarray) -> np.ndarray:
-    """Normalise ``normals`` and flip each one to the side its ray leaves toward."""
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
+def _unit_normals_facing(normals: np.ndarray, directions: np.ndarray, n: int) -> np.ndarray:
+    """Unit normals as an (n, 3) float32 array, each flipped to the side its ray leaves toward.
+
+    ``normals`` and ``directions`` are (1, 3) or (n, 3) rows. The normals are
+    normalised in float64 and then rounded; the float64 arithmetic runs on
+    one contiguous array per coordinate, where numpy is fastest.
+    """
+    x, y, z = np.array(normals.T, dtype=np.float64)
+    length = vector_lengths(x, y, z)
     if np.any(length == 0.0):
         raise ValueError("normals contain zero-length vectors; a surface point needs a normal")
-    unit = normals / length
-    # A ray entering the surface (dot < 0) must start on the back side.
-    side = np.where(np.einsum("ij,ij->i", unit, directions) < 0.0, -1.0, 1.0)
-    return unit * side[:, None]
+    x, y, z = x / length, y / length, z / length
+    dx, dy, dz = np.asarray(directions, dtype=np.float64).T
+    # A ray entering the surface (dot < 0) must start on the back side. The
+    # dot product is summed (x + z) + y: the order of np.einsum("ij,ij->i")
+    # on a row of three (its SIMD reduction on x86), so the two formulations
+    # agree bit for bit, even on the side of a grazing ray.
+    enters = np.broadcast_to((x * dx + z * dz) + y * dy < 0.0, (n,))
+    unit = np.empty((n, 3), dtype=np.float32)
+    unit[:, 0], unit[:, 1], unit[:, 2] = x, y, z
+    # Negation is exact, so this equals rounding the flipped float64 normal.
+    unit[enters] *= np.float32(-1.0)
+    return unit
+
+
+def _offset_along(p32: np.ndarray, n32: np.ndarray) -> np.ndarray:
+    """Listing 6-1 of the paper, vectorised: move float32 points ``p32`` along unit normals ``n32``."""
+    # Adding to the bit pattern of a negative float shrinks its magnitude,
+    # hence the sign flip: the move is toward +n_i in both cases. Scaling by
+    # -256 is exact and truncation is odd, so this is -trunc(256 n_i) there.
+    scale = np.where(p32 < 0, -INT_SCALE, INT_SCALE)
+    # C-style float -> int conversion truncates toward zero, as in the paper.
+    of_i = (scale * n32).astype(np.int32)
+    p_i = (p32.view(np.int32) + of_i).view(np.float32)
+    p_f = p32 + FLOAT_SCALE * n32
+    return np.where(np.abs(p32) < ORIGIN, p_f, p_i)
 
 
 def offset_ray_origin(points, normals, directions) -> np.ndarray:
@@ -91,20 +153,9 @@ def offset_ray_origin(points, normals, directions) -> np.ndarray:
     p = np.asarray(points)
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got {p.shape}")
-    n_rays = p.shape[0]
     p32 = np.ascontiguousarray(p, dtype=np.float32)
     if not np.all(np.isfinite(p32)):
         raise ValueError("points contain NaN or infinite values (or overflow float32)")
-    n = _as_rows("normals", normals, n_rays)
-    d = _as_rows("directions", directions, n_rays)
-    n, d = np.broadcast_arrays(n, d)
-    n = np.broadcast_to(_unit_normals_facing(n, d), (n_rays, 3)).astype(np.float32)
-
-    # C-style float -> int conversion truncates toward zero, as in the paper.
-    of_i = (INT_SCALE * n).astype(np.int32)
-    # Adding to the bit pattern of a negative float shrinks its magnitude,
-    # hence the sign flip: the move is toward +n_i in both cases.
-    bits = p32.view(np.int32)
-    p_i = (bits + np.where(p32 < 0, -of_i, of_i)).view(np.float32)
-    p_f = p32 + FLOAT_SCALE * n
-    return np.where(np.abs(p32) < ORIGIN, p_f, p_i).astype(np.float32)
+    n = _finite_rows("normals", normals, len(p32))
+    d = _finite_rows("directions", directions, len(p32))
+    return _offset_along(p32, _unit_normals_facing(n, d, len(p32)))

@@ -17,6 +17,12 @@ Visibility is purely geometric: there is no ``dot(n, l)`` term. A point
 whose normal faces away from the light is shadowed only if geometry blocks
 the path -- on a closed mesh its own body does; on a lone open polygon
 nothing does. Shading (``max(dot(n, l), 0)``) is the caller's business.
+
+Both queries build their rays chunk by chunk on the scene's worker threads
+(:meth:`TraceScene.occluded_chunked`): each chunk is offset and then traced,
+so the offset, plain numpy that releases the GIL, runs in parallel with
+Embree. The visibilities equal those of offsetting every point first and
+tracing all rays in one call, bit for bit.
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from .embree_scene import TraceScene
-from .ray_offset import offset_ray_origin
+from .ray_offset import broadcast_rows, offset_ray_origin, vector_lengths
 
 __all__ = ["directional_visibility", "point_visibility", "SEGMENT_SHORTEN"]
 
@@ -74,8 +80,12 @@ def directional_visibility(scene: TraceScene, points, normals, to_light) -> np.n
     if norm == 0.0:
         raise ValueError("to_light must be a non-zero vector")
     l = (l / norm).astype(np.float32)
-    origins = offset_ray_origin(p, normals, l)
-    blocked = scene.occluded(origins, l, np.inf)
+    n = broadcast_rows("normals", normals, len(p))
+
+    def rays(s: slice):
+        return offset_ray_origin(p[s], n[s], l), l, np.inf
+
+    blocked = scene.occluded_chunked(len(p), rays)
     return (~blocked).astype(np.float32)
 
 
@@ -108,18 +118,28 @@ def point_visibility(scene: TraceScene, points, normals, light_position) -> np.n
     """
     p = _points(points)
     light = _light_vector("light_position", light_position)
-    _require_apart(light - p.astype(np.float32).astype(np.float64))
-    origins = offset_ray_origin(p, normals, light - p.astype(np.float64))
+    n = broadcast_rows("normals", normals, len(p))
+
+    def rays(s: slice):
+        return _segments_to_light(p[s], n[s], light)
+
+    blocked = scene.occluded_chunked(len(p), rays)
+    return (~blocked).astype(np.float32)
+
+
+def _segments_to_light(points: np.ndarray, normals: np.ndarray, light: np.ndarray):
+    """Origins, unit directions and ``tfar`` of the shadow segments from ``points`` to ``light``."""
+    _require_apart(light - points.astype(np.float32).astype(np.float64))
+    origins = offset_ray_origin(points, normals, light - points.astype(np.float64))
     to_light = light - origins.astype(np.float64)
     distance = _require_apart(to_light)
     directions = (to_light / distance[:, None]).astype(np.float32)
-    blocked = scene.occluded(origins, directions, distance * (1.0 - SEGMENT_SHORTEN))
-    return (~blocked).astype(np.float32)
+    return origins, directions, distance * (1.0 - SEGMENT_SHORTEN)
 
 
 def _require_apart(to_light: np.ndarray) -> np.ndarray:
     """Lengths of the vectors to a point light; a zero one has no direction."""
-    distance = np.linalg.norm(to_light, axis=1)
+    distance = vector_lengths(*to_light.T)
     if np.any(distance == 0.0):
         raise ValueError("a query point coincides with the point light; move the light off the surface")
     return distance

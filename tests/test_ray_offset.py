@@ -1,7 +1,8 @@
-"""Waechter & Binder ray-origin offset: side, robustness at scale, size."""
+"""Waechter & Binder ray-origin offset: side, robustness at scale, size, bit-exactness."""
 
 from __future__ import annotations
 
+import platform
 import struct
 
 import numpy as np
@@ -11,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reference import TraceScene, offset_ray_origin
+from reference.ray_offset import vector_lengths
 
 RNG_SEED = 7
 
@@ -39,6 +41,19 @@ def _offset_ray_scalar(p, n):
             of_i = int(_f32(256.0 * nc))  # C float->int truncates toward zero
             out.append(_i2f(_f2i(pc) + (-of_i if pc < 0 else of_i)))
     return out
+
+
+def _offset_textbook(points, normals, directions):
+    """The offset written plainly on broadcast (N, 3) float64 rows: np.linalg.norm, np.einsum, np.where."""
+    p32 = np.asarray(points, dtype=np.float32)
+    n = np.broadcast_to(np.asarray(normals, dtype=np.float64), p32.shape)
+    d = np.broadcast_to(np.asarray(directions, dtype=np.float64), p32.shape)
+    unit = n / np.linalg.norm(n, axis=1, keepdims=True)
+    n32 = (unit * np.where(np.einsum("ij,ij->i", unit, d) < 0.0, -1.0, 1.0)[:, None]).astype(np.float32)
+    of_i = (np.float32(256.0) * n32).astype(np.int32)
+    p_i = (p32.view(np.int32) + np.where(p32 < 0, -of_i, of_i)).view(np.float32)
+    p_f = p32 + np.float32(1.0 / 65536.0) * n32
+    return np.where(np.abs(p32) < np.float32(1.0 / 32.0), p_f, p_i)
 
 
 # -- test geometry --------------------------------------------------------------
@@ -163,6 +178,42 @@ def test_offset_matches_a_scalar_port_of_the_papers_listing_bit_for_bit():
     expected = np.array([_offset_ray_scalar(p, n) for p, n in zip(p32.tolist(), n32.tolist())], np.float32)
     assert origins.dtype == np.float32
     assert np.array_equal(origins.view(np.int32), expected.view(np.int32))
+
+
+def _grazing(vectors, rng):
+    """Vectors orthogonal to ``vectors`` up to rounding: dot products of about 1e-17."""
+    return np.cross(vectors, rng.normal(size=vectors.shape))
+
+
+#: Rays along the surface, whose side hangs on the last bits of a dot product
+#: summed in np.einsum's order, which is that of its x86 SIMD kernel.
+GRAZING = pytest.param(True, id="grazing", marks=pytest.mark.skipif(
+    platform.machine().lower() not in ("x86_64", "amd64"), reason="np.einsum sums in another order here"))
+
+
+@pytest.mark.parametrize("grazing", [pytest.param(False, id="random"), GRAZING])
+@pytest.mark.parametrize("shared_direction", [pytest.param(False, id="per-ray"), pytest.param(True, id="shared")])
+def test_offset_equals_the_plain_float64_formulation_bit_for_bit_in_any_chunking(grazing, shared_direction):
+    rng = np.random.default_rng(RNG_SEED)
+    n = 20_000
+    points = rng.normal(size=(n, 3)) * 10.0 ** rng.uniform(-3, 5, (n, 1))
+    points[::7, 1] = 0.0  # a floor at y = 0: the absolute offset
+    normals = rng.normal(size=(n, 3)) * 10.0 ** rng.uniform(-2, 2, (n, 1))
+    directions = rng.normal(size=3) if shared_direction else rng.normal(size=(n, 3))
+    if grazing:
+        normals = _grazing(np.broadcast_to(directions, (n, 3)), rng)
+    expected = _offset_textbook(points, normals, directions).view(np.int32)
+    assert np.array_equal(offset_ray_origin(points, normals, directions).view(np.int32), expected)
+    d = np.broadcast_to(directions, (n, 3))
+    chunks = [slice(i, i + 4096) for i in range(0, n, 4096)]
+    chunked = np.concatenate([offset_ray_origin(points[s], normals[s], d[s]) for s in chunks])
+    assert np.array_equal(chunked.view(np.int32), expected)
+
+
+def test_vector_lengths_equal_numpy_norm_bit_for_bit():
+    rng = np.random.default_rng(RNG_SEED)
+    v = rng.normal(size=(100_000, 3)) * 10.0 ** rng.uniform(-5, 5, (100_000, 3))
+    assert np.array_equal(vector_lengths(*v.T), np.linalg.norm(v, axis=1))
 
 
 def test_offset_depends_only_on_the_side_the_ray_leaves_not_on_normal_orientation():

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from reference import TraceScene, directional_visibility, point_visibility
+from reference import TraceScene, directional_visibility, embree_rays, offset_ray_origin, point_visibility
 
 UP = np.array([0.0, 1.0, 0.0])
 
@@ -112,6 +112,76 @@ def test_threaded_occlusion_equals_the_raw_single_call_bit_for_bit():
     assert 0.1 < raw.mean() < 0.9  # a mixed batch, not trivially all-equal
     for threads in (None, 1, 2, 3):
         assert np.array_equal(scene.occluded(origins, directions, tfar, threads=threads), raw)
+
+
+def _pillars(threads: int) -> TraceScene:
+    boxes = [_box([x, 1.5, z], (1.0, 3.0, 1.0)) for x in (-4.0, -1.0, 2.0) for z in (-3.0, 0.0, 3.0)]
+    mesh = trimesh.util.concatenate([_floor()] + boxes)
+    return TraceScene(mesh.vertices, mesh.faces, threads=threads)
+
+
+def _floor_samples(n: int, seed: int = 5):
+    """float32 floor points (as a G-buffer holds them) with float32 normals, up but each a little off."""
+    rng = np.random.default_rng(seed)
+    xz = rng.uniform(-9.0, 9.0, (n, 2))
+    points = np.stack([xz[:, 0], np.zeros(n), xz[:, 1]], axis=1).astype(np.float32)
+    normals = (UP + rng.normal(scale=0.05, size=(n, 3))).astype(np.float32)
+    return points, normals
+
+
+def test_threaded_visibility_equals_one_raw_call_on_the_offset_rays_bit_for_bit():
+    points, normals = _floor_samples(100_000)  # many chunks on every thread count
+    to_light = np.array([-0.55, 1.0, -0.45])
+    l32 = (to_light / np.linalg.norm(to_light)).astype(np.float32)
+    raw = _pillars(1).raw_occluded(offset_ray_origin(points, normals, l32), l32, np.inf)
+    assert 0.05 < raw.mean() < 0.95
+    for threads in (1, 2, 3):
+        lit = directional_visibility(_pillars(threads), points, normals, to_light)
+        assert np.array_equal(lit, (~raw).astype(np.float32))
+
+
+def test_threaded_point_visibility_equals_single_threaded_bit_for_bit():
+    points, normals = _floor_samples(60_000)
+    light = [1.0, 6.0, -0.5]
+    one = point_visibility(_pillars(1), points, normals, light)
+    assert 0.05 < one.mean() < 0.95
+    for threads in (2, 3):
+        assert np.array_equal(point_visibility(_pillars(threads), points, normals, light), one)
+
+
+def test_rays_built_chunk_by_chunk_trace_as_all_at_once():
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    scene = TraceScene(sphere.vertices, sphere.faces, threads=3)
+    origins, directions, tfar = _random_rays(50_000)
+    per_ray = scene.occluded_chunked(len(origins), lambda s: (origins[s], directions[s], tfar[s]))
+    assert np.array_equal(per_ray, scene.occluded(origins, directions, tfar))
+    # A (3,) direction and a scalar tfar are shared by each chunk.
+    shared = scene.occluded_chunked(len(origins), lambda s: (origins[s], directions[0], 1.5))
+    assert np.array_equal(shared, scene.raw_occluded(origins, directions[0], 1.5))
+
+
+def test_chunked_rays_are_validated_and_must_match_their_slice():
+    scene = _scene(_floor())
+    origins = np.zeros((10_000, 3))
+    with pytest.raises(ValueError, match="zero"):
+        scene.occluded_chunked(len(origins), lambda s: (origins[s], [0.0, 0.0, 0.0], 1.0))
+    with pytest.raises(ValueError, match="built"):
+        scene.occluded_chunked(len(origins), lambda s: (origins[s][:1], UP, 1.0))
+
+
+def test_a_scalar_tfar_is_rounded_toward_zero_like_an_array_of_it():
+    scene = _scene(_floor())
+    origin = np.array([[0.0, 2.0, 0.0]])
+    short = 2.0 - 1e-9  # its nearest float32 is 2.0, past the requested end
+    assert scene.occluded(origin, -UP, short).tolist() == [False]
+    assert scene.occluded(origin, -UP, np.array([short])).tolist() == [False]
+
+
+def test_a_single_direction_is_shared_by_every_origin():
+    origins = np.arange(12.0).reshape(4, 3)
+    o, d = embree_rays(origins, [0.0, 0.5, 0.0])
+    assert o.dtype == d.dtype == np.float32 and d.shape == (4, 3)
+    assert np.array_equal(d, np.tile(np.float32([0.0, 0.5, 0.0]), (4, 1)))
 
 
 def test_threaded_first_hit_equals_single_threaded_bit_for_bit():
