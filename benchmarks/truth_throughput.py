@@ -39,18 +39,11 @@ import numpy as np
 from hybrid.builtin_scenes import DEFAULT_SCENE, builtin_scene
 from hybrid.frame import Frame
 from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from hybrid.scene_source import parse_resolution
 from hybrid.truth import receivers
 from reference import TraceScene, directional_visibility, offset_ray_origin
 
 
-def parse_resolution(text):
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"resolution must look like 1280x960, got {text!r}") from None
-    if width < 1 or height < 1:
-        raise argparse.ArgumentTypeError(f"resolution must be positive, got {text!r}")
-    return width, height
 
 
 def timed(fn, times_ms):
