@@ -55,6 +55,12 @@ float screen_radius(float depth) {
     return min(radius * pixels_per_unit / depth, MAX_RADIUS_FRACTION * viewport.y);
 }
 
+// The kernel radius of a horizon search at this pixel, in pixels: 0 for sky,
+// and below 1 where the kernel falls within the pixel (nothing to sample).
+float horizon_radius(ivec2 pixel) {
+    return covered(pixel) ? screen_radius(linear_depth(pixel)) : 0.0;
+}
+
 // (rotation, jitter) of this pixel: one of the NOISE_SIZE^2 strata of the tile.
 vec2 pixel_noise(ivec2 pixel) {
     return texelFetch(noise, pixel % NOISE_SIZE, 0).rg;

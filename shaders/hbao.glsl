@@ -79,8 +79,8 @@ float direction_occlusion(ivec2 pixel, vec3 p, vec3 n, vec2 dir, float step_px, 
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    float r_px = covered(pixel) ? screen_radius(linear_depth(pixel)) : 0.0;
-    if (r_px < 1.0) {  // sky, or a kernel within one pixel: nothing to sample
+    float r_px = horizon_radius(pixel);
+    if (r_px < 1.0) {
         ao = 1.0;
         return;
     }
