@@ -196,7 +196,7 @@ def sweep(
     loaded = load_scene(scene, resolution)
     out = out or Path("reports") / loaded.name
     size = [loaded.camera.width, loaded.camera.height]
-    store = SweepStore(out, {"scene": loaded.name, "source": scene, "resolution": size, "seed": seed})
+    store = SweepStore(out, _sweep_identity(loaded, scene, size, seed))
     todo = configurations(grid)
     pending = [c for c in todo if not store.done(c)]
     _say(quiet, f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
@@ -224,6 +224,13 @@ def _refresh_html(out):
     metrics = out / "metrics.json"
     if metrics.is_file():
         write_html_report(out, json.loads(metrics.read_text()), sorted(out.glob("*.png")))
+
+
+def _sweep_identity(loaded, source, size, seed):
+    """What a stored record must match to be reused: scene, resolution, seed and hybrid's version."""
+    from . import __version__
+
+    return {"scene": loaded.name, "source": source, "resolution": list(size), "seed": seed, "hybrid": __version__}
 
 
 def _say(quiet, text):
@@ -307,7 +314,7 @@ def recommend(
 
     loaded = load_scene(scene, resolution)
     out = out or Path("reports") / loaded.name
-    store = SweepStore(out, {"scene": loaded.name, "source": scene, "resolution": [loaded.camera.width, loaded.camera.height], "seed": seed})
+    store = SweepStore(out, _sweep_identity(loaded, scene, [loaded.camera.width, loaded.camera.height], seed))
     records = store.records()
     if not records:
         raise HybridError(f"no sweep of {loaded.name} at this resolution and seed in {out}/sweep; run 'hybrid sweep {scene}' first")

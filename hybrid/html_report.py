@@ -82,9 +82,9 @@ section.result { border: 1px solid var(--line); border-radius: 8px; padding: 16p
 figure { margin: 0; }
 figure img { display: block; width: 100%; height: auto; border: 1px solid var(--line); background: var(--panel); }
 figcaption { font-size: 13px; color: var(--muted); margin-top: 3px; }
-p.options { font-size: 12.5px; color: var(--muted); margin: 0 0 12px; }
+p.options { font-size: 12.5px; color: var(--muted); margin: 0 0 12px; display: flex; flex-wrap: wrap; gap: 4px; }
 p.options code { background: var(--panel); border-radius: 3px; padding: 0 4px; margin-right: 4px; white-space: nowrap; }
-figure.wide { max-width: 900px; }
+.charts { display: grid; grid-template-columns: repeat(auto-fill, minmax(420px, 1fr)); gap: 14px; }
 @media (max-width: 1000px) { .result-body, .figures { grid-template-columns: 1fr; } }
 """
 
@@ -248,7 +248,8 @@ def _pareto(out: Path) -> str:
     if not charts and not data:
         return ""
     caption = "error against wall time of each configuration; the line is the front no other configuration beats on both"
-    parts = [_figure(out, name, f"{name.removeprefix('pareto_').removesuffix('.png')}: {caption}", "Pareto chart of accuracy against time", "wide") for name in charts]
+    figures = [_figure(out, name, f"{name.removeprefix('pareto_').removesuffix('.png')}: {caption}", "Pareto chart of accuracy against time") for name in charts]
+    parts = [f'<div class="charts">{"".join(figures)}</div>'] if figures else []
     vectors = [name.replace(".png", ".svg") for name in charts if (out / name.replace(".png", ".svg")).is_file()]
     links = [_link(name) for name in [*vectors, *data]]
     if links:
@@ -325,12 +326,11 @@ def _figures(out: Path, figures: list[tuple[str, str, str]]) -> str:
     return f'<div class="figures">{"".join(_figure(out, *figure) for figure in figures)}</div>'
 
 
-def _figure(out: Path, name: str, caption: str, alt: str, css_class: str = "") -> str:
+def _figure(out: Path, name: str, caption: str, alt: str) -> str:
     """A linked image (opening it at full size) with its caption; alt text and size always set."""
     width, height = _image_size(out / name)
-    attribute = f' class="{css_class}"' if css_class else ""
     return (
-        f'<figure{attribute}><a href="{_url(name)}"><img src="{_url(name)}" alt="{_e(alt)}" '
+        f'<figure><a href="{_url(name)}"><img src="{_url(name)}" alt="{_e(alt)}" '
         f'width="{width}" height="{height}"></a><figcaption>{_e(caption)}</figcaption></figure>'
     )
 
