@@ -52,8 +52,15 @@ class Frame:
         return self.gl.buffer(interleaved.tobytes())
 
     def triangle_vao(self, program):
-        """A vertex array drawing the scene's triangles with ``program`` (inputs in_position, in_normal)."""
-        names = [name for name in ("in_position", "in_normal") if name in program]
-        formats = {"in_position": "3f", "in_normal": "3f"}
-        layout = " ".join(formats[n] if n in names else "12x" for n in ("in_position", "in_normal"))
-        return self.gl.vertex_array(program, [(self.triangle_buffer, layout, *names)])
+        """A vertex array drawing the scene's triangles with ``program`` (inputs in_position, in_normal), made once per program."""
+
+        def create():
+            names = [name for name in ("in_position", "in_normal") if name in program]
+            layout = " ".join("3f" if n in names else "12x" for n in ("in_position", "in_normal"))
+            return self.gl.vertex_array(program, [(self.triangle_buffer, layout, *names)])
+
+        return self.gl_object(("triangles", id(program)), create)
+
+    def fullscreen_vao(self, program):
+        """A buffer-less vertex array for a full-screen triangle (shaders/fullscreen.glsl), made once per program."""
+        return self.gl_object(("fullscreen", id(program)), lambda: self.gl.vertex_array(program, []))

@@ -149,7 +149,7 @@ def _set(program, values):
 
 def _draw_fullscreen(frame, program, fbo):
     ctx = frame.gl
-    vao = frame.gl_object(("fullscreen", id(program)), lambda: ctx.vertex_array(program, []))
+    vao = frame.fullscreen_vao(program)
     fbo.use()
     ctx.disable(ctx.DEPTH_TEST)
     vao.render(vertices=3)

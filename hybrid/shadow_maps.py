@@ -192,7 +192,7 @@ class ShadowLookupPass(Pass):
         for unit, texture in enumerate((textures.position, textures.normal, maps.color, maps.depth)):
             texture.use(unit)
         ctx.disable(ctx.DEPTH_TEST)
-        ctx.vertex_array(program, []).render(vertices=3)
+        frame.fullscreen_vao(program).render(vertices=3)
         result = read_texture(fbo.color_attachments[0], 4)
         return dict(zip(self.outputs, (result[..., 0], result[..., 1:3], result[..., 3])))
 
