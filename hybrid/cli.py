@@ -135,23 +135,40 @@ def analyze(
         _summary(analysis.document, out, written)
 
 
+SUMMARY_COLUMNS = (  # (metric, heading, format): one row per result, blank where it does not apply
+    ("misclassified", "misclassified", "{:.3%}"),
+    ("edge_aliasing", "edge aliasing", "{:.3%}"),
+    ("bias_error", "bias error", "{:.3%}"),
+    ("mae", "MAE", "{:.4f}"),
+    ("d_median", "d median", "{:.3f}"),
+)
+
+
 def _summary(document, out, written):
     from rich.console import Console
     from rich.table import Table
 
     table = Table(title=f"{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}")
-    for column in ("result", "misclassified", "edge aliasing", "bias error", "d median", "wall ms"):
-        table.add_column(column, justify="right" if column != "result" else "left")
+    table.add_column("result")
+    for _, heading, _ in SUMMARY_COLUMNS:
+        table.add_column(heading, justify="right")
+    table.add_column("wall ms", justify="right")
     for key, result in document["results"].items():
-        m = result["metrics"]
-
-        def cell(name, fmt="{:.3%}"):
-            return fmt.format(m[name]) if name in m else ""
-
-        table.add_row(key, cell("misclassified"), cell("edge_aliasing"), cell("bias_error"), cell("d_median", "{:.3f}"), f"{result['time_ms']['wall']:.1f}")
+        metrics = result["metrics"]
+        cells = [_cell(metrics.get(name), fmt) for name, _, fmt in SUMMARY_COLUMNS]
+        table.add_row(key, *cells, f"{result['time_ms']['wall']:.1f}")
     console = Console(stderr=True)
     console.print(table)
-    console.print(f"wrote {len(written)} files to {out}/")
+    console.print(f"wrote {len(written)} files to {out}/ — open {out / 'index.html'}")
+
+
+def _cell(value, fmt):
+    """A metric as text: blank if absent, as-is if not a number ("unresolved"), inf for a masked one."""
+    if value is None:
+        return ""
+    if isinstance(value, str):
+        return value
+    return fmt.format(value) if value == value and abs(value) != float("inf") else str(value)
 
 
 DEFAULT_SWEEP_METRICS = ("misclassified", "edge_aliasing", "mae")
