@@ -38,7 +38,6 @@ visibility to structural similarity", IEEE TIP 13(4), 2004; P. Andersson
 et al., "FLIP: a difference evaluator for alternating images", HPG 2020.
 """
 
-import time
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -168,6 +167,7 @@ class AOTruthPass(Pass):
 
     WHAT = ("ao", "stderr", "samples")
     counts_as_cost = True
+    reusable = True  # depends on the scene and seed only: a sweep traces it once
 
     def __init__(self, definition, sampling, seed):
         self.definition, self.sampling, self.seed = definition, sampling, seed
@@ -185,7 +185,6 @@ class AOTruthPass(Pass):
 
     def execute(self, frame, inputs):
         coverage = inputs[gbuffer.COVERAGE]
-        start = time.perf_counter()
         estimate = adaptive_ambient_occlusion(
             frame.trace_scene,
             inputs[gbuffer.POSITION][coverage],
@@ -200,21 +199,20 @@ class AOTruthPass(Pass):
             sequence=self.sampling.sequence,
             seed=self.seed,
         )
-        seconds = time.perf_counter() - start
         layers = {}
         for what, values, sky in zip(self.WHAT, (estimate.ao, estimate.stderr, estimate.samples), (1.0, 0.0, 0.0)):
             layer = np.full(coverage.shape, sky, dtype=np.float32)
             layer[coverage] = values
             layers[f"{self.name}.{what}"] = layer
-        return {**layers, METRICS: _truth_metrics(estimate, seconds)}
+        return {**layers, METRICS: _truth_metrics(estimate)}
 
 
-def _truth_metrics(estimate, seconds):
+def _truth_metrics(estimate):
+    """Ray counts and the truth's own uncertainty (rays_per_s is added from the pass's timing)."""
     if not estimate.samples.size:
         return {"rays": 0}
     return {
         "rays": estimate.rays,
-        "rays_per_s": estimate.rays / seconds if seconds > 0 else None,
         "samples_mean": float(estimate.samples.mean()),
         "samples_max": int(estimate.samples.max()),
         "stderr_max": float(estimate.stderr.max()),

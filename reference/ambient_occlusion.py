@@ -220,8 +220,18 @@ def adaptive_ambient_occlusion(
 
 
 def _estimate(unoccluded: np.ndarray, counts: np.ndarray) -> AOEstimate:
+    """AO and its standard error: the larger of the binomial and the Laplace-smoothed one.
+
+    Where every sample agrees the binomial estimate is 0, yet the truth is
+    no surer than ~1/n; the Laplace term keeps that uncertainty, so an error
+    below it is still reported as unresolved.
+    """
     ao = unoccluded / counts
-    return AOEstimate(ao=ao, stderr=_sample_stderr(ao, counts), samples=counts)
+    return AOEstimate(ao=ao, stderr=_standard_error(unoccluded, counts), samples=counts)
+
+
+def _standard_error(k: np.ndarray, n: np.ndarray) -> np.ndarray:
+    return np.maximum(_sample_stderr(k / n, n), _laplace_stderr(k, n))
 
 
 def _sample_stderr(p: np.ndarray, n: np.ndarray) -> np.ndarray:
@@ -236,8 +246,7 @@ def _laplace_stderr(k: np.ndarray, n: np.ndarray) -> np.ndarray:
 
 
 def _needs_more(k: np.ndarray, n: np.ndarray, tolerance: float, max_samples: int) -> np.ndarray:
-    error = np.maximum(_sample_stderr(k / n, n), _laplace_stderr(k, n))
-    return (error > tolerance) & (n < max_samples)
+    return (_standard_error(k, n) > tolerance) & (n < max_samples)
 
 
 # -- sampling -----------------------------------------------------------------

@@ -76,7 +76,9 @@ def test_open_plane_is_fully_open(weighting):
     points = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, -7.0], [-20.0, 0.0, 15.0]])
     estimate = ambient_occlusion(_scene(_floor()), points, _up(3), samples=1024, weighting=weighting)
     np.testing.assert_array_equal(estimate.ao, 1.0)
-    np.testing.assert_array_equal(estimate.stderr, 0.0)
+    # every ray escapes, yet 1024 rays cannot rule out a ~1/1024 occlusion: the Laplace error remains
+    p = 1025.0 / 1026.0
+    np.testing.assert_allclose(estimate.stderr, np.sqrt(p * (1 - p) / 1024))
 
 
 @pytest.mark.parametrize("weighting", WEIGHTINGS)

@@ -18,6 +18,7 @@ from hybrid.ambient_occlusion import (
     AOTruthPass,
     Definition,
     HaloRegionPass,
+    TruthSampling,
     error_summary,
 )
 from hybrid.analysis import analyze, build_graph, select_techniques
@@ -38,9 +39,14 @@ COMPARISON_METRICS = (
 )  # fmt: skip
 
 
+# A truth fine enough that the techniques' errors are resolved (not within 2x its noise).
+FINE_TRUTH = TruthSampling(tolerance=0.012, max_samples=2048)
+
+
 def _ao_only(scene, seed=0, **overrides):
     scene = replace(scene, techniques=AO_TECHNIQUES)
-    return analyze(scene, select_techniques(scene, overrides), seed=seed, repeats=0)
+    techniques = {name: type(t)(t.options, truth=FINE_TRUTH) for name, t in select_techniques(scene, overrides).items()}
+    return analyze(scene, techniques, seed=seed, repeats=0)
 
 
 @pytest.fixture(scope="module")
