@@ -99,8 +99,12 @@ def _results(the_plan, run, techniques, repeats):
         entry["options"].update(pass_.options())
         if pass_.counts_as_cost:
             entry["time_ms"] = _add_cost(entry["time_ms"], run.timings[pass_.name])
+        if pass_.setup:
+            entry["setup_ms"] = entry.get("setup_ms", 0.0) + run.timings[pass_.name].wall
     for key, entry in results.items():
         entry["time_ms"] = entry["time_ms"] or {"wall": 0.0, "cpu": 0.0, "gpu": None, "repeats": 0, "source": "no cost"}
+        if "setup_ms" in entry:
+            entry["time_ms"]["setup"] = entry.pop("setup_ms")
         if "rays" in entry["metrics"] and entry["time_ms"]["wall"] > 0:
             entry["metrics"]["rays_per_s"] = entry["metrics"]["rays"] / (entry["time_ms"]["wall"] / 1e3)
     return results

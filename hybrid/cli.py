@@ -118,7 +118,7 @@ def analyze(
     if technique:
         loaded = replace(loaded, techniques=tuple(technique))
     techniques = select_techniques(loaded, _overrides(setting or [], shadow_map_size))
-    map_sizes = [t.options.size for t in techniques.values() if hasattr(t.options, "size")]
+    map_sizes = [t.atlas_shape() for t in techniques.values() if hasattr(t, "atlas_shape")]
     preflight(loaded, map_sizes, source=scene)
     out = out or Path("reports") / loaded.name
     if out.exists() and not out.is_dir():

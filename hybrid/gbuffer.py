@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .graph import Pass
-from .gl import read_texture
+from .gl import deferred_read
+from .graph import Deferred, Pass
 from .shader_loader import load_program
 from .transforms import gl_matrix
 
@@ -56,17 +56,24 @@ class GBufferPass(Pass):
         ctx.enable(ctx.DEPTH_TEST)
         ctx.disable(ctx.CULL_FACE)
         frame.triangle_vao(program).render()
-        pos4 = read_texture(position, 4)
-        nrm4 = read_texture(normal, 4)
-        covered = pos4[..., 3] > 0.5
-        return {
-            POSITION: pos4[..., :3],
-            NORMAL: nrm4[..., :3],
-            DEPTH: np.where(covered, nrm4[..., 3], np.inf).astype(np.float32),
-            COVERAGE: covered,
-            TRIANGLE: np.where(covered, read_texture(triangle, 1)[..., 0], -1).astype(np.int64),
-            TEXTURES: GBufferTextures(position, normal),
-        }
+        return _deferred_outputs(position, normal, triangle)
+
+
+def _deferred_outputs(position, normal, triangle):
+    """The G-buffer's CPU copies, read back after the pass is timed (the technique itself keeps them on the GPU)."""
+    pos4, nrm4, tri = deferred_read(position, 4), deferred_read(normal, 4), deferred_read(triangle, 1)
+
+    def covered():
+        return pos4()[..., 3] > 0.5
+
+    return {
+        POSITION: Deferred(lambda: pos4()[..., :3]),
+        NORMAL: Deferred(lambda: nrm4()[..., :3]),
+        DEPTH: Deferred(lambda: np.where(covered(), nrm4()[..., 3], np.inf).astype(np.float32)),
+        COVERAGE: Deferred(covered),
+        TRIANGLE: Deferred(lambda: np.where(covered(), tri()[..., 0], -1).astype(np.int64)),
+        TEXTURES: GBufferTextures(position, normal),
+    }
 
 
 def _framebuffer(ctx, size):

@@ -17,7 +17,9 @@ __all__ = [
     "EGL_PACKAGES",
     "GL_VERSION",
     "GLUnavailableError",
+    "check_texture_size",
     "create_context",
+    "deferred_read",
     "read_texture",
     "renderer_name",
 ]
@@ -130,3 +132,19 @@ def check_texture_size(ctx: moderngl.Context, width: int, height: int, what: str
     limit = ctx.info["GL_MAX_TEXTURE_SIZE"]
     if max(width, height) > limit:
         raise HybridError(f"{what}: {width}x{height} exceeds this GL driver's limit of {limit} texels per side")
+
+
+def deferred_read(texture: moderngl.Texture, components: int | None = None):
+    """A function that reads ``texture`` (top row first) on its first call and returns the same array after.
+
+    Passes wrap its uses in :class:`hybrid.graph.Deferred`, so that the read-back
+    happens once, after the pass is timed.
+    """
+    cache = []
+
+    def read() -> np.ndarray:
+        if not cache:
+            cache.append(read_texture(texture, components))
+        return cache[0]
+
+    return read

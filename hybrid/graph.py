@@ -17,6 +17,18 @@ from .errors import HybridError
 METRICS = "metrics"
 
 
+class Deferred:
+    """An output a pass hands back unevaluated; the runner computes it after the pass is timed.
+
+    For work that belongs to the analysis, not to the technique: reading a
+    render target back to the CPU is what hybrid needs in order to compare,
+    a renderer never does it, so it must not count in the technique's time.
+    """
+
+    def __init__(self, compute):
+        self.compute = compute
+
+
 class PlanError(HybridError):
     """The requested outputs cannot be produced by the available passes."""
 
@@ -41,6 +53,7 @@ class Pass:
     # as the median of repeats after a warm-up run.
     result = None
     counts_as_cost = False
+    setup = False  # preparation a real renderer does differently: timed, reported apart from the cost
     repeat_for_timing = False
     # True for passes whose outputs depend on the scene alone (G-buffer,
     # truth): a sweep computes them once and reuses them for every setting.
@@ -51,7 +64,7 @@ class Pass:
         return {}
 
     def execute(self, frame, inputs):
-        """Return a dict of this pass's outputs; it may add summary numbers under :data:`METRICS`."""
+        """Return a dict of this pass's outputs (values may be :class:`Deferred`); summary numbers may go under :data:`METRICS`."""
         raise NotImplementedError
 
 
@@ -167,6 +180,7 @@ def execute(plan_, frame, *, repeats=3, on_step=None, reuse=None):
             ctx=frame.gl if pass_.uses_gl else None,
         )
         timings[pass_.name] = timing
+        outputs = {name: value.compute() if isinstance(value, Deferred) else value for name, value in outputs.items()}
         metrics[pass_.name] = outputs.pop(METRICS, {})
         missing = set(pass_.outputs) - set(outputs)
         if missing:

@@ -53,13 +53,19 @@ def _cgroup_headroom():
         return None
 
 
+def _shapes(map_sizes):
+    """Map sizes as (width, height): an int N is an N x N map, a pair an atlas of several."""
+    return [(s, s) if isinstance(s, int) else tuple(s) for s in map_sizes]
+
+
 def check_memory(scene, map_sizes, *, available=None, source=None):
     """Refuse a run whose resolution or maps would not fit in memory."""
     camera = scene.camera
-    need = camera.width * camera.height * BYTES_PER_PIXEL + sum(s * s * BYTES_PER_TEXEL for s in map_sizes)
+    shapes = _shapes(map_sizes)
+    need = camera.width * camera.height * BYTES_PER_PIXEL + sum(w * h * BYTES_PER_TEXEL for w, h in shapes)
     have = available_memory() if available is None else available
     if need > have:
-        maps = f" with shadow maps {', '.join(f'{s}x{s}' for s in map_sizes)}" if map_sizes else ""
+        maps = f" with shadow maps {', '.join(f'{w}x{h}' for w, h in shapes)}" if shapes else ""
         raise HybridError(
             f"{source or scene.name}: resolution {camera.width}x{camera.height}{maps} needs about "
             f"{need / 2**30:.1f} GiB of memory but {have / 2**30:.1f} GiB is available; "
@@ -89,8 +95,8 @@ def check_gl_limits(scene, map_sizes, ctx):
 
     camera = scene.camera
     check_texture_size(ctx, camera.width, camera.height, "resolution")
-    for size in map_sizes:
-        check_texture_size(ctx, size, size, "--shadow-map-size")
+    for width, height in _shapes(map_sizes):
+        check_texture_size(ctx, width, height, "shadow-map atlas (lower --shadow-map-size, or the size or splits set with --set)")
 
 
 def preflight(scene, map_sizes, *, source=None, ctx=None):

@@ -35,8 +35,8 @@ import numpy as np
 
 from . import gbuffer
 from .error_classes import FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE
-from .gl import check_texture_size, read_texture
-from .graph import METRICS, Pass
+from .gl import check_texture_size, deferred_read
+from .graph import METRICS, Deferred, Pass
 from .hard_shadow import HardShadowTechnique
 from .sampling_error import analytic_d, measured_d
 from .shader_loader import load_program
@@ -102,11 +102,55 @@ class ShadowMapFamily(HardShadowTechnique):
         """(frusta, split_far): the light frusta and the view depth where each ends."""
         raise NotImplementedError
 
+    map_count = 1  # maps per light in the atlas (PSSM: its splits)
+
+    def atlas_shape(self):
+        """(width, height) in texels of the atlas that holds this technique's maps of one light."""
+        return atlas_layout(self.map_count, self.options.size)[0]
+
     def light_passes(self, light):
-        return [ShadowMapRenderPass(self, light), ShadowLookupPass(self, light), SamplingErrorPass(self, light)]
+        return [
+            ShadowMapFitPass(self, light),
+            ShadowMapRenderPass(self, light),
+            ShadowLookupPass(self, light),
+            SamplingErrorPass(self, light),
+        ]
 
     def light_outputs(self, light):
         return tuple(resource(self.name, light.name, what) for what in ("split", *SamplingErrorPass.WHAT))
+
+
+def atlas_layout(count, size):
+    """((width, height) of an atlas of ``count`` square maps of ``size``, [(x, y) of each tile])."""
+    columns = math.ceil(math.sqrt(count))
+    rows = math.ceil(count / columns)
+    tiles = [((i % columns) * size, (i // columns) * size) for i in range(count)]
+    return (columns * size, rows * size), tiles
+
+
+class ShadowMapFitPass(Pass):
+    """Fit the light frusta to the receivers the camera sees.
+
+    Setup, not cost: hybrid fits on the CPU over every read-back G-buffer
+    point, where an engine would reduce the depth buffer on the GPU; its time
+    is reported apart (``time_ms.setup``) so it does not distort the
+    technique's cost.
+    """
+
+    setup = True
+
+    def __init__(self, technique, light):
+        self.technique, self.light = technique, light
+        self.name = f"{technique.name}:{light.name}.fit"
+        self.result = f"{technique.name}:{light.name}"
+        self.description = f"fit the {technique.name} frusta of '{light.name}' to the visible receivers"
+        self.inputs = (gbuffer.POSITION, gbuffer.COVERAGE, gbuffer.DEPTH)
+        self.outputs = (resource(technique.name, light.name, "frusta"),)
+
+    def execute(self, frame, inputs):
+        frusta, split_far = self.technique.fit(frame, self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.DEPTH])
+        metrics = {"split_boundaries": [float(f) for f in split_far[:-1]]} if len(frusta) > 1 else {}
+        return {self.outputs[0]: (frusta, split_far), METRICS: metrics}
 
 
 class ShadowMapRenderPass(Pass):
@@ -118,21 +162,16 @@ class ShadowMapRenderPass(Pass):
         self.technique, self.light = technique, light
         self.name = f"{technique.name}:{light.name}.render"
         self.result = f"{technique.name}:{light.name}"
-        self.description = f"fit and render {technique.name} depth maps of '{light.name}' to the visible receivers"
-        self.inputs = (gbuffer.POSITION, gbuffer.COVERAGE, gbuffer.DEPTH)
+        self.description = f"render the {technique.name} depth maps of '{light.name}' into one atlas"
+        self.inputs = (resource(technique.name, light.name, "frusta"),)
         self.outputs = (resource(technique.name, light.name, "map"),)
 
     def execute(self, frame, inputs):
         ctx, size = frame.gl, self.technique.options.size
-        frusta, split_far = self.technique.fit(
-            frame, self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.DEPTH]
-        )
-        columns = math.ceil(math.sqrt(len(frusta)))
-        rows = math.ceil(len(frusta) / columns)
-        atlas = (columns * size, rows * size)
+        frusta, split_far = inputs[self.inputs[0]]
+        atlas, tiles = atlas_layout(len(frusta), size)
         check_texture_size(ctx, *atlas, f"{self.technique.name} map atlas ({len(frusta)} maps of {size}^2)")
         fbo = frame.gl_object(("shadow_atlas", atlas), lambda: _atlas_framebuffer(ctx, atlas))
-        tiles = [((i % columns) * size, (i // columns) * size) for i in range(len(frusta))]
         program = load_program(ctx, DEPTH_SHADER)
         fbo.use()
         fbo.clear(EMPTY_DEPTH, 0.0, 0.0, 0.0, depth=1.0)
@@ -193,8 +232,9 @@ class ShadowLookupPass(Pass):
             texture.use(unit)
         ctx.disable(ctx.DEPTH_TEST)
         frame.fullscreen_vao(program).render(vertices=3)
-        result = read_texture(fbo.color_attachments[0], 4)
-        return dict(zip(self.outputs, (result[..., 0], result[..., 1:3], result[..., 3])))
+        result = deferred_read(fbo.color_attachments[0], 4)  # read back after timing: analysis, not the technique
+        parts = (Deferred(lambda: result()[..., 0]), Deferred(lambda: result()[..., 1:3]), Deferred(lambda: result()[..., 3]))
+        return dict(zip(self.outputs, parts))
 
     def _set_uniforms(self, program, maps, seed):
         options, light = self.technique.options, self.light

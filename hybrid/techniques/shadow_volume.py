@@ -73,8 +73,8 @@ import moderngl
 import numpy as np
 
 from .. import gbuffer
-from ..gl import read_texture
-from ..graph import METRICS, Pass
+from ..gl import deferred_read, read_texture
+from ..graph import METRICS, Deferred, Pass
 from ..hard_shadow import HardShadowTechnique
 from ..shader_loader import load_program
 from ..silhouette import edge_adjacency, light_facing, silhouette_edges
@@ -457,14 +457,23 @@ class CountPass(Pass):
         self.outputs = (resource(technique, light.name, "visibility"), resource(technique, light.name, "count"))
 
     def execute(self, frame, inputs):
-        count = count_volume(frame.gl, frame.scene.camera, inputs[self.inputs[1]], inputs[self.inputs[0]])
-        mask = receivers(self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.NORMAL])
-        visibility = (mask & (count < COUNT_THRESHOLD)).astype(np.float32)
-        return {self.outputs[0]: visibility, self.outputs[1]: count}
+        counter = draw_count(frame.gl, frame.scene.camera, inputs[self.inputs[1]], inputs[self.inputs[0]])
+        count = deferred_read(counter, 1)  # read back after timing: analysis, not the technique
+
+        def visibility():
+            mask = receivers(self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.NORMAL])
+            return (mask & (count()[..., 0] < COUNT_THRESHOLD)).astype(np.float32)
+
+        return {self.outputs[0]: Deferred(visibility), self.outputs[1]: Deferred(lambda: count()[..., 0])}
 
 
 def count_volume(ctx, camera, zbuffer, volume):
-    """Draw ``volume`` into the counter of ``zbuffer`` (depth kept) and read the count back, (H, W) float32."""
+    """:func:`draw_count`, then the count read back, (H, W) float32."""
+    return read_texture(draw_count(ctx, camera, zbuffer, volume), 1)[..., 0]
+
+
+def draw_count(ctx, camera, zbuffer, volume):
+    """Draw ``volume`` into the counter of ``zbuffer`` (depth kept); returns the R32F counter texture."""
     program = load_program(ctx, SHADER)
     _set_camera(program, camera, zbuffer.projection)
     fbo = zbuffer.framebuffer
@@ -484,7 +493,7 @@ def count_volume(ctx, camera, zbuffer, volume):
         ctx.blend_func = ctx.DEFAULT_BLENDING
         ctx.disable(ctx.BLEND)
         fbo.depth_mask = True
-    return read_texture(fbo.color_attachments[0], 1)[..., 0]
+    return fbo.color_attachments[0]
 
 
 def _draw(ctx, program, triangles, front_weight):
