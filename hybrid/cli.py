@@ -1,4 +1,4 @@
-"""The command line: ``hybrid analyze``, ``hybrid plan``, ``hybrid scenes``.
+"""The command line: ``hybrid analyze``, ``sweep``, ``recommend``, ``plan`` and ``scenes``.
 
 Heavy modules (GL, Embree, matplotlib) are imported inside the commands so
 that ``--help`` is instant. Expected problems (bad input, no GL) end with one
@@ -17,8 +17,9 @@ from .errors import HybridError
 from .scene_source import load_scene
 
 app = typer.Typer(
-    help="Measure real-time shadow techniques against ray-traced (Embree) truth, pixel by pixel.",
+    help="Measure real-time shadow and ambient-occlusion techniques against ray-traced (Embree) truth, pixel by pixel.",
     no_args_is_help=True,
+    rich_markup_mode=None,  # help texts say "[default: ...]" literally
     add_completion=False,
     pretty_exceptions_enable=False,
 )
@@ -136,28 +137,33 @@ def analyze(
 
 
 SUMMARY_COLUMNS = (  # (metric, heading, format): one row per result, blank where it does not apply
-    ("misclassified", "misclassified", "{:.3%}"),
-    ("edge_aliasing", "edge aliasing", "{:.3%}"),
-    ("bias_error", "bias error", "{:.3%}"),
+    ("misclassified", "wrong", "{:.2%}"),
+    ("edge_aliasing", "edge", "{:.2%}"),
+    ("bias_error", "bias", "{:.2%}"),
     ("mae", "MAE", "{:.4f}"),
-    ("d_median", "d median", "{:.3f}"),
+    ("d_median", "d med", "{:.3f}"),
 )
 
 
 def _summary(document, out, written):
+    from rich import box
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}")
-    table.add_column("result")
-    for _, heading, _ in SUMMARY_COLUMNS:
-        table.add_column(heading, justify="right")
-    table.add_column("wall ms", justify="right")
+    title = f"{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}"
+    caption = "wrong/edge/bias: misclassified, edge-aliasing, bias-error share of receivers; d med: median d; ms: wall per frame"
+    table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD)
+    table.add_column("result", no_wrap=True, min_width=max(len(key) for key in document["results"]))
+    for name, heading, _ in SUMMARY_COLUMNS:
+        table.add_column(heading, justify="right", no_wrap=True, min_width=len("unresolved") if name == "mae" else None)
+    table.add_column("ms", justify="right")
     for key, result in document["results"].items():
         metrics = result["metrics"]
         cells = [_cell(metrics.get(name), fmt) for name, _, fmt in SUMMARY_COLUMNS]
         table.add_row(key, *cells, f"{result['time_ms']['wall']:.1f}")
     console = Console(stderr=True)
+    if not console.is_terminal:
+        console.width = max(console.width, 110)  # a log or pipe does not wrap: keep the table whole
     console.print(table)
     console.print(f"wrote {len(written)} files to {out}/ — open {out / 'index.html'}")
 

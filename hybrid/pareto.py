@@ -30,7 +30,7 @@ def fronts(records, metric):
     """{result key: (all records of it, the front's records)} for one error metric; records lacking it are left out."""
     grouped = {}
     for record in records:
-        if _is_number(record["metrics"].get(metric)):  # None (inf) and "unresolved" have no place on a chart
+        if is_number(record["metrics"].get(metric)):  # None (inf) and "unresolved" have no place on a chart
             grouped.setdefault(record["result"], []).append(record)
     out = {}
     for key, group in grouped.items():
@@ -39,7 +39,8 @@ def fronts(records, metric):
     return out
 
 
-def _is_number(value):
+def is_number(value):
+    """True for a measured error: not None (masked), not a string (unresolved), not a bool."""
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 

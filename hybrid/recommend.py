@@ -1,5 +1,7 @@
 """The error-budget recommender: the cheapest measured configuration whose error is within a budget."""
 
+from .pareto import is_number
+
 
 def recommend(records, metric, max_error):
     """(cheapest record with ``metric`` <= ``max_error``, or None; the record closest to the budget).
@@ -7,18 +9,13 @@ def recommend(records, metric, max_error):
     Cheapest is by median wall time. The closest is the one with the smallest
     error (ties: the cheaper), shown when nothing meets the budget.
     """
-    measured = [r for r in records if _is_number(r["metrics"].get(metric))]
+    measured = [r for r in records if is_number(r["metrics"].get(metric))]  # masked (None) or "unresolved" cannot compete
     if not measured:
         return None, None
     within = [r for r in measured if r["metrics"][metric] <= max_error]
     best = min(within, key=lambda r: (r["time_ms"]["wall"], r["metrics"][metric])) if within else None
     closest = min(measured, key=lambda r: (r["metrics"][metric], r["time_ms"]["wall"]))
     return best, closest
-
-
-def _is_number(value):
-    """Only numbers compete: a masked (None) or unresolved (a string) error cannot meet a budget."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def describe(record, metric):

@@ -223,6 +223,7 @@ class ShadowLookupPass(Pass):
             "SAMPLES": options.samples,
             "DIRECTIONAL": int(self.light.kind == "directional"),
             "MAX_SPLITS": MAX_SPLITS,
+            "EMPTY_DEPTH": EMPTY_DEPTH,
         }
         program = load_program(ctx, LOOKUP_SHADER, defines)
         self._set_uniforms(program, maps, frame.seed)
@@ -264,7 +265,7 @@ class ShadowLookupPass(Pass):
             "light_view": gl_matrix(maps.frusta[0].view),
             "split_matrix": b"".join(gl_matrix(m) for m in matrices),
             "split_tile": np.array(maps.tiles + [(0, 0)] * pad, dtype=np.float32).tobytes(),
-            "split_far": np.array([min(f, 3.0e38) for f in maps.split_far] + [3.0e38] * pad, dtype=np.float32).tobytes(),
+            "split_far": np.array([min(f, EMPTY_DEPTH) for f in maps.split_far] + [EMPTY_DEPTH] * pad, dtype=np.float32).tobytes(),
             "poisson_disk": poisson_disk(options.samples, seed).astype(np.float32).tobytes(),
         }
         for name, data in arrays.items():

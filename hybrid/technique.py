@@ -123,7 +123,12 @@ def parse_setting(text):
 
 def _typed(raw, f, text):
     kind = type(f.default) if f.default is not None else float
+    if kind is bool:
+        words = {"true": True, "1": True, "yes": True, "false": False, "0": False, "no": False}
+        if raw.lower() not in words:
+            raise ValueError(f"{text}: '{raw}' is not true or false")
+        return words[raw.lower()]
     try:
-        return kind(raw) if kind is not bool else raw.lower() in ("1", "true", "yes")
+        return kind(raw)
     except ValueError:
         raise ValueError(f"{text}: '{raw}' is not a valid {kind.__name__}") from None

@@ -11,6 +11,7 @@
 // the map, the split and any warp:
 //     depth bias    = texel * (CONSTANT + SLOPE * min(tan(alpha), MAX_SLOPE))
 //     normal offset = texel * NORMAL_OFFSET, along the surface normal
+#include "common.glsl"
 #include "fullscreen.glsl"
 
 #if defined FRAGMENT_SHADER
@@ -33,8 +34,10 @@
 #ifndef DIRECTIONAL
 #define DIRECTIONAL 1
 #endif
-// Stored value of texels no geometry covers: farther than anything.
+// Stored value of texels no geometry covers: farther than anything (set from hybrid.shadow_maps).
+#ifndef EMPTY_DEPTH
 #define EMPTY_DEPTH 3.0e38
+#endif
 
 uniform sampler2D positions;         // G-buffer: xyz world, w coverage
 uniform sampler2D normals;           // G-buffer: xyz unit normal, w linear view depth
@@ -141,7 +144,7 @@ void main() {
     vec2 uv = (tile + clamp(texel, vec2(0.5), vec2(map_size - 0.5))) / atlas_size;
     visibility = texture(depth_atlas, vec3(uv, window_depth));
 #elif FILTER == FILTER_POISSON
-    float angle = 6.28318530718 * float(hash(uint(pixel.x) + 65536u * uint(pixel.y) + hash(seed))) / 4294967296.0;
+    float angle = 2.0 * PI * float(hash(uint(pixel.x) + 65536u * uint(pixel.y) + hash(seed))) / 4294967296.0;
     mat2 rotation = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
     for (int k = 0; k < SAMPLES; ++k) {
         visibility += compare(tile, texel + rotation * poisson_disk[k] * (0.5 * float(KERNEL)), depth);

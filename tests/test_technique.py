@@ -29,3 +29,9 @@ def test_settings_are_typed_like_the_option_default():
 def test_bad_settings_are_named(text):
     with pytest.raises(ValueError, match=text.split("=")[0].split(".")[0]):
         parse_setting(text)
+
+
+def test_boolean_settings_accept_true_false_and_refuse_anything_else():
+    assert parse_setting("ssao.blur=false")[2] is False and parse_setting("ssao.blur=Yes")[2] is True
+    with pytest.raises(ValueError, match="not true or false"):
+        parse_setting("ssao.blur=flase")

@@ -1,5 +1,7 @@
 """The timing protocol: warm-up plus median of repeats, and GPU times only where credible."""
 
+import pytest
+
 from hybrid.timing import gpu_time_is_credible, measure
 
 
@@ -26,6 +28,9 @@ def test_hardware_timer_query_is_trusted_only_when_it_agrees_with_wall_time():
     assert not gpu_time_is_credible("NVIDIA H100 PCIe/PCIe/SSE2", wall_ms=2.0, gpu_ms=None)
 
 
-def test_gl_pass_timing_names_its_source(gl_ctx):
+def test_gl_pass_timing_on_a_software_renderer_reports_wall_time_and_says_why(gl_ctx):
+    renderer = gl_ctx.info["GL_RENDERER"]
+    if "llvmpipe" not in renderer:
+        pytest.skip(f"checks the software-renderer path; this context is {renderer}")
     _, timing = measure(lambda: gl_ctx.clear(), repeats=2, ctx=gl_ctx)
-    assert timing.gpu is None and "llvmpipe" in timing.source or timing.gpu is not None
+    assert timing.gpu is None and "not meaningful on llvmpipe" in timing.source and timing.wall > 0

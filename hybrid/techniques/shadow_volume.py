@@ -76,6 +76,7 @@ from .. import gbuffer
 from ..gl import deferred_read, read_texture
 from ..graph import METRICS, Deferred, Pass
 from ..hard_shadow import HardShadowTechnique
+from ..light_space import box_corners
 from ..shader_loader import load_program
 from ..silhouette import edge_adjacency, light_facing, silhouette_edges
 from ..technique import option, register, resource
@@ -298,14 +299,10 @@ def near_plane_may_be_shadowed(camera, light, meshes, scene_bounds):
         directions = [corners[1] - corners[0], corners[2] - corners[0], *(corners - light.position)]
     directions += list(np.eye(3))
     for mesh in meshes:
-        box = _box_corners(mesh.vertices.min(axis=0), mesh.vertices.max(axis=0))
+        box = box_corners((mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)))
         if _convex_sets_overlap(hull, box, directions):
             return True
     return False
-
-
-def _box_corners(lo, hi):
-    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
 def _convex_sets_overlap(a, b, edge_directions):
