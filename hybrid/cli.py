@@ -48,6 +48,14 @@ def _overrides(settings, shadow_map_size):
     return overrides
 
 
+def _check_settings_apply(settings, techniques):
+    """A --set for a technique that will not run is a mistake, not a no-op."""
+    for text in settings:
+        name = text.partition(".")[0]
+        if name not in techniques:
+            raise HybridError(f"--set {text}: technique '{name}' is not run here (add -t {name}, or drop the setting)")
+
+
 def _options_epilog():
     from .analysis import load_all
     from .technique import options_help
@@ -119,6 +127,7 @@ def analyze(
     if technique:
         loaded = replace(loaded, techniques=tuple(technique))
     techniques = select_techniques(loaded, _overrides(setting or [], shadow_map_size))
+    _check_settings_apply(setting or [], techniques)
     map_sizes = [t.atlas_shape() for t in techniques.values() if hasattr(t, "atlas_shape")]
     preflight(loaded, map_sizes, source=scene)
     out = out or Path("reports") / loaded.name
@@ -251,9 +260,14 @@ def _refresh_html(out):
 
 def _sweep_identity(loaded, source, size, seed):
     """What a stored record must match to be reused: scene, resolution, seed and hybrid's version."""
+    import hashlib
+
     from . import __version__
 
-    return {"scene": loaded.name, "source": source, "resolution": list(size), "seed": seed, "hybrid": __version__}
+    identity = {"scene": loaded.name, "source": source, "resolution": list(size), "seed": seed, "hybrid": __version__}
+    if Path(source).is_file():  # an edited scene file is another scene
+        identity["scene_sha256"] = hashlib.sha256(Path(source).read_bytes()).hexdigest()
+    return identity
 
 
 def _say(quiet, text):

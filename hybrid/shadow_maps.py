@@ -321,6 +321,7 @@ class SamplingErrorPass(Pass):
         metrics = {
             **_d_statistics("d", d[valid]),
             **_d_statistics("d_measured", d_meas[valid & np.isfinite(d_meas)]),
+            **_agreement(d, d_meas, valid),
             "d_masked": float(1 - valid[mask].mean()) if mask.any() else 0.0,
             **explained_by_d(inputs[self.inputs[6]], d, perspective, projective, valid),
         }
@@ -353,6 +354,16 @@ def _d_statistics(prefix, values):
         f"{prefix}_p95": float(np.percentile(values, 95)),
         f"{prefix}_above_1": float((values > 1).mean()),
     }
+
+
+def _agreement(d, measured, valid):
+    """How far measured d is from analytic d on the pixels that have both (d_median and
+    d_measured_median are over different pixel sets: measured d needs same-plane neighbours)."""
+    both = valid & np.isfinite(measured)
+    if not both.any():
+        return {"d_measured_rel_error_p95": None}
+    relative = np.abs(measured[both] / d[both] - 1.0)
+    return {"d_measured_rel_error_p95": float(np.percentile(relative, 95))}
 
 
 def explained_by_d(classes, d, perspective, projective, valid):

@@ -344,3 +344,8 @@ def test_plan_of_a_scene_file_reports_its_errors_as_one_line(tmp_path):
     done = run_hybrid("plan", "scene.toml", cwd=tmp_path)
     assert done.returncode == 2
     assert done.stderr.splitlines() == [done.stderr.strip()] and "camera.colour" in done.stderr
+
+
+def test_a_setting_for_a_technique_that_does_not_run_is_an_error(tmp_path):
+    result = run_hybrid("analyze", "sphere-over-plane", "-t", "ssao", "--set", "shadow_map.size=512", *TINY, "--out", tmp_path / "out", cwd=tmp_path)
+    assert result.returncode == 2 and "not run here" in result.stderr and not (tmp_path / "out").exists()
