@@ -5,12 +5,11 @@ the light's ray-traced truth, the error classes of DESIGN.md, and images
 shaded with the technique's and the truth's visibility.
 """
 
-from . import gbuffer
 from .error_classes import DEFAULT_EDGE_WIDTH, class_fractions, classify
 from .graph import METRICS, Pass
 from .shading import ShadePass
 from .technique import Technique, resource
-from .truth import HardShadowTruthPass, receivers
+from .truth import HardShadowTruthPass, ReceiversPass, receivers_resource
 
 
 class HardShadowTechnique(Technique):
@@ -27,7 +26,8 @@ class HardShadowTechnique(Technique):
         return ()
 
     def graph(self, scene, settings):
-        passes = [HardShadowTruthPass(light) for light in scene.lights]
+        passes = [ReceiversPass(light) for light in scene.lights]
+        passes += [HardShadowTruthPass(light) for light in scene.lights]
         passes.append(ShadePass("truth", scene, [f"truth:{light.name}.visibility" for light in scene.lights]))
         requested = ["truth.image"]
         shaded = []
@@ -57,9 +57,7 @@ class ErrorClassPass(Pass):
         self.inputs = (
             resource(technique, light.name, "visibility"),
             f"truth:{light.name}.visibility",
-            gbuffer.POSITION,
-            gbuffer.NORMAL,
-            gbuffer.COVERAGE,
+            receivers_resource(light),
         )
         self.outputs = (resource(technique, light.name, "error_class"),)
 
@@ -67,7 +65,6 @@ class ErrorClassPass(Pass):
         return {"edge_width": self.edge_width}
 
     def execute(self, frame, inputs):
-        raster, truth = inputs[self.inputs[0]], inputs[self.inputs[1]]
-        mask = receivers(self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.NORMAL])
+        raster, truth, mask = (inputs[name] for name in self.inputs)
         classes = classify(raster, truth, mask, edge_width=self.edge_width)
         return {self.outputs[0]: classes, METRICS: class_fractions(classes, raster, truth, mask)}

@@ -8,7 +8,6 @@ import numpy as np
 
 from . import gbuffer
 from .graph import Pass
-from .truth import receivers
 
 BACKGROUND = (0.05, 0.06, 0.08)
 
@@ -24,7 +23,7 @@ def shade(scene, positions, normals, coverage, visibilities):
     points, point_normals = positions[coverage].astype(np.float64), normals[coverage]
     radiance = np.full(len(points), scene.ambient)
     for light, visibility in zip(scene.lights, visibilities):
-        lit = receivers(light, positions, coverage, normals)[coverage]
+        lit = light.illuminates(points)  # a spot's cone; N.L below clamps what faces away
         cos_theta = np.maximum(np.einsum("ij,ij->i", point_normals, light.to_light(points)), 0.0)
         v = 1.0 if visibility is None else visibility[coverage]
         radiance += lit * v * light.intensity * cos_theta

@@ -42,7 +42,7 @@ from .sampling_error import analytic_d, measured_d
 from .shader_loader import load_program
 from .technique import option, resource
 from .transforms import gl_matrix
-from .truth import receivers
+from .truth import receivers_resource
 
 DEPTH_SHADER = "shadow_depth"
 LOOKUP_SHADER = "shadow_lookup"
@@ -305,14 +305,13 @@ class SamplingErrorPass(Pass):
         self.name = f"{name}:{light.name}.sampling_error"
         self.result = f"{name}:{light.name}"
         self.description = "the sampling-error metric d (Stamminger & Drettakis), analytic and measured"
-        self.inputs = (gbuffer.POSITION, gbuffer.NORMAL, gbuffer.COVERAGE) + tuple(
+        self.inputs = (gbuffer.POSITION, gbuffer.NORMAL, receivers_resource(light)) + tuple(
             resource(name, light.name, what) for what in ("map", "texel", "split", "error_class")
         )
         self.outputs = tuple(resource(name, light.name, what) for what in self.WHAT)
 
     def execute(self, frame, inputs):
-        positions, normals = inputs[gbuffer.POSITION], inputs[gbuffer.NORMAL]
-        mask = receivers(self.light, positions, inputs[gbuffer.COVERAGE], normals)
+        positions, normals, mask = (inputs[name] for name in self.inputs[:3])
         maps, texel, split = (inputs[name] for name in self.inputs[3:6])
         d, perspective, projective, valid = self._analytic(frame.scene.camera, positions, normals, mask, maps, split)
         d_meas, _ = measured_d(texel, positions, normals, mask, perspective, labels=split)

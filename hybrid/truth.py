@@ -34,6 +34,28 @@ def receivers(light, positions, coverage, normals):
     return mask
 
 
+def receivers_resource(light):
+    """The resource holding ``light``'s receivers: ``light:<name>.receivers``."""
+    return f"light:{light.name}.receivers"
+
+
+class ReceiversPass(Pass):
+    """The receivers of one light (:func:`receivers`), computed once for every pass that compares."""
+
+    reusable = True
+
+    def __init__(self, light):
+        self.light = light
+        self.name = receivers_resource(light)
+        self.description = f"the pixels '{light.name}' can light: in its reach and facing it"
+        self.inputs = (gbuffer.POSITION, gbuffer.COVERAGE, gbuffer.NORMAL)
+        self.outputs = (receivers_resource(light),)
+
+    def execute(self, frame, inputs):
+        mask = receivers(self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.NORMAL])
+        return {self.outputs[0]: mask}
+
+
 class HardShadowTruthPass(Pass):
     """Binary visibility of each receiver to a light: an Embree occlusion query from the offset point."""
 
@@ -45,15 +67,14 @@ class HardShadowTruthPass(Pass):
         self.name = f"truth:{light.name}"
         self.result = self.name
         self.description = f"trace shadow rays from every receiver to '{light.name}' (Embree)"
-        self.inputs = (gbuffer.POSITION, gbuffer.NORMAL, gbuffer.COVERAGE)
+        self.inputs = (gbuffer.POSITION, gbuffer.NORMAL, receivers_resource(light))
         self.outputs = (f"truth:{light.name}.visibility",)
 
     def options(self):
         return {"ray_offset": "Waechter & Binder 2019 (integer ULPs)", "segment_end": "stops at the light"}
 
     def execute(self, frame, inputs):
-        positions, normals = inputs[gbuffer.POSITION], inputs[gbuffer.NORMAL]
-        mask = receivers(self.light, positions, inputs[gbuffer.COVERAGE], normals)
+        positions, normals, mask = (inputs[name] for name in self.inputs)
         points, point_normals = positions[mask], normals[mask]
         if self.light.kind == "directional":
             lit = directional_visibility(frame.trace_scene, points, point_normals, -self.light.direction)

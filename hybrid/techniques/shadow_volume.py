@@ -72,7 +72,6 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from .. import gbuffer
 from ..gl import deferred_read, read_texture
 from ..graph import METRICS, Deferred, Pass
 from ..hard_shadow import HardShadowTechnique
@@ -81,7 +80,7 @@ from ..shader_loader import load_program
 from ..silhouette import edge_adjacency, light_facing, silhouette_edges
 from ..technique import option, register, resource
 from ..transforms import gl_matrix, normalize
-from ..truth import receivers
+from ..truth import receivers_resource
 
 SHADER = "shadow_volume"
 METHODS = ("silhouette", "naive")
@@ -450,7 +449,7 @@ class CountPass(Pass):
         self.name = f"{technique}:{light.name}.count"
         self.result = f"{technique}:{light.name}"
         self.description = f"count the volume faces of '{light.name}' in a float target (additive blending)"
-        self.inputs = (resource(technique, light.name, "volume"), f"{technique}.depth", gbuffer.POSITION, gbuffer.COVERAGE, gbuffer.NORMAL)
+        self.inputs = (resource(technique, light.name, "volume"), f"{technique}.depth", receivers_resource(light))
         self.outputs = (resource(technique, light.name, "visibility"), resource(technique, light.name, "count"))
 
     def execute(self, frame, inputs):
@@ -458,8 +457,7 @@ class CountPass(Pass):
         count = deferred_read(counter, 1)  # read back after timing: analysis, not the technique
 
         def visibility():
-            mask = receivers(self.light, inputs[gbuffer.POSITION], inputs[gbuffer.COVERAGE], inputs[gbuffer.NORMAL])
-            return (mask & (count()[..., 0] < COUNT_THRESHOLD)).astype(np.float32)
+            return (inputs[self.inputs[2]] & (count()[..., 0] < COUNT_THRESHOLD)).astype(np.float32)
 
         return {self.outputs[0]: Deferred(visibility), self.outputs[1]: Deferred(lambda: count()[..., 0])}
 
