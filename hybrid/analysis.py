@@ -101,7 +101,7 @@ def _results(the_plan, run, techniques, repeats):
             entry["time_ms"] = _add_cost(entry["time_ms"], run.timings[pass_.name])
         if pass_.setup:
             entry["setup_ms"] = entry.get("setup_ms", 0.0) + run.timings[pass_.name].wall
-    for key, entry in results.items():
+    for entry in results.values():
         entry["time_ms"] = entry["time_ms"] or {"wall": 0.0, "cpu": 0.0, "gpu": None, "repeats": 0, "source": "no cost"}
         if "setup_ms" in entry:
             entry["time_ms"]["setup"] = entry.pop("setup_ms")
