@@ -87,16 +87,19 @@ class Definition:
 class TruthSampling:
     """How the AO truth samples: adaptive, until a pixel's standard error is at most ``tolerance``.
 
-    The defaults give a quick, useful truth: about 50 rays per pixel on
-    average, an RMS standard error of 0.01 to 0.02 on the built-in scenes, so
-    that MAEs above about 0.02 are resolved. Tighten ``tolerance`` (and raise
+    The defaults give a truth whose RMS standard error is about 0.008 on the
+    built-in scenes (250 to 330 rays per pixel on average on pillars, 3 to 5 s
+    per definition at 640x480 on 2 cores), so MAEs above about 0.013 (twice
+    the noise floor sqrt(2/pi) * 0.008) are resolved: the techniques' MAEs on
+    spot-room, long-field and corner-room are; pillars' (~0.007, mostly open
+    ground) are not, its RMSEs are. Tighten ``tolerance`` (and raise
     ``max_samples``) for finer comparisons.
     """
 
-    tolerance: float = 0.03
+    tolerance: float = 0.01
     min_samples: int = 32
     batch: int = 32
-    max_samples: int = 512
+    max_samples: int = 2048
     sequence: str = "sobol"
 
 
