@@ -366,13 +366,21 @@ def recommend(
 
 
 @app.command("plan")
-def plan_command(scene: SceneArg = "pillars"):
+def plan_command(
+    scene: SceneArg = "pillars",
+    technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Plan only this technique (repeatable), as analyze -t.")] = None,
+    setting: Annotated[Optional[list[str]], typer.Option("--set", help="A technique option, TECHNIQUE.OPTION=VALUE, as analyze --set.")] = None,
+):
     """Print the passes an analysis of SCENE runs, in order, and why each is needed."""
     from .analysis import build_graph, select_techniques
     from .graph import plan
 
     loaded = load_scene(scene, None)
-    passes, requested = build_graph(loaded, select_techniques(loaded))
+    if technique:
+        loaded = replace(loaded, techniques=tuple(technique))
+    techniques = select_techniques(loaded, _overrides(setting or [], None))
+    _check_settings_apply(setting or [], techniques)
+    passes, requested = build_graph(loaded, techniques)
     the_plan = plan(passes, requested)
     skipped = [p.name for p in passes if p.name not in {s.pass_.name for s in the_plan.steps}]
     print(f"plan for {loaded.name}: {len(the_plan.steps)} passes")
