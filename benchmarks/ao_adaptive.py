@@ -31,6 +31,7 @@ import numpy as np
 from hybrid.builtin_scenes import builtin_scene
 from hybrid.frame import Frame
 from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from hybrid.graph import run_pass
 from hybrid.scene_source import parse_resolution
 from reference import TraceScene, adaptive_ambient_occlusion, ambient_occlusion
 
@@ -70,7 +71,7 @@ def main(argv=None):
 
     scene = builtin_scene(SCENE).with_resolution(*args.resolution)
     trace = TraceScene(*scene.triangles())
-    gbuf = GBufferPass().execute(Frame(scene), {})
+    gbuf = run_pass(GBufferPass(), Frame(scene), {})
     points, normals = gbuf[POSITION][gbuf[COVERAGE]], gbuf[NORMAL][gbuf[COVERAGE]]
 
     count = smallest_fixed_count(trace, points, normals, args.tolerance, args.batch, args.limit)

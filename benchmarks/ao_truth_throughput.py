@@ -35,9 +35,12 @@ import numpy as np
 from hybrid.builtin_scenes import builtin_scene
 from hybrid.frame import Frame
 from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from hybrid.graph import run_pass
 from hybrid.scene_source import parse_resolution
 from reference import TraceScene, ambient_occlusion
 from reference.ambient_occlusion import FALLOFFS, _Sampler
+
+from throughput_table import print_throughput_table  # benchmarks/, beside this script
 
 SCENE = "corner-room"
 RADIUS = 1.0
@@ -68,7 +71,7 @@ def main(argv=None):
 
     scene = builtin_scene(SCENE).with_resolution(*args.resolution)
     trace = TraceScene(*scene.triangles(), threads=args.threads)
-    gbuf = GBufferPass().execute(Frame(scene), {})
+    gbuf = run_pass(GBufferPass(), Frame(scene), {})
     points, normals = gbuf[POSITION][gbuf[COVERAGE]], gbuf[NORMAL][gbuf[COVERAGE]]
     seed = 0
     origins, directions, tfar = prepared_rays(trace, points, normals, args.samples, args.falloff, seed)
@@ -105,10 +108,7 @@ def main(argv=None):
           f"AO rays (uniform, falloff {args.falloff}, r = {RADIUS:g}) = {n_rays} rays")
     print(f"os.cpu_count() = {os.cpu_count()}, threads used = {trace.threads}, repeats = {args.repeats} (median)")
     base = statistics.median(times["raw run (1 call, 1 thread)"])
-    print(f"{'method':<30}{'rays':>10}{'median ms':>11}{'Mrays/s':>9}{'ratio':>7}")
-    for name in methods:
-        ms = statistics.median(times[name])
-        print(f"{name:<30}{n_rays:>10}{ms:>11.1f}{n_rays / ms / 1e3:>9.2f}{base / ms:>7.2f}")
+    print_throughput_table({name: times[name] for name in methods}, n_rays, "raw run (1 call, 1 thread)")
     truth_ms = statistics.median(times["truth (ambient_occlusion)"])
     print(f"ratio truth / raw run = {base / truth_ms:.2f} (goal >= 0.9); "
           f"truth / raw run threaded = {statistics.median(times['raw run, threaded']) / truth_ms:.2f}")

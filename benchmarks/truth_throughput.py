@@ -39,9 +39,12 @@ import numpy as np
 from hybrid.builtin_scenes import DEFAULT_SCENE, builtin_scene
 from hybrid.frame import Frame
 from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from hybrid.graph import run_pass
 from hybrid.scene_source import parse_resolution
 from hybrid.truth import receivers
 from reference import TraceScene, directional_visibility, offset_ray_origin
+
+from throughput_table import print_throughput_table  # benchmarks/, beside this script
 
 
 
@@ -68,7 +71,7 @@ def main(argv=None):
     light = scene.lights[0]
     frame = Frame(scene)
     trace = TraceScene(*scene.triangles(), threads=args.threads)
-    gbuf = GBufferPass().execute(frame, {})
+    gbuf = run_pass(GBufferPass(), frame, {})
     mask = receivers(light, gbuf[POSITION], gbuf[COVERAGE], gbuf[NORMAL])
     points, normals = gbuf[POSITION][mask], gbuf[NORMAL][mask]
     to_light = -light.direction
@@ -109,11 +112,7 @@ def main(argv=None):
 
     print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {n} receiver rays to '{light.name}'")
     print(f"os.cpu_count() = {os.cpu_count()}, threads used = {trace.threads}, repeats = {args.repeats} (median)")
-    base = statistics.median(times["raw run (1 call, 1 thread)"])
-    print(f"{'method':<32}{'rays':>9}{'median ms':>11}{'Mrays/s':>9}{'ratio':>7}")
-    for name in methods:
-        ms = statistics.median(times[name])
-        print(f"{name:<32}{n:>9}{ms:>11.1f}{n / ms / 1e3:>9.2f}{base / ms:>7.2f}")
+    print_throughput_table({name: times[name] for name in methods}, n, "raw run (1 call, 1 thread)")
     truth_ms = statistics.median(times["truth (directional_visibility)"])
     print(f"truth / raw run threaded = {statistics.median(times['raw run, threaded']) / truth_ms:.2f}")
     print(f"visibility identical in all four (truth == raw run): {'yes' if same else 'NO'} "

@@ -29,6 +29,16 @@ class Deferred:
         self.compute = compute
 
 
+def resolve(outputs):
+    """``outputs`` with every :class:`Deferred` value computed."""
+    return {name: value.compute() if isinstance(value, Deferred) else value for name, value in outputs.items()}
+
+
+def run_pass(pass_, frame, inputs):
+    """Run one pass outside a plan (benchmarks, tests): its outputs with deferred ones computed."""
+    return resolve(pass_.execute(frame, inputs))
+
+
 class PlanError(HybridError):
     """The requested outputs cannot be produced by the available passes."""
 
@@ -180,7 +190,7 @@ def execute(plan_, frame, *, repeats=3, on_step=None, reuse=None):
             ctx=frame.gl if pass_.uses_gl else None,
         )
         timings[pass_.name] = timing
-        outputs = {name: value.compute() if isinstance(value, Deferred) else value for name, value in outputs.items()}
+        outputs = resolve(outputs)
         metrics[pass_.name] = outputs.pop(METRICS, {})
         missing = set(pass_.outputs) - set(outputs)
         if missing:
