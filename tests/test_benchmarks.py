@@ -1,0 +1,35 @@
+"""Every benchmark script still runs, at a tiny size, and its own self-check (identical results) passes.
+
+The timings they print are not asserted (never in tests); this guards the
+scripts against API changes, like passes whose outputs became deferred.
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).parent.parent / "benchmarks"
+
+RUNS = {
+    "truth_throughput.py": ["--resolution", "96x72", "--repeats", "1"],
+    "ao_truth_throughput.py": ["--resolution", "64x48", "--repeats", "1"],
+    "ao_adaptive.py": ["--resolution", "48x36"],
+    "shadow_volume_cost.py": ["--resolution", "96x72", "--repeats", "1", "--subdivisions", "1", "2", "3"],
+    "bias_defaults.py": ["--scenes", "sphere-over-plane", "--size", "64"],
+}
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+@pytest.mark.parametrize("script", sorted(RUNS))
+def test_benchmark_runs_and_its_self_check_passes(script):
+    result = subprocess.run([sys.executable, str(BENCHMARKS / script), *RUNS[script]], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    assert result.stdout.strip()
+
+
+def test_every_benchmark_script_is_covered():
+    scripts = {p.name for p in BENCHMARKS.glob("*.py") if p.name != "throughput_table.py"}
+    assert scripts == set(RUNS)
