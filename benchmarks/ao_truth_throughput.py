@@ -32,11 +32,11 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from hybrid.builtin_scenes import builtin_scene
-from hybrid.frame import Frame
-from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
-from hybrid.graph import run_pass
-from hybrid.scene_source import parse_resolution
+from hybrid.scene.builtin import builtin_scene
+from hybrid.pipeline.frame import Frame
+from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from hybrid.pipeline.graph import run_pass
+from hybrid.scene.source import parse_resolution
 from reference import TraceScene, ambient_occlusion
 from reference.ambient_occlusion import FALLOFFS, _Sampler
 

@@ -2,7 +2,7 @@
 
 Prints, per built-in scene, the misclassified and bias-error fractions of the
 uniform shadow map over a grid of (constant_bias, slope_bias, normal_offset),
-best first, so the defaults in ``hybrid.shadow_maps.DEFAULT_BIAS`` can be
+best first, so the defaults in ``hybrid.techniques.shadow_maps.family.DEFAULT_BIAS`` can be
 checked or re-derived: ``python benchmarks/bias_defaults.py``.
 """
 
@@ -10,9 +10,9 @@ import argparse
 import itertools
 from dataclasses import replace
 
-from hybrid.analysis import analyze, select_techniques
-from hybrid.builtin_scenes import builtin_scene
-from hybrid.shadow_maps import DEFAULT_BIAS
+from hybrid.pipeline.analysis import analyze, select_techniques
+from hybrid.scene.builtin import builtin_scene
+from hybrid.techniques.shadow_maps.family import DEFAULT_BIAS
 
 GRID = {"constant_bias": (0.0, 0.5, 1.0), "slope_bias": (0.0, 1.0, 2.0), "normal_offset": (0.0, 0.5, 1.0)}
 

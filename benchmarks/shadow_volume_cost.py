@@ -3,7 +3,7 @@
 The scene: an icosphere (radius 1) over a ground slab, lit by a point light,
 at three tessellations (``--subdivisions``, default 4 5 6: 5,120, 20,480
 and 81,920 sphere triangles). What is timed is one light's work, exactly as
-its two passes in :mod:`hybrid.techniques.shadow_volume` do it: the volume
+its two passes in :mod:`hybrid.techniques.shadow_volumes.shadow_volume` do it: the volume
 on the CPU (``build``: the brute-force silhouette search over every edge, the
 extrusion to infinity, float32 conversion) and the count on the GL
 (``count``: upload, draw into the R32F counter with additive blending, read
@@ -53,12 +53,12 @@ import time
 
 import numpy as np
 
-from hybrid.frame import Frame
-from hybrid.gl import renderer_name
-from hybrid.scene_file import scene_from_dict
-from hybrid.scene_source import parse_resolution
-from hybrid.silhouette import edge_adjacency
-from hybrid.techniques.shadow_volume import COUNT_THRESHOLD, DepthPass, build_volume, count_volume, uses_zfail
+from hybrid.pipeline.frame import Frame
+from hybrid.raster.gl import renderer_name
+from hybrid.scene.scene_file import scene_from_dict
+from hybrid.scene.source import parse_resolution
+from hybrid.techniques.shadow_volumes.silhouette import edge_adjacency
+from hybrid.techniques.shadow_volumes.shadow_volume import COUNT_THRESHOLD, DepthPass, build_volume, count_volume, uses_zfail
 
 METHODS = ("silhouette", "naive")
 

@@ -36,12 +36,12 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from hybrid.builtin_scenes import DEFAULT_SCENE, builtin_scene
-from hybrid.frame import Frame
-from hybrid.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
-from hybrid.graph import run_pass
-from hybrid.scene_source import parse_resolution
-from hybrid.truth import receivers
+from hybrid.scene.builtin import DEFAULT_SCENE, builtin_scene
+from hybrid.pipeline.frame import Frame
+from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
+from hybrid.pipeline.graph import run_pass
+from hybrid.scene.source import parse_resolution
+from hybrid.truth.receivers import receivers
 from reference import TraceScene, directional_visibility, offset_ray_origin
 
 from throughput_table import print_throughput_table  # benchmarks/, beside this script

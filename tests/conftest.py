@@ -2,7 +2,7 @@
 
 import pytest
 
-from hybrid.gl import GLUnavailableError, create_context
+from hybrid.raster.gl import GLUnavailableError, create_context
 
 
 @pytest.fixture(scope="session")
@@ -29,11 +29,11 @@ def run_techniques(gl_ctx):
     """Analyse a built-in scene with only the named techniques: ``run_techniques(name, (W, H), {technique: options})``."""
     from dataclasses import replace
 
-    from hybrid.analysis import analyze, select_techniques
-    from hybrid.builtin_scenes import builtin_scene
+    from hybrid.pipeline.analysis import Settings, analyze, select_techniques
+    from hybrid.scene.builtin import builtin_scene
 
     def run(name, resolution, techniques, seed=0):
         scene = replace(builtin_scene(name).with_resolution(*resolution), techniques=tuple(techniques))
-        return analyze(scene, select_techniques(scene, techniques), seed=seed, repeats=0)
+        return analyze(scene, select_techniques(scene, techniques), settings=Settings(seed=seed), repeats=0)
 
     return run

@@ -2,7 +2,7 @@
 
 import pytest
 
-from hybrid.atomic import atomic_path, atomic_write_bytes, atomic_write_text
+from hybrid.report.atomic import atomic_path, atomic_write_bytes, atomic_write_text
 
 
 class Interrupted(Exception):

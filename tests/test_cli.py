@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hybrid.cli import app
-from hybrid.exr import read_exr
+from hybrid.report.exr import read_exr
 
 # The layers the default `hybrid analyze` (pillars, one directional light
 # "sun", the shadow_map technique) writes into report.exr. The README
@@ -255,7 +255,7 @@ def _resolution_above_the_limit(folder):
 
 
 def _resolution_too_large_for_memory(folder):
-    from hybrid.preflight import BYTES_PER_PIXEL, available_memory
+    from hybrid.scene.preflight import BYTES_PER_PIXEL, available_memory
 
     if 16384 * 16384 * BYTES_PER_PIXEL <= available_memory():
         pytest.skip("this machine has the memory for a 16384x16384 analysis")
@@ -323,13 +323,16 @@ def test_scenes_lists_each_builtin_scene_on_a_line_of_its_own():
     assert "[default]" in next(line for line in lines if line.startswith("pillars"))
 
 
-def test_plan_prints_each_pass_of_sphere_over_plane_with_a_needed_for_reason():
+def test_plan_prints_each_pass_of_sphere_over_plane_with_its_effect_and_a_needed_for_reason():
     result = invoke("plan", "sphere-over-plane")
     assert result.exit_code == 0, result.output or repr(result.exception)
     lines = result.stdout.splitlines()
-    count = int(re.match(r"plan for sphere-over-plane: (\d+) passes", lines[0]).group(1))
-    steps = [(i, m.group(1)) for i, line in enumerate(lines) if (m := re.match(r"\d+\. (\S+): \S", line))]
+    header = re.match(r"plan for sphere-over-plane \(effects: hard_shadows\): (\d+) passes", lines[0])
+    count = int(header.group(1))
+    steps = [(i, m.group(1), m.group(2)) for i, line in enumerate(lines) if (m := re.match(r"\d+\. (\S+) \[(\w+)\]: \S", line))]
     assert len(steps) == count
+    assert {effect for _, _, effect in steps} == {"scene", "hard_shadows"}  # no AO: nothing occludes within reach
+    steps = [(i, name) for i, name, _ in steps]
     for i, name in steps:
         assert re.match(r"\s+needed by: \S", lines[i + 1]), f"pass {name} has no reason: {lines[i + 1]!r}"
     names = [name for _, name in steps]

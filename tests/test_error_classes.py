@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from hybrid import error_classes as ec
+from hybrid.compare import error_classes as ec
 
 
 def half_shadow(h=20, w=20):

@@ -4,7 +4,7 @@ import numpy as np
 import OpenEXR
 import pytest
 
-from hybrid.exr import read_exr, write_exr
+from hybrid.report.exr import read_exr, write_exr
 
 H, W = 5, 7
 

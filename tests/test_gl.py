@@ -4,9 +4,9 @@ import moderngl
 import numpy as np
 import pytest
 
-from hybrid import gl
+from hybrid.raster import gl
 from hybrid.errors import HybridError
-from hybrid.gl import GLUnavailableError, create_context, read_texture, renderer_name
+from hybrid.raster.gl import GLUnavailableError, create_context, read_texture, renderer_name
 
 # Writes each pixel's window-space y (OpenGL counts rows from the bottom).
 _ROW_VERTEX = """#version 330 core

@@ -1,8 +1,12 @@
 """The pass graph, with fake passes and no GL: only what is needed runs, errors name what is wrong."""
 
+from types import SimpleNamespace
+
 import pytest
 
-from hybrid.graph import Pass, PlanError, execute, plan
+from hybrid.pipeline.graph import Accounting, Pass, PlanError, execute, plan
+
+NO_GL = SimpleNamespace(open_gl=None)  # a frame without a GL context
 
 
 class Fake(Pass):
@@ -30,7 +34,7 @@ def test_plan_orders_producers_before_consumers():
 
 def test_unrequested_pass_never_executes():
     log = []
-    result = execute(plan(fakes(log), ["c"]), frame=None)
+    result = execute(plan(fakes(log), ["c"]), frame=NO_GL)
     assert "unrelated" not in log
     assert log.count("make_a") == 1  # needed twice, run once
     assert result.resources["c"] == "consumer:c"
@@ -66,18 +70,24 @@ def test_each_step_says_why_it_is_needed():
 def test_timed_pass_runs_warm_up_plus_repeats_and_reports_the_median():
     log = []
     timed = Fake("timed", [], ["t"], log)
-    timed.repeat_for_timing = True
-    execute(plan([timed], ["t"]), frame=None, repeats=3)
+    timed.accounting = Accounting.RENDER
+    execute(plan([timed], ["t"]), frame=NO_GL, repeats=3)
     assert log == ["timed"] * 4
 
 
 def test_reusable_pass_runs_once_across_runs_that_share_a_cache():
     log = []
     scene_only = Fake("truth", [], ["t"], log)
-    scene_only.reusable = True
+    scene_only.accounting = Accounting.TRUTH
     setting = Fake("technique", ["t"], ["v"], log)
     cache = {}
     for _ in range(3):
-        result = execute(plan([scene_only, setting], ["v"]), frame=None, reuse=cache)
+        result = execute(plan([scene_only, setting], ["v"]), frame=NO_GL, reuse=cache)
     assert log.count("truth") == 1 and log.count("technique") == 3
     assert result.resources["t"] == "truth:t"
+
+
+def test_accounting_says_what_is_cost_what_repeats_and_what_a_sweep_reuses():
+    assert {a for a in Accounting if a.is_cost} == {Accounting.RENDER, Accounting.SCENE_RENDER, Accounting.TRUTH}
+    assert {a for a in Accounting if a.repeats} == {Accounting.RENDER, Accounting.SCENE_RENDER}
+    assert {a for a in Accounting if a.reusable} == {Accounting.SCENE_RENDER, Accounting.TRUTH, Accounting.SCENE}

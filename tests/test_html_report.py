@@ -8,8 +8,8 @@ from urllib.parse import quote
 import numpy as np
 import pytest
 
-from hybrid.html_report import HTML_NAME, format_metric, group_previews, write_html_report
-from hybrid.previews import save_image_png
+from hybrid.report.html import HTML_NAME, format_metric, group_previews, write_html_report
+from hybrid.report.previews import save_image_png
 
 CHROMIUM = shutil.which("chromium") or shutil.which("/usr/bin/chromium")
 CHROMIUM_ARGS = [
@@ -168,9 +168,9 @@ def test_pareto_charts_svgs_and_csv_are_shown_where_a_sweep_wrote_them(tmp_path)
 @pytest.fixture(scope="module")
 def report(gl_ctx, tmp_path_factory):
     """A real report of sphere-over-plane at 96x72: (folder, files written)."""
-    from hybrid.analysis import analyze, select_techniques
-    from hybrid.builtin_scenes import builtin_scene
-    from hybrid.report import write_report
+    from hybrid.pipeline.analysis import analyze, select_techniques
+    from hybrid.scene.builtin import builtin_scene
+    from hybrid.report.write import write_report
 
     scene = replace(builtin_scene("sphere-over-plane").with_resolution(96, 72), techniques=("shadow_map",))
     analysis = analyze(scene, select_techniques(scene, {"shadow_map": {"size": 256}}), repeats=0)

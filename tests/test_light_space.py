@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from hybrid.light_space import FIT_MARGIN, fit_directional, fit_spot
-from hybrid.transforms import normalize
+from hybrid.raster.light_space import FIT_MARGIN, fit_directional, fit_spot
+from hybrid.scene.transforms import normalize
 
 
 def test_directional_fit_puts_every_receiver_inside_the_map():

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from hybrid.builtin_scenes import builtin_scene
-from hybrid.perspective_warp import MIN_SIN_GAMMA, fit_lispsm
+from hybrid.scene.builtin import builtin_scene
+from hybrid.techniques.shadow_maps.perspective_warp import MIN_SIN_GAMMA, fit_lispsm
 
 pytestmark = pytest.mark.gl
 

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from hybrid.metrics_json import write_metrics_json
+from hybrid.report.metrics_json import write_metrics_json
 
 
 def _document():

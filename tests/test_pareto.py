@@ -1,6 +1,6 @@
 """Pareto fronts on synthetic points: domination, ties and duplicates."""
 
-from hybrid.pareto import pareto_front
+from hybrid.report.pareto import pareto_front
 
 
 def test_dominated_points_are_dropped():
@@ -30,7 +30,7 @@ def test_single_and_empty_inputs():
 
 
 def test_unresolved_and_masked_errors_are_left_off_the_front():
-    from hybrid.pareto import fronts
+    from hybrid.report.pareto import fronts
 
     records = [
         {"result": "ssao", "metrics": {"mae": 0.1}, "time_ms": {"wall": 1.0}, "options": {}},

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from hybrid.builtin_scenes import builtin_scene
+from hybrid.scene.builtin import builtin_scene
 from hybrid.errors import HybridError
-from hybrid.preflight import BYTES_PER_PIXEL, BYTES_PER_TEXEL, available_memory, check_camera_outside, check_memory
-from hybrid.scene_file import scene_from_dict
+from hybrid.scene.preflight import BYTES_PER_PIXEL, BYTES_PER_TEXEL, available_memory, check_camera_outside, check_memory
+from hybrid.scene.scene_file import scene_from_dict
 
 GiB = 2**30
 

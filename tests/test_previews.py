@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from hybrid.previews import linear_to_srgb, save_error_class_png, save_heatmap_png, save_image_png
+from hybrid.report.previews import linear_to_srgb, save_error_class_png, save_heatmap_png, save_image_png
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 H, W = 12, 20

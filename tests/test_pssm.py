@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from hybrid.light_space import directional_view
-from hybrid.split_schemes import split_positions
-from hybrid.transforms import transform_points
+from hybrid.raster.light_space import directional_view
+from hybrid.techniques.shadow_maps.split_schemes import split_positions
+from hybrid.scene.transforms import transform_points
 
 pytestmark = pytest.mark.gl
 
@@ -17,8 +17,8 @@ EQUAL_TEXELS = {"shadow_map": {"size": 2048}, "pssm": {"size": 1024, "splits": 4
 def long_field(gl_ctx):
     from dataclasses import replace
 
-    from hybrid.analysis import analyze, select_techniques
-    from hybrid.builtin_scenes import builtin_scene
+    from hybrid.pipeline.analysis import analyze, select_techniques
+    from hybrid.scene.builtin import builtin_scene
 
     scene = replace(builtin_scene("long-field").with_resolution(*RESOLUTION), techniques=tuple(EQUAL_TEXELS))
     return scene, analyze(scene, select_techniques(scene, EQUAL_TEXELS), repeats=0)
@@ -79,5 +79,5 @@ def test_uniform_maps_edge_aliasing_lies_where_d_exceeds_one(long_field):
 
 def test_every_option_is_recorded_in_the_results(long_field):
     options = long_field[1].document["results"]["pssm:sun"]["options"]
-    for key in ("size", "splits", "scheme", "lambda_", "filter", "kernel", "constant_bias", "slope_bias", "normal_offset"):
+    for key in ("size", "splits", "scheme", "lambda_", "filter", "filter_width", "constant_bias", "slope_bias", "normal_offset"):
         assert key in options and options[key] is not None, key

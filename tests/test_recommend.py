@@ -1,6 +1,6 @@
 """The recommender picks the cheapest configuration within the budget, or names the closest."""
 
-from hybrid.recommend import recommend
+from hybrid.report.recommend import recommend
 
 
 def record(name, error, wall):

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from hybrid.analysis import analyze, select_techniques
-from hybrid.sampling_error import GRAZING_COS, analytic_d, measured_d
-from hybrid.scene_file import scene_from_dict
+from hybrid.pipeline.analysis import analyze, select_techniques
+from hybrid.compare.sampling_error import GRAZING_COS, analytic_d, measured_d
+from hybrid.scene.scene_file import scene_from_dict
 
 pytestmark = pytest.mark.gl
 
@@ -20,7 +20,7 @@ def cos_alpha(layers, light):
 
 @pytest.mark.parametrize("scene_name", ["sphere-over-plane", "pillars", "spot-room"])
 def test_measured_d_agrees_with_analytic_within_5_percent_on_planar_receivers(run_scene, scene_name):
-    from hybrid.builtin_scenes import builtin_scene
+    from hybrid.scene.builtin import builtin_scene
 
     light = builtin_scene(scene_name).lights[0]
     layers = run_scene(scene_name, (240, 180), shadow_map={"size": 1024}).layers

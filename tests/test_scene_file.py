@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from hybrid.builtin_scenes import BUILTIN_SCENES, builtin_scene
-from hybrid.scene import DirectionalLight, SpotLight
-from hybrid.scene_file import SceneError, load_scene_file, scene_from_dict
+from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
+from hybrid.scene.model import DirectionalLight, SpotLight
+from hybrid.scene.scene_file import SceneError, load_scene_file, scene_from_dict
 
 VALID = """\
 name = "crate-and-ball"

@@ -12,21 +12,16 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from hybrid.ambient_occlusion import (
-    CLASSIC_TRUTH,
-    UNRESOLVED,
-    AOTruthPass,
-    Definition,
-    HaloRegionPass,
-    TruthSampling,
-    error_summary,
-)
-from hybrid.analysis import analyze, build_graph, select_techniques
-from hybrid.builtin_scenes import builtin_scene
-from hybrid.scene_file import scene_from_dict
-from hybrid.screen_space_ao import NOISE_SIZE, noise_tile
-from hybrid.technique import TECHNIQUES, Settings
-from hybrid.techniques.ssao import SSAOOptions, kernel
+from hybrid.compare.ambient_occlusion import UNRESOLVED, HaloRegionPass, error_summary
+from hybrid.names import AO_TRUTH as CLASSIC_TRUTH
+from hybrid.pipeline.analysis import Settings, analyze, build_graph, select_techniques
+from hybrid.results import Definition
+from hybrid.truth.ambient_occlusion import AOTruthPass, TruthSampling
+from hybrid.scene.builtin import builtin_scene
+from hybrid.scene.scene_file import scene_from_dict
+from hybrid.techniques.screen_space_ao.family import NOISE_SIZE, noise_tile
+from hybrid.techniques import TECHNIQUES
+from hybrid.techniques.screen_space_ao.ssao import SSAOOptions, kernel
 
 AO_TECHNIQUES = ("ssao", "hbao", "gtao")
 SMALL = (96, 72)
@@ -45,8 +40,8 @@ FINE_TRUTH = TruthSampling(tolerance=0.012, max_samples=2048)
 
 def _ao_only(scene, seed=0, **overrides):
     scene = replace(scene, techniques=AO_TECHNIQUES)
-    techniques = {name: type(t)(t.options, truth=FINE_TRUTH) for name, t in select_techniques(scene, overrides).items()}
-    return analyze(scene, techniques, seed=seed, repeats=0)
+    techniques = select_techniques(scene, overrides)
+    return analyze(scene, techniques, settings=Settings(seed=seed, ao_truth=FINE_TRUTH), repeats=0)
 
 
 @pytest.fixture(scope="module")
@@ -143,7 +138,7 @@ def test_the_classic_sphere_kernel_leaves_a_plane_open_after_its_factor_two(gl_c
         },
         source="test",
     )
-    analysis = _ao_only(scene, ssao={"kernel": "sphere"})
+    analysis = _ao_only(scene, ssao={"kernel_shape": "sphere"})
     np.testing.assert_allclose(analysis.layers["ssao.ao"], 1.0)
 
 
@@ -161,17 +156,17 @@ def test_definitions_name_their_truths():
 def test_ao_techniques_need_no_light_and_share_truth_passes():
     scene = replace(builtin_scene("corner-room"), lights=())
     assert all(TECHNIQUES[name].supports(None) for name in AO_TECHNIQUES)
-    passes, requested = build_graph(scene, {n: TECHNIQUES[n]() for n in AO_TECHNIQUES}, Settings())
-    truth_passes = [p.name for p in passes if isinstance(p, AOTruthPass)]
+    graph = build_graph(scene, {n: TECHNIQUES[n]() for n in AO_TECHNIQUES}, Settings())
+    truth_passes = [p.name for p in graph.passes.values() if isinstance(p, AOTruthPass)]
     assert sorted(truth_passes) == [CLASSIC_TRUTH, "truth.ao.cosine", "truth.ao.uniform-quadratic"]
-    assert "ssao.ao" in requested and "truth.ao.stderr" in requested
+    assert "ssao.ao" in graph.requested and "truth.ao.stderr" in graph.requested
 
 
 def test_halo_region_is_the_far_surface_around_a_nearer_one():
     depth = np.full((40, 40), 10.0, dtype=np.float32)
     depth[15:25, 15:25] = 5.0  # a near square, 5 in front of the far plane
     coverage = np.ones(depth.shape, dtype=bool)
-    camera = SimpleNamespace(height=40, fov_y=60.0)
+    camera = SimpleNamespace(height=40, pixels_per_unit=lambda: 40 / (2 * np.tan(np.radians(30.0))))
     frame = SimpleNamespace(scene=SimpleNamespace(camera=camera))
     halo = HaloRegionPass(1.0).execute(frame, {"gbuffer.depth": depth, "gbuffer.coverage": coverage})["ao.halo_region"]
     # r = 1 at depth 10 spans 40 / (2 tan 30 deg) / 10 = 3.46 px.
@@ -201,7 +196,7 @@ def test_noise_tile_takes_every_stratum_once_per_channel():
 
 @pytest.mark.parametrize("kernel_shape", ("hemisphere", "sphere"))
 def test_ssao_kernel_lies_in_the_unit_ball_on_the_normals_side(kernel_shape):
-    points = kernel(SSAOOptions(samples=32, kernel=kernel_shape), seed=0)
+    points = kernel(SSAOOptions(samples=32, kernel_shape=kernel_shape), seed=0)
     assert points.shape == (32, 3)
     assert np.all(np.linalg.norm(points, axis=1) <= 1.0 + 1e-6)
     below = np.mean(points[:, 2] < 0.0)

@@ -7,8 +7,8 @@ import moderngl
 import numpy as np
 import pytest
 
-from hybrid.gl import read_texture
-from hybrid.shader_loader import (
+from hybrid.raster.gl import read_texture
+from hybrid.raster.shader_loader import (
     LINES_PER_FILE,
     ShaderError,
     load_program,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hybrid.error_classes import shadow_boundary_distance
+from hybrid.compare.error_classes import shadow_boundary_distance
 
 pytestmark = pytest.mark.gl
 

@@ -15,7 +15,7 @@ def metrics(run_techniques, **options):
 
 def test_a_one_texel_box_is_the_unfiltered_lookup(run_techniques):
     plain = run_techniques(SCENE, (128, 96), {"shadow_map": {"size": 512}}).layers["shadow_map:sun.visibility"]
-    box = run_techniques(SCENE, (128, 96), {"shadow_map": {"size": 512, "filter": "pcf", "kernel": 1}})
+    box = run_techniques(SCENE, (128, 96), {"shadow_map": {"size": 512, "filter": "pcf", "filter_width": 1}})
     np.testing.assert_array_equal(plain, box.layers["shadow_map:sun.visibility"])
 
 
@@ -23,7 +23,7 @@ def test_filtering_widens_the_edge_so_mae_against_binary_truth_grows_with_the_ke
     """A box of k texels turns a step into a ramp k texels wide: |error| integrates to k/4 texel
     per unit edge length, against 1/4 for the nearest texel. So against a *binary* truth PCF's MAE
     is not lower than the unfiltered map's (issue 3 expected it; this is why it is not)."""
-    mae = [metrics(run_techniques)["mae"]] + [metrics(run_techniques, filter="pcf", kernel=k)["mae"] for k in (3, 5)]
+    mae = [metrics(run_techniques)["mae"]] + [metrics(run_techniques, filter="pcf", filter_width=k)["mae"] for k in (3, 5)]
     assert mae[0] < mae[1] < mae[2], mae
 
 
@@ -35,7 +35,7 @@ def test_hardware_bilinear_compare_lowers_rmse_and_misclassification(run_techniq
 
 
 def test_poisson_filter_is_bit_identical_for_a_seed_and_changes_with_it(run_techniques):
-    options = {"shadow_map": {"size": 256, "filter": "poisson", "kernel": 3, "samples": 8}}
+    options = {"shadow_map": {"size": 256, "filter": "poisson", "filter_width": 3, "samples": 8}}
     first, again, other = (run_techniques(SCENE, (96, 72), options, seed=s).layers["shadow_map:sun.visibility"] for s in (7, 7, 8))
     np.testing.assert_array_equal(first, again)
     assert not np.array_equal(first, other)
@@ -45,9 +45,9 @@ def test_filtered_visibility_on_a_flat_receiver_is_fractional_only_near_shadow_e
     """On the ground (tan(alpha) = 0) every tap sees the same depth; only edges blur. On the
     curved sphere the outer taps of a k-texel box lie deeper by up to (k-1)/sqrt(2) * tan(alpha)
     texels, which the slope bias of the centre tap does not cover (PCF needs a larger slope bias)."""
-    from hybrid.error_classes import shadow_boundary_distance
+    from hybrid.compare.error_classes import shadow_boundary_distance
 
-    layers = run_techniques(SCENE, (256, 192), {"shadow_map": {"size": 512, "filter": "pcf", "kernel": 3}}).layers
+    layers = run_techniques(SCENE, (256, 192), {"shadow_map": {"size": 512, "filter": "pcf", "filter_width": 3}}).layers
     visibility = layers["shadow_map:sun.visibility"]
     ground = np.abs(layers["gbuffer.position"][..., 1]) < 1e-4
     receivers = (layers["shadow_map:sun.d_valid"] > 0.5) & ground

@@ -1,4 +1,4 @@
-"""Stencil shadow volumes (hybrid.techniques.shadow_volume) against Embree truth, and their geometry."""
+"""Stencil shadow volumes (hybrid.techniques.shadow_volumes.shadow_volume) against Embree truth, and their geometry."""
 
 from collections import Counter
 from dataclasses import replace
@@ -7,17 +7,17 @@ import numpy as np
 import pytest
 import trimesh
 
-from hybrid.builtin_scenes import BUILTIN_SCENES, builtin_scene
-from hybrid.error_classes import shadow_boundary_distance
-from hybrid.scene import DirectionalLight, Mesh, PointLight
-from hybrid.scene_file import scene_from_dict
-from hybrid.silhouette import edge_adjacency, light_facing
-from hybrid.techniques.shadow_volume import (
+from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
+from hybrid.compare.error_classes import shadow_boundary_distance
+from hybrid.scene.model import DirectionalLight, Mesh, PointLight
+from hybrid.scene.scene_file import scene_from_dict
+from hybrid.techniques.shadow_volumes.silhouette import edge_adjacency, light_facing
+from hybrid.techniques.shadow_volumes.shadow_volume import (
     ShadowVolumeOptions,
     build_volume,
     near_plane_may_be_shadowed,
 )
-from hybrid.truth import receivers
+from hybrid.truth.receivers import receivers
 
 WIDTH = 160  # test images are 160 pixels wide, the height keeps each scene's aspect
 MIN_AGREEMENT = 0.999  # issue 4: of receiver pixels
@@ -31,7 +31,7 @@ def small(scene):
 
 def analyse(scene, **options):
     """Only shadow volumes (and their truth) on ``scene``."""
-    from hybrid.analysis import analyze, select_techniques
+    from hybrid.pipeline.analysis import analyze, select_techniques
 
     scene = replace(scene, techniques=("shadow_volume",))
     return analyze(scene, select_techniques(scene, {"shadow_volume": options}), repeats=0)

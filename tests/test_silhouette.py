@@ -1,4 +1,4 @@
-"""Edge adjacency and silhouette edges (hybrid.silhouette): pure numerics, no GL."""
+"""Edge adjacency and silhouette edges (hybrid.techniques.shadow_volumes.silhouette): pure numerics, no GL."""
 
 from collections import Counter
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from hybrid.scene import DirectionalLight, Mesh, PointLight
-from hybrid.silhouette import edge_adjacency, light_facing, silhouette_edges
+from hybrid.scene.model import DirectionalLight, Mesh, PointLight
+from hybrid.techniques.shadow_volumes.silhouette import edge_adjacency, light_facing, silhouette_edges
 
 
 def mesh_of(tm, name="mesh"):

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hybrid.split_schemes import split_positions
+from hybrid.techniques.shadow_maps.split_schemes import split_positions
 
 ranges = st.tuples(st.floats(1e-6, 1e3), st.floats(1.0001, 1e6)).map(lambda t: (t[0], t[0] * t[1]))
 schemes = st.sampled_from(["uniform", "log", "practical"])

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from hybrid.sweep import Configuration, configurations, parse_params
+from hybrid.pipeline.sweep import Configuration, configurations, parse_params
 
 HYBRID = [str(Path(sys.executable).parent / "hybrid")]
 TINY = ["--resolution", "64x48", "--repeats", "0", "-q"]

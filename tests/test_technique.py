@@ -6,7 +6,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hybrid.cli import app
-from hybrid.technique import parse_setting, registered
+from hybrid.techniques import parse_setting, registered
 
 
 def test_every_technique_option_is_listed_in_analyze_help():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hybrid.builtin_scenes import BUILTIN_SCENES
+from hybrid.scene.builtin import BUILTIN_SCENES
 
 pytestmark = pytest.mark.gl
 
@@ -25,7 +25,7 @@ def test_truth_visibility_is_binary_and_zero_off_receivers(run_scene):
 
 
 def test_spot_truth_is_zero_outside_the_cone(run_scene):
-    from hybrid.builtin_scenes import builtin_scene
+    from hybrid.scene.builtin import builtin_scene
 
     light = builtin_scene("spot-room").lights[0]
     layers = run_scene("spot-room", (120, 90), shadow_map={"size": 256}).layers

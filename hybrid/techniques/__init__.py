@@ -1,15 +1,63 @@
-"""The techniques, one module each; importing this package registers them all.
+"""The techniques, by family; :func:`registered` imports every module so that each registers itself.
 
-Adding a technique is adding a module here (plus its shader and tests):
-:func:`load_all` imports every module of the package, and each registers
-its class with :func:`hybrid.technique.register`.
+Adding a technique is adding a module to a family's folder (or a new family
+folder) plus its shader and tests; see docs/adding-a-technique.md.
 """
 
 import importlib
 import pkgutil
+from dataclasses import fields
+
+from .technique import TECHNIQUES, Technique, option, register
+
+__all__ = ["TECHNIQUES", "Technique", "option", "register", "load_all", "registered", "options_help", "parse_setting"]
 
 
 def load_all():
-    """Import every technique module, so that each registers itself."""
-    for module in pkgutil.iter_modules(__path__):
-        importlib.import_module(f"{__name__}.{module.name}")
+    """Import every module of every family, so that each technique registers itself."""
+    for module in pkgutil.walk_packages(__path__, prefix=f"{__name__}."):
+        importlib.import_module(module.name)
+
+
+def registered():
+    """The registered technique classes, in report order (their ``order``, then name)."""
+    load_all()
+    return sorted(TECHNIQUES.values(), key=lambda cls: (cls.order, cls.name))
+
+
+def options_help():
+    """Lines documenting every registered technique's options; options several share are listed once."""
+    rows = {}  # (option, default, help) -> technique names
+    for cls in registered():
+        for f in fields(cls.Options):
+            rows.setdefault((f.name, f.default, f.metadata.get("help", "")), []).append(cls.name)
+    return [f"{option} (default {default}; {', '.join(names)}): {text}" for (option, default, text), names in rows.items()]
+
+
+def parse_setting(text):
+    """``"pssm.splits=4"`` -> ("pssm", "splits", 4), the value typed as the option's default."""
+    load_all()
+    target, sep, raw = text.partition("=")
+    name, dot, key = target.strip().partition(".")
+    if not sep or not dot:
+        raise ValueError(f"{text}: expected TECHNIQUE.OPTION=VALUE, e.g. pssm.splits=4")
+    if name not in TECHNIQUES:
+        raise ValueError(f"{text}: unknown technique '{name}' (known: {', '.join(TECHNIQUES)})")
+    known = {f.name: f for f in fields(TECHNIQUES[name].Options)}
+    if key not in known:
+        raise ValueError(f"{text}: {name} has no option '{key}' (options: {', '.join(known)})")
+    return name, key, typed_value(raw.strip(), known[key], text)
+
+
+def typed_value(raw, f, text):
+    """``raw`` converted to the type of dataclass field ``f``'s default (a float where it is None)."""
+    kind = type(f.default) if f.default is not None else float
+    if kind is bool:
+        words = {"true": True, "1": True, "yes": True, "false": False, "0": False, "no": False}
+        if raw.lower() not in words:
+            raise ValueError(f"{text}: '{raw}' is not true or false")
+        return words[raw.lower()]
+    try:
+        return kind(raw)
+    except ValueError:
+        raise ValueError(f"{text}: '{raw}' is not a valid {kind.__name__}") from None

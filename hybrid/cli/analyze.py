@@ -1,0 +1,143 @@
+"""``hybrid analyze``: render the techniques a scene calls for, trace the truth, compare, write the report."""
+
+import sys
+import time
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from ..errors import HybridError
+from .common import SceneArg, TruthOption, analysis_settings, app, check_settings_apply, overrides
+
+
+def options_epilog():
+    from ..techniques import options_help
+
+    lines = ["Technique options, set with --set TECHNIQUE.OPTION=VALUE (e.g. --set pssm.splits=4):", ""]
+    return "\n\n".join(lines[:1] + [f"  {line}" for line in options_help()])
+
+
+class _Progress:
+    """Pass-by-pass progress on stderr: a live bar on a terminal, plain lines otherwise (CI)."""
+
+    def __init__(self, quiet):
+        from rich.console import Console
+
+        self.console = Console(stderr=True)
+        self.quiet = quiet
+        self.live = self.console.is_terminal and not quiet
+        self.start = time.perf_counter()
+        self.bar = None
+
+    def __enter__(self):
+        if self.live:
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self.bar = Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=self.console)
+            self.bar.__enter__()
+            self.task = self.bar.add_task("planning", total=None)
+        return self
+
+    def __call__(self, index, total, pass_):
+        if self.bar is not None:
+            self.bar.update(self.task, total=total, completed=index, description=f"[{index + 1}/{total}] {pass_.name}")
+        elif not self.quiet:
+            elapsed = time.perf_counter() - self.start
+            print(f"[{index + 1}/{total}] {pass_.name} (t={elapsed:.1f}s)", file=sys.stderr, flush=True)
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.update(self.task, completed=self.bar.tasks[0].total or 0)
+            self.bar.__exit__(*exc)
+
+
+@app.command(epilog=options_epilog())
+def analyze(
+    scene: SceneArg = "pillars",
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE].")] = None,
+    resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
+    technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Run only this technique (repeatable) [default: the scene's, else all].")] = None,
+    setting: Annotated[Optional[list[str]], typer.Option("--set", help="A technique option, TECHNIQUE.OPTION=VALUE (repeatable; list below).")] = None,
+    shadow_map_size: Annotated[Optional[int], typer.Option(min=1, help="Map size R (R x R texels per map) of every shadow-map technique.")] = None,
+    edge_width: Annotated[int, typer.Option(min=0, help="Pixels from a truth shadow boundary that count as edge aliasing.")] = 2,
+    seed: Annotated[int, typer.Option(help="Seed of every stochastic estimate (recorded in metrics.json).")] = 0,
+    repeats: Annotated[int, typer.Option(min=0, help="Timed repeats after a warm-up run; times are their median.")] = 3,
+    truth: Annotated[Optional[list[str]], TruthOption] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+):
+    """Render every technique the scene calls for, trace the truth, and write the report.
+
+    Writes report.exr (one float32 layer per result), metrics.json, and PNG
+    previews (shaded image, truth, error classes, d heat map) into --out.
+    """
+    from ..pipeline.analysis import analyze as run_analysis
+    from ..pipeline.analysis import select_techniques
+    from ..raster.gl import create_context
+    from ..report.write import write_report
+    from ..scene.preflight import check_gl_limits, preflight
+    from ..scene.source import load_scene
+
+    loaded = load_scene(scene, resolution)
+    if technique:
+        loaded = replace(loaded, techniques=tuple(technique))
+    techniques = select_techniques(loaded, overrides(setting or [], shadow_map_size))
+    check_settings_apply(setting or [], techniques)
+    map_sizes = [t.atlas_shape() for t in techniques.values() if hasattr(t, "atlas_shape")]
+    preflight(loaded, map_sizes, source=scene)
+    out = out or Path("reports") / loaded.name
+    if out.exists() and not out.is_dir():
+        raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
+    settings = analysis_settings(loaded, edge_width=edge_width, seed=seed, truth=truth)
+    check_gl_limits(loaded, map_sizes, create_context())
+    with _Progress(quiet) as progress:
+        analysis = run_analysis(loaded, techniques, settings=settings, repeats=repeats, on_step=progress)
+    options = {"edge_width": edge_width, "seed": seed, "repeats": repeats, "truth": asdict(settings.ao_truth), **{n: t.options_dict() for n, t in techniques.items()}}
+    try:
+        written = write_report(analysis, out, source=scene, options=options)
+    except OSError as err:
+        raise HybridError(f"--out {out}: cannot write the report: {err.strerror or err}") from None
+    if not quiet:
+        _summary(analysis.document, out, written)
+
+
+SUMMARY_COLUMNS = (  # (metric, heading, format): one row per result, blank where it does not apply
+    ("misclassified", "wrong", "{:.2%}"),
+    ("edge_aliasing", "edge", "{:.2%}"),
+    ("bias_error", "bias", "{:.2%}"),
+    ("mae", "MAE", "{:.4f}"),
+    ("d_median", "d med", "{:.3f}"),
+)
+
+
+def _summary(document, out, written):
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    title = f"{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}"
+    caption = "wrong/edge/bias: misclassified, edge-aliasing, bias-error share of receivers; d med: median d; ms: wall per frame"
+    table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD)
+    table.add_column("result", no_wrap=True, min_width=max(len(key) for key in document["results"]))
+    for name, heading, _ in SUMMARY_COLUMNS:
+        table.add_column(heading, justify="right", no_wrap=True, min_width=len("unresolved") if name == "mae" else None)
+    table.add_column("ms", justify="right")
+    for key, result in document["results"].items():
+        metrics = result["metrics"]
+        cells = [_cell(metrics.get(name), fmt) for name, _, fmt in SUMMARY_COLUMNS]
+        table.add_row(key, *cells, f"{result['time_ms']['wall']:.1f}")
+    console = Console(stderr=True)
+    if not console.is_terminal:
+        console.width = max(console.width, 110)  # a log or pipe does not wrap: keep the table whole
+    console.print(table)
+    console.print(f"wrote {len(written)} files to {out}/ — open {out / 'index.html'}")
+
+
+def _cell(value, fmt):
+    """A metric as text: blank if absent, as-is if not a number ("unresolved"), inf for a masked one."""
+    if value is None:
+        return ""
+    if isinstance(value, str):
+        return value
+    return fmt.format(value) if value == value and abs(value) != float("inf") else str(value)

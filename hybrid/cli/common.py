@@ -1,0 +1,69 @@
+"""What the commands share: the app, the scene argument, option parsing, the analysis settings, output to stderr."""
+
+import sys
+from typing import Annotated
+
+import typer
+
+from ..errors import HybridError
+
+app = typer.Typer(
+    help="Measure real-time shadow and ambient-occlusion techniques against ray-traced (Embree) truth, pixel by pixel.",
+    no_args_is_help=True,
+    rich_markup_mode=None,  # help texts say "[default: ...]" literally
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+SceneArg = Annotated[
+    str,
+    typer.Argument(help="A built-in scene name (see 'hybrid scenes') or a .toml scene file."),
+]
+
+
+def overrides(settings, shadow_map_size):
+    """Technique option overrides {technique: {option: value}} from --set and --shadow-map-size."""
+    from ..techniques import TECHNIQUES, parse_setting
+
+    overrides = {}
+    if shadow_map_size is not None:
+        for name, cls in TECHNIQUES.items():
+            if "size" in cls.option_names():
+                overrides.setdefault(name, {})["size"] = shadow_map_size
+    for text in settings:
+        try:
+            name, key, value = parse_setting(text)
+        except ValueError as err:
+            raise HybridError(f"--set {err}") from None
+        overrides.setdefault(name, {})[key] = value
+    return overrides
+
+
+def check_settings_apply(settings, techniques):
+    """A --set for a technique that will not run is a mistake, not a no-op."""
+    for text in settings:
+        name = text.partition(".")[0]
+        if name not in techniques:
+            raise HybridError(f"--set {text}: technique '{name}' is not run here (add -t {name}, or drop the setting)")
+
+TruthOption = typer.Option(
+    "--truth",
+    help="The AO truth's sampling, OPTION=VALUE (repeatable): tolerance, min_samples, max_samples, batch, sequence [default: the scene's [truth], else tolerance=0.01, max_samples=2048].",
+)
+
+
+def analysis_settings(scene, *, edge_width, seed, truth):
+    """The analysis :class:`~hybrid.pipeline.analysis.Settings`: the AO truth from the scene's ``[truth]``, then ``--truth``."""
+    from ..pipeline.analysis import Settings
+    from ..truth.ambient_occlusion import parse_sampling
+
+    try:
+        sampling = parse_sampling(truth or [], base=scene.truth)
+    except ValueError as err:
+        raise HybridError(f"--truth {err}") from None
+    return Settings(edge_width=edge_width, seed=seed, ao_truth=sampling)
+
+
+def say(quiet, text):
+    if not quiet:
+        print(text, file=sys.stderr, flush=True)

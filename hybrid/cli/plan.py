@@ -1,0 +1,33 @@
+"""``hybrid plan``: the passes an analysis runs, in order, which effect each serves and what needs it."""
+
+from dataclasses import replace
+from typing import Annotated, Optional
+
+import typer
+
+from .common import SceneArg, app, check_settings_apply, overrides
+
+
+@app.command("plan")
+def plan_command(
+    scene: SceneArg = "pillars",
+    technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Plan only this technique (repeatable), as analyze -t.")] = None,
+    setting: Annotated[Optional[list[str]], typer.Option("--set", help="A technique option, TECHNIQUE.OPTION=VALUE, as analyze --set.")] = None,
+):
+    """Print the passes an analysis of SCENE runs, in order, and why each is needed."""
+    from ..pipeline.analysis import build_graph, select_techniques
+    from ..pipeline.graph import plan
+    from ..scene.source import load_scene
+
+    loaded = load_scene(scene, None)
+    if technique:
+        loaded = replace(loaded, techniques=tuple(technique))
+    techniques = select_techniques(loaded, overrides(setting or [], None))
+    check_settings_apply(setting or [], techniques)
+    graph = build_graph(loaded, techniques)
+    the_plan = plan(list(graph.passes.values()), graph.requested)
+    skipped = [name for name in graph.passes if name not in {s.pass_.name for s in the_plan.steps}]
+    print(f"plan for {loaded.name} (effects: {', '.join(loaded.effects)}): {len(the_plan.steps)} passes")
+    print(the_plan.describe(graph.effects))
+    if skipped:
+        print(f"not needed, not run: {', '.join(skipped)}")

@@ -1,0 +1,157 @@
+"""``hybrid sweep``: technique options against error and cost, Pareto fronts, CSV and charts."""
+
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from ..compare.error_classes import DEFAULT_EDGE_WIDTH
+from ..errors import HybridError
+from .common import SceneArg, TruthOption, analysis_settings, app, say
+
+
+DEFAULT_SWEEP_METRICS = ("misclassified", "edge_aliasing", "mae")
+
+
+@app.command()
+def sweep(
+    scene: SceneArg = "pillars",
+    param: Annotated[Optional[list[str]], typer.Option("--param", "-p", help="TECHNIQUE.OPTION=V1,V2,... (repeatable); each technique is swept over the product of its options.")] = None,
+    file: Annotated[Optional[Path], typer.Option("--file", help="A TOML sweep file: [param] \"technique.option\" = [values]; optional scene, resolution.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE]; records go to OUT/sweep/.")] = None,
+    resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
+    metric: Annotated[Optional[list[str]], typer.Option("--metric", "-m", help="Error metrics to chart against time (repeatable) [default: misclassified, edge_aliasing, mae].")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of every stochastic estimate.")] = 0,
+    repeats: Annotated[int, typer.Option(min=0, help="Timed repeats after a warm-up run; times are their median.")] = 3,
+    workers: Annotated[int, typer.Option(min=0, help="Run configurations on a local Dask cluster of N worker processes.")] = 0,
+    scheduler: Annotated[Optional[str], typer.Option(help="Run configurations on the Dask cluster at this address (tcp://HOST:PORT).")] = None,
+    truth: Annotated[Optional[list[str]], TruthOption] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+):
+    """Sweep technique options: each setting's error against truth and its cost, Pareto fronts, CSV and charts.
+
+    Truth is computed once and reused. Each configuration is stored as it
+    finishes; an interrupted sweep run again skips what it has.
+    """
+    from functools import partial
+
+    from ..pipeline.sweep import SweepStore, configurations, load_sweep_file, parse_params, run_configuration, run_sweep
+    from ..report.pareto import plot_fronts, write_front_files
+    from ..scene.source import load_scene
+
+    params, truth = list(param or []), list(truth or [])
+    if file is not None:
+        data, file_params = load_sweep_file(file)
+        params += file_params
+        truth = [f"{key}={value}" for key, value in data.get("truth", {}).items()] + truth
+        scene = data.get("scene", scene)
+        resolution = resolution or ("x".join(str(v) for v in data["resolution"]) if "resolution" in data else None)
+    if not params:
+        raise HybridError("sweep: give at least one --param TECHNIQUE.OPTION=V1,V2 (or --file)")
+    try:
+        grid = parse_params(params)
+    except ValueError as err:
+        raise HybridError(f"--param {err}") from None
+    loaded = load_scene(scene, resolution)
+    out = out or Path("reports") / loaded.name
+    size = [loaded.camera.width, loaded.camera.height]
+    settings = analysis_settings(loaded, edge_width=DEFAULT_EDGE_WIDTH, seed=seed, truth=truth)
+    store = SweepStore(out, sweep_identity(loaded, scene, size, settings))
+    todo = configurations(grid)
+    pending = [c for c in todo if not store.done(c)]
+    say(quiet, f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
+    run = partial(run_configuration, scene, tuple(size), settings, repeats)
+    with _SweepProgress(quiet, len(pending)) as progress, _dask_client(workers, scheduler) as client:
+        run_sweep(store, pending, run, client=client, on_done=progress)
+    records = store.records()
+    metrics = list(metric or DEFAULT_SWEEP_METRICS)
+    write_front_files(out, records, metrics)
+    renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
+    title = f"({loaded.name}, {size[0]}x{size[1]})"
+    charts = [plot_fronts(out, records, m, renderer=renderer, title=title) for m in metrics]
+    say(quiet, f"wrote {out}/pareto.csv, pareto.json and {', '.join(c + '.png/.svg' for c in charts)}")
+    _refresh_html(out)
+
+
+def _refresh_html(out):
+    """Re-write index.html of an analysed report folder, so it shows the sweep's charts too."""
+    import json
+
+    from ..report.html import write_html_report
+
+    metrics = out / "metrics.json"
+    if metrics.is_file():
+        write_html_report(out, json.loads(metrics.read_text()), sorted(out.glob("*.png")))
+
+
+def sweep_identity(loaded, source, size, settings):
+    """What a stored record must match to be reused: scene, resolution, analysis settings and hybrid's version."""
+    import hashlib
+    from dataclasses import asdict
+
+    from .. import __version__
+
+    identity = {"scene": loaded.name, "source": source, "resolution": list(size), "seed": settings.seed, "hybrid": __version__}
+    if settings.ao_truth != type(settings.ao_truth)():  # records of the default truth keep their identity
+        identity["truth"] = asdict(settings.ao_truth)
+    if Path(source).is_file():  # an edited scene file is another scene
+        identity["scene_sha256"] = hashlib.sha256(Path(source).read_bytes()).hexdigest()
+    return identity
+
+
+class _SweepProgress:
+    """A bar with ETA on a terminal, one line per configuration otherwise."""
+
+    def __init__(self, quiet, total):
+        from rich.console import Console
+
+        self.console, self.quiet, self.total, self.count, self.bar = Console(stderr=True), quiet, total, 0, None
+
+    def __enter__(self):
+        if self.console.is_terminal and not self.quiet and self.total:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=self.console)
+            self.bar.__enter__()
+            self.task = self.bar.add_task("sweep", total=self.total)
+        return self
+
+    def __call__(self, configuration):
+        self.count += 1
+        if self.bar is not None:
+            self.bar.update(self.task, advance=1, description=configuration.describe())
+        elif not self.quiet:
+            print(f"[{self.count}/{self.total}] {configuration.describe()}", file=sys.stderr, flush=True)
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.__exit__(*exc)
+
+
+class _dask_client:
+    """A Dask client for --workers N (a local cluster) or --scheduler ADDRESS; None for a local loop."""
+
+    def __init__(self, workers, scheduler):
+        self.workers, self.scheduler, self.client, self.cluster = workers, scheduler, None, None
+
+    def __enter__(self):
+        if not self.workers and not self.scheduler:
+            return None
+        from distributed import Client, LocalCluster
+
+        if self.scheduler:
+            try:
+                self.client = Client(self.scheduler, timeout="10s")
+            except (OSError, TimeoutError) as err:
+                raise HybridError(f"--scheduler {self.scheduler}: cannot connect: {err}") from None
+        else:
+            self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+            self.client = Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()

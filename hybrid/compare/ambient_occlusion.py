@@ -1,0 +1,235 @@
+"""The comparison of an AO result (:class:`hybrid.results.AmbientOcclusion`) with ray-traced AO.
+
+Every producer of AO (``ssao``, ``hbao``, ``gtao``, anything else)
+estimates AO under a :class:`hybrid.results.Definition` of its own: a
+weighting of the hemisphere (uniform or cosine), a falloff of occluders with
+distance, and a radius r (``reference.ambient_occlusion`` defines each).
+:func:`compare_ambient_occlusion` gives each the same comparison:
+
+- the ray-traced truth under the technique's *own* definition
+  (``truth.ao.<definition>``, e.g. ``truth.ao.cosine``), and under the
+  *classic* one, uniform with no falloff (``truth.ao``), each with its
+  per-pixel standard error, traced at the G-buffer's own points;
+- the *estimator error*: technique minus its own truth (``<t>.error``),
+  summarised as MAE, RMSE, mean error, SSIM (scikit-image) of the AO image
+  and FLIP (Andersson et al. 2020) of the AO-shaded images; the error in
+  the halo region (``ao.halo_region``: surfaces within the kernel's screen
+  radius of a nearer surface more than r in front, where screen-space AO
+  draws halos) and elsewhere, apart;
+- the *definitional bias*: own truth minus classic truth, what a perfect
+  estimator of the technique's definition still differs from the classic
+  AO; and the total error against the classic truth;
+- *unresolved*: a pixel whose error is below twice the truth's standard
+  error (``<t>.unresolved``), and a summary error below twice what the
+  truth's noise alone would give (:func:`error_summary`), is reported as
+  ``"unresolved"``, not as a number.
+
+The analysis traces one truth per definition, shared by every producer
+that uses it; all truths use the same seed, so their difference (the definitional
+bias) has correlated, small noise.
+
+References: L. Bavoil, M. Sainz, "Screen space ambient occlusion", NVIDIA
+2008; M. Mittring, "Finding next gen: CryEngine 2", SIGGRAPH 2007 course;
+L. Bavoil, M. Sainz, R. Dimitrov, "Image-space horizon-based ambient
+occlusion", SIGGRAPH 2008 talks; J. Jimenez, X. Wu, A. Pesce, A. Jarabo,
+"Practical real-time strategies for accurate indirect occlusion", SIGGRAPH
+2016 course; Z. Wang et al., "Image quality assessment: from error
+visibility to structural similarity", IEEE TIP 13(4), 2004; P. Andersson
+et al., "FLIP: a difference evaluator for alternating images", HPG 2020.
+"""
+
+from dataclasses import asdict
+
+import numpy as np
+
+from .. import names
+from ..pipeline.graph import METRICS, Pass
+from ..results import DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion
+from . import compares
+from .shading import AOShadePass
+
+UNRESOLVED = "unresolved"
+# An error below this many truth standard errors is unresolved (docs/design.md).
+RESOLUTION_FACTOR = 2.0
+
+
+@compares(AmbientOcclusion)
+def compare_ambient_occlusion(result, graph):
+    """Attach to one AO result its truths (own and classic definition), halo region, comparison and previews."""
+    own = result.definition
+    for definition in (own, own.classic()):
+        truth = graph.ao_truth(definition)
+        graph.once(("shade", definition.truth), lambda: [AOShadePass(definition.truth, truth[0])])
+        graph.request(*truth, names.image(definition.truth))
+    graph.once(("halo", own.radius), lambda: [HaloRegionPass(own.radius)])
+    comparison = AOComparisonPass(result)
+    graph.add(AOShadePass(result.producer, result.ao))
+    graph.add(comparison)
+    graph.request(result.ao, names.image(result.producer), *comparison.outputs, halo_region(own.radius))
+
+
+def halo_region(radius):
+    """Resource of the halo region of radius r: ``ao.halo_region`` (default r), ``ao.r2.halo_region``."""
+    subject = names.AO if radius == DEFAULT_AO_RADIUS else f"{names.AO}.r{radius:g}"
+    return names.resource(subject, "halo_region")
+
+
+class HaloRegionPass(Pass):
+    """Pixels where screen-space AO draws halos: around a nearer surface that cannot occlude them.
+
+    A depth jump is a pair of neighbouring surface pixels whose linear
+    depths differ by more than r: within r in 3D the nearer surface cannot
+    occlude the farther, yet a screen-space kernel around a far pixel sees
+    it. The region holds the far pixels within the kernel's screen radius
+    (r projected at the pixel's depth) of the nearest pixel on the near side
+    of a jump that is more than r in front of them.
+    """
+
+    def __init__(self, radius):
+        self.radius = radius
+        self.name = halo_region(radius)
+        self.description = f"far-side pixels within the kernel's screen radius of a depth jump > {radius:g}"
+        self.inputs = (names.DEPTH, names.COVERAGE)
+        self.outputs = (self.name,)
+
+    def execute(self, frame, inputs):
+        from scipy.ndimage import distance_transform_edt
+
+        coverage = inputs[names.COVERAGE]
+        depth = np.where(coverage, inputs[names.DEPTH], np.inf).astype(np.float64)
+        near_side = _near_side_of_jumps(depth, self.radius)
+        if not near_side.any():
+            return {self.name: np.zeros_like(coverage)}
+        distance, (rows, cols) = distance_transform_edt(~near_side, return_indices=True)
+        camera = frame.scene.camera
+        with np.errstate(divide="ignore"):
+            reach = np.minimum(self.radius * camera.pixels_per_unit() / depth, SCREEN_RADIUS_LIMIT * camera.height)
+        behind = depth > depth[rows, cols] + self.radius
+        return {self.name: coverage & behind & (distance <= reach)}
+
+
+def _near_side_of_jumps(depth, radius):
+    """(H, W) bool: surface pixels with a surface 4-neighbour more than ``radius`` farther (sky is no surface)."""
+    near = np.zeros(depth.shape, dtype=bool)
+    for axis in (0, 1):
+        first, second = _slices(axis, 0), _slices(axis, 1)
+        a, b = depth[first], depth[second]
+        both = np.isfinite(a) & np.isfinite(b)
+        with np.errstate(invalid="ignore"):  # sky next to sky: inf - inf
+            near[first] |= both & (b - a > radius)
+            near[second] |= both & (a - b > radius)
+    return near
+
+
+def _slices(axis, offset):
+    """Index of all rows (or columns) but the last (offset 0) or the first (offset 1)."""
+    part = slice(None, -1) if offset == 0 else slice(1, None)
+    return (part, slice(None)) if axis == 0 else (slice(None), part)
+
+
+class AOComparisonPass(Pass):
+    """A technique's AO against the truth of its definition and the classic truth."""
+
+    def __init__(self, result):
+        self.definition = definition = result.definition
+        own, classic = definition.truth, definition.classic().truth
+        self.name = result.resource("compare")
+        self.result = result.key
+        self.description = f"{result.producer} against {own} (estimator error) and {classic} (definitional bias)"
+        self.inputs = (
+            result.ao,
+            names.resource(own, "ao"),
+            names.resource(own, "stderr"),
+            names.resource(classic, "ao"),
+            names.resource(classic, "stderr"),
+            halo_region(definition.radius),
+            names.COVERAGE,
+            names.image(result.producer),
+            names.image(own),
+        )
+        self.outputs = (result.resource("error"), result.resource("unresolved"))
+
+    def options(self):
+        return {"definition": asdict(self.definition), "truth": self.definition.truth}
+
+    def execute(self, frame, inputs):
+        ao, own, own_se, classic, classic_se, halo, coverage, image, own_image = (inputs[name] for name in self.inputs)
+        error = np.where(coverage, ao.astype(np.float64) - own, 0.0)
+        unresolved = coverage & (np.abs(error) < RESOLUTION_FACTOR * own_se)
+        metrics = {
+            **error_summary(ao, own, own_se, coverage),
+            **{f"{k}_halo": v for k, v in error_summary(ao, own, own_se, coverage & halo, signed=False).items()},
+            **{f"{k}_interior": v for k, v in error_summary(ao, own, own_se, coverage & ~halo, signed=False).items()},
+            **{f"{k}_classic": v for k, v in error_summary(ao, classic, classic_se, coverage).items()},
+            **{f"definitional_bias_{k}": v for k, v in error_summary(own, classic, np.hypot(own_se, classic_se), coverage).items()},
+            "ssim": masked_ssim(own, ao, coverage),
+            "flip": masked_flip(own_image, image, coverage),
+            "halo_fraction": _fraction(halo & coverage, coverage),
+            "unresolved_fraction": _fraction(unresolved, coverage),
+            "truth_stderr_rms": _rms(own_se[coverage]),
+        }
+        return {self.outputs[0]: error.astype(np.float32), self.outputs[1]: unresolved, METRICS: metrics}
+
+
+# -- metrics ------------------------------------------------------------------
+
+
+def error_summary(test, truth, stderr, mask, *, signed=True):
+    """MAE, RMSE (and the mean error) of ``test - truth`` over ``mask``, each a number or ``"unresolved"``.
+
+    Each is compared with its *noise floor*, what the truth's noise alone
+    (standard error s per pixel) gives a perfect technique: sqrt(2/pi) mean(s)
+    for the MAE, RMS(s) for the RMSE, RMS(s)/sqrt(n) for the mean error. One
+    below twice its floor is unresolved (DESIGN.md).
+    """
+    if not mask.any():
+        return {"mae": None, "rmse": None, **({"mean_error": None} if signed else {})}
+    error = test[mask].astype(np.float64) - truth[mask]
+    s = stderr[mask].astype(np.float64)
+    summary = {
+        "mae": _resolved(np.abs(error).mean(), np.sqrt(2.0 / np.pi) * s.mean()),
+        "rmse": _resolved(_rms(error), _rms(s)),
+    }
+    if signed:
+        summary["mean_error"] = _resolved(error.mean(), _rms(s) / np.sqrt(error.size))
+    return summary
+
+
+def _resolved(value, floor):
+    value = float(value)
+    return value if abs(value) >= RESOLUTION_FACTOR * floor else UNRESOLVED
+
+
+def masked_ssim(truth, test, mask):
+    """Mean SSIM (Wang et al. 2004, scikit-image) of two [0, 1] images over the windows centred in ``mask``."""
+    from skimage.metrics import structural_similarity
+
+    if not mask.any():
+        return None
+    _, ssim_map = structural_similarity(truth.astype(np.float64), test.astype(np.float64), data_range=1.0, full=True)
+    return float(ssim_map[mask].mean())
+
+
+def masked_flip(reference, test, mask):
+    """Mean FLIP (Andersson et al. 2020) of two linear RGB images in [0, 1] over ``mask``."""
+    import flip_evaluator
+
+    if not mask.any():
+        return None
+    error_map, _, _ = flip_evaluator.evaluate(
+        np.ascontiguousarray(reference, dtype=np.float32),
+        np.ascontiguousarray(test, dtype=np.float32),
+        "LDR",
+        inputsRGB=False,
+        applyMagma=False,
+        computeMeanError=False,
+    )
+    return float(np.asarray(error_map)[..., 0][mask].mean())
+
+
+def _rms(values):
+    return float(np.sqrt(np.mean(np.square(values, dtype=np.float64)))) if values.size else 0.0
+
+
+def _fraction(part, whole):
+    return float(part.sum() / whole.sum()) if whole.any() else 0.0

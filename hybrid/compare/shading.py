@@ -1,0 +1,74 @@
+"""Shading for previews: the same for every producer and its truth, so only visibility or AO differs.
+
+:class:`ShadePass` lights the G-buffer with Lambert and each light's
+visibility; :class:`AOShadePass` lights it with a uniform sky attenuated by
+an AO image.
+"""
+
+import numpy as np
+
+from .. import names
+from ..pipeline.graph import Pass
+
+BACKGROUND = (0.05, 0.06, 0.08)
+# The ambient light AO-shaded images are lit by: a uniform white sky.
+SKY = 1.0
+
+
+def shade(scene, positions, normals, coverage, visibilities):
+    """Linear RGB (H, W, 3): albedo * (ambient + sum_l V_l * intensity_l * max(N.L, 0)).
+
+    ``visibilities`` has one (H, W) array per scene light, or None for a
+    light the source does not shadow (it then lights without shadow).
+    """
+    image = np.empty((*coverage.shape, 3), dtype=np.float32)
+    image[:] = BACKGROUND
+    points, point_normals = positions[coverage].astype(np.float64), normals[coverage]
+    radiance = np.full(len(points), scene.ambient)
+    for light, visibility in zip(scene.lights, visibilities):
+        lit = light.illuminates(points)  # a spot's cone; N.L below clamps what faces away
+        cos_theta = np.maximum(np.einsum("ij,ij->i", point_normals, light.to_light(points)), 0.0)
+        v = 1.0 if visibility is None else visibility[coverage]
+        radiance += lit * v * light.intensity * cos_theta
+    image[coverage] = (scene.albedo * radiance)[:, None]
+    return image
+
+
+class ShadePass(Pass):
+    """Shade the G-buffer with the visibility a source (a technique, or ``truth``) gives each light."""
+
+    def __init__(self, source, scene, visibility_resources):
+        """``visibility_resources``: per scene light, the resource with its visibility, or None."""
+        self.scene = scene
+        self.visibility_resources = tuple(visibility_resources)
+        self.name = names.resource(source, "shade")
+        self.description = f"shade the G-buffer with {source}'s visibility"
+        needed = tuple(name for name in self.visibility_resources if name is not None)
+        self.inputs = (names.POSITION, names.NORMAL, names.COVERAGE, *needed)
+        self.outputs = (names.image(source),)
+
+    def execute(self, frame, inputs):
+        visibilities = [None if name is None else inputs[name] for name in self.visibility_resources]
+        image = shade(self.scene, inputs[names.POSITION], inputs[names.NORMAL], inputs[names.COVERAGE], visibilities)
+        return {self.outputs[0]: image}
+
+
+class AOShadePass(Pass):
+    """``<source>.image``: the G-buffer lit by a uniform sky, attenuated by an AO image.
+
+    Linear RGB ``albedo * SKY * AO``, the background in the report's colour:
+    the image AO is made for, and what FLIP compares.
+    """
+
+    def __init__(self, source, ao_resource):
+        self.name = names.resource(source, "shade")
+        self.description = f"shade the G-buffer with {ao_resource} under a uniform sky"
+        self.inputs = (ao_resource, names.COVERAGE)
+        self.outputs = (names.image(source),)
+
+    def execute(self, frame, inputs):
+        ao, coverage = inputs[self.inputs[0]], inputs[names.COVERAGE]
+        image = np.empty((*coverage.shape, 3), dtype=np.float32)
+        image[:] = BACKGROUND
+        image[coverage] = (frame.scene.albedo * SKY * ao[coverage])[:, None]
+        return {self.outputs[0]: image}

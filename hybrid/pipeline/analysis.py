@@ -1,0 +1,220 @@
+"""One analysis: the producers' passes, the comparison of each result, the truths; run what is needed.
+
+:class:`GraphBuilder` collects the candidate passes of an analysis: the
+scene's own (G-buffer, primary check, each light's receivers), every
+technique's raster passes, and for each result a technique declares
+(:mod:`hybrid.results`) the comparison registered for its kind
+(:mod:`hybrid.compare`). The truths belong to the builder, one per light and
+one per AO definition, sampled as :class:`Settings` says; a comparison asks
+for them by light or definition, never by pass name. The planner then keeps
+only the passes the requested layers need.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import __version__, names
+from ..compare import comparison_for
+from ..compare.error_classes import DEFAULT_EDGE_WIDTH
+from ..errors import HybridError
+from ..raster.gbuffer import GBufferPass
+from ..results import AMBIENT_OCCLUSION, HARD_SHADOWS
+from ..techniques import TECHNIQUES, registered
+from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
+from ..truth.hard_shadow import HardShadowTruthPass
+from ..truth.primary import PrimaryVisibilityPass
+from ..truth.receivers import ReceiversPass
+from .frame import Frame
+from .graph import Accounting, PlanError, execute, plan
+
+SCENE_OUTPUTS = (names.POSITION, names.NORMAL, names.DEPTH, names.COVERAGE, names.PRIMARY_AGREEMENT)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Analysis-wide settings: every comparison and truth of one analysis uses these."""
+
+    edge_width: int = DEFAULT_EDGE_WIDTH
+    seed: int = 0
+    ao_truth: TruthSampling = field(default_factory=TruthSampling)
+
+
+@dataclass
+class Analysis:
+    """What a report is made of: the metrics.json document and the image layers."""
+
+    document: dict
+    layers: dict
+
+
+def select_techniques(scene, overrides=None):
+    """Technique instances for a scene, with option overrides {name: {key: value}}.
+
+    The scene's ``techniques`` if it names them; otherwise every registered
+    technique of an effect the scene calls for (``scene.effects``) that
+    supports one of its lights.
+    """
+    overrides = overrides or {}
+    registry = {cls.name: cls for cls in registered()}
+    names_ = scene.techniques or tuple(cls.name for cls in registry.values() if cls.effect in scene.effects)
+    unknown = [n for n in list(names_) + list(overrides) if n not in TECHNIQUES]
+    if unknown:
+        raise HybridError(f"{scene.name}: unknown technique '{unknown[0]}' (known: {', '.join(registry)})")
+    chosen = {}
+    for name in names_:
+        cls = TECHNIQUES[name]
+        if not any(cls.supports(light) for light in scene.lights):
+            if scene.techniques:
+                kinds = ", ".join(cls.light_kinds)
+                raise HybridError(f"{scene.name}: technique '{name}' supports {kinds} lights and the scene has none")
+            continue
+        try:
+            chosen[name] = cls.with_options(**overrides.get(name, {}))
+        except (KeyError, TypeError, ValueError) as err:
+            raise HybridError(f"{name}: {err}") from None
+    return chosen
+
+
+class GraphBuilder:
+    """The candidate passes and requested layers of one analysis, and the truths it owns.
+
+    Comparisons (:mod:`hybrid.compare`) receive the builder: they :meth:`add`
+    passes, :meth:`request` layers, add shared passes :meth:`once`, and ask
+    for truths with :meth:`truth_visibility` and :meth:`ao_truth`.
+    """
+
+    def __init__(self, scene, settings, results):
+        self.scene, self.settings, self.results = scene, settings, tuple(results)
+        self.passes = {}
+        self.requested = list(SCENE_OUTPUTS)
+        self.effects = {}  # pass name -> the effect it serves (shown by `hybrid plan`)
+        self._once = set()
+        self._truths = {}
+        for pass_ in (GBufferPass(), PrimaryVisibilityPass(), *(ReceiversPass(light) for light in scene.lights)):
+            self.add(pass_, effect="scene")
+
+    def add(self, pass_, effect=None):
+        if pass_.name in self.passes:
+            raise PlanError(f"two passes are both called '{pass_.name}'")
+        self.passes[pass_.name] = pass_
+        if effect is not None:
+            self.effects[pass_.name] = effect
+
+    def request(self, *resources):
+        self.requested += [name for name in resources if name not in self.requested]
+
+    def once(self, key, make):
+        """Add the passes ``make()`` returns, the first time ``key`` is asked for."""
+        if key not in self._once:
+            self._once.add(key)
+            for pass_ in make():
+                self.add(pass_)
+
+    def truth_visibility(self, light):
+        """The resource of ``light``'s ray-traced visibility, its pass added on first use."""
+        if light.name not in self._truths:
+            self.add(HardShadowTruthPass(light), effect=HARD_SHADOWS)
+            self._truths[light.name] = names.truth_visibility(light.name)
+        return self._truths[light.name]
+
+    def ao_truth(self, definition):
+        """The resources (ao, stderr, samples) of the AO truth of ``definition``, its pass added on first use."""
+        if definition not in self._truths:
+            truth = AOTruthPass(definition, self.settings.ao_truth, self.settings.seed)
+            self.add(truth, effect=AMBIENT_OCCLUSION)
+            self._truths[definition] = truth.outputs
+        return self._truths[definition]
+
+
+def build_graph(scene, techniques, settings=Settings()):
+    """The :class:`GraphBuilder` of ``scene`` with ``techniques`` and the comparison of each of their results."""
+    results = [result for technique in techniques.values() for result in technique.results(scene)]
+    graph = GraphBuilder(scene, settings, results)
+    for technique in techniques.values():
+        for pass_ in technique.passes(scene, settings):
+            graph.add(pass_, effect=technique.effect)
+        graph.request(*technique.outputs(scene))
+    for result in results:
+        before = set(graph.passes)
+        comparison_for(result)(result, graph)
+        for name in set(graph.passes) - before:
+            graph.effects.setdefault(name, result.effect)
+    return graph
+
+
+def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, frame=None, reuse=None):
+    """Run the analysis of ``scene`` and return its :class:`Analysis`.
+
+    A sweep passes the same ``frame`` (GL objects, Embree scene) and ``reuse``
+    dict to every configuration, so the truth and the G-buffer are computed once.
+    """
+    graph = build_graph(scene, techniques, settings)
+    the_plan = plan(list(graph.passes.values()), graph.requested)
+    frame = frame or Frame(scene, seed=settings.seed)
+    run = execute(the_plan, frame, repeats=repeats, on_step=on_step, reuse=reuse)
+    document = {
+        "scene": scene.name,
+        "resolution": [scene.camera.width, scene.camera.height],
+        "seed": settings.seed,
+        "versions": _versions(frame),
+        "results": _results(the_plan, run, techniques),
+    }
+    layers = {name: np.asarray(run.resources[name]).astype(np.float32) for name in graph.requested}
+    return Analysis(document=document, layers=layers)
+
+
+def _results(the_plan, run, techniques):
+    results = {}
+    for step in the_plan.steps:
+        pass_ = step.pass_
+        if pass_.result is None:
+            continue
+        entry = results.setdefault(pass_.result, {"options": {}, "metrics": {}, "time_ms": None})
+        technique = techniques.get(names.parse(pass_.result).subject)
+        if technique is not None and not entry["options"]:
+            entry["options"].update(technique.options_dict())
+        entry["metrics"].update(run.metrics[pass_.name])
+        entry["options"].update(pass_.options())
+        timing = run.timings[pass_.name]
+        if pass_.accounting.is_cost:
+            entry["time_ms"] = _add_cost(entry["time_ms"], timing)
+        elif pass_.accounting is Accounting.SETUP:
+            entry["setup_ms"] = entry.get("setup_ms", 0.0) + timing.wall
+    for entry in results.values():
+        entry["time_ms"] = entry["time_ms"] or {"wall": 0.0, "cpu": 0.0, "gpu": None, "repeats": 0, "source": "no cost"}
+        if "setup_ms" in entry:
+            entry["time_ms"]["setup"] = entry.pop("setup_ms")
+        if "rays" in entry["metrics"] and entry["time_ms"]["wall"] > 0:
+            entry["metrics"]["rays_per_s"] = entry["metrics"]["rays"] / (entry["time_ms"]["wall"] / 1e3)
+    return results
+
+
+def _add_cost(total, timing):
+    """Sum the cost of a result's passes; a GPU time only if every pass had a credible one."""
+    if total is None:
+        return timing.as_dict()
+    gpu = None if total["gpu"] is None or timing.gpu is None else total["gpu"] + timing.gpu
+    sources = total["source"] if timing.source == total["source"] else f"{total['source']}; {timing.source}"
+    return {
+        "wall": total["wall"] + timing.wall,
+        "cpu": total["cpu"] + timing.cpu,
+        "gpu": gpu,
+        "repeats": min(total["repeats"], timing.repeats),
+        "source": sources,
+    }
+
+
+def _versions(frame):
+    import embreex
+    import moderngl
+
+    from ..raster.gl import renderer_name
+
+    return {
+        "hybrid": __version__,
+        "moderngl": moderngl.__version__,
+        "embreex": getattr(embreex, "__version__", "unknown"),
+        "numpy": np.__version__,
+        "gl_renderer": renderer_name(frame.open_gl) if frame.open_gl is not None else None,
+    }

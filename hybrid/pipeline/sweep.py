@@ -1,0 +1,165 @@
+"""Parameter sweeps: the error each setting buys and what it costs, on one scene in one run.
+
+A sweep grid names technique options and their values
+(``shadow_map.size=256,512,1024``); every technique is swept over the
+product of its own options. Each configuration runs the analysis with the
+same frame and reuse cache, so the G-buffer and the ray-traced truth are
+computed once. Each configuration's record is written atomically to
+``<out>/sweep/<technique>/<hash>.json`` as soon as it finishes, so a sweep
+killed part-way and started again skips what it has and computes the rest.
+With ``workers`` or ``scheduler`` the configurations run on a Dask cluster,
+each worker with its own EGL context and truth cache; results merge into the
+same store.
+"""
+
+import hashlib
+import itertools
+import json
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .. import names
+from ..errors import HybridError
+from ..report.atomic import atomic_write_text
+
+
+@dataclass(frozen=True)
+class Configuration:
+    technique: str
+    options: tuple  # sorted (option, value) pairs
+
+    @property
+    def key(self):
+        text = json.dumps([self.technique, list(self.options)], sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def describe(self):
+        return f"{self.technique}(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")"
+
+
+def parse_params(params):
+    """``["shadow_map.size=256,512"]`` -> {"shadow_map": {"size": [256, 512]}}, values typed by the option."""
+    from ..techniques import parse_setting
+
+    grid = {}
+    for text in params:
+        target, _, values = text.partition("=")
+        for raw in values.split(","):
+            technique, option, value = parse_setting(f"{target}={raw}")
+            grid.setdefault(technique, {}).setdefault(option, []).append(value)
+    return grid
+
+
+def load_sweep_file(path):
+    """A TOML sweep file: ``[param]`` with ``"technique.option" = [values]``; optional ``scene``, ``resolution``, ``[truth]``."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise HybridError(f"{path}: no such sweep file") from None
+    except tomllib.TOMLDecodeError as err:
+        raise HybridError(f"{path}: not valid TOML: {err}") from None
+    unknown = set(data) - {"param", "scene", "resolution", "truth"}
+    if unknown:
+        raise HybridError(f"{path}: unknown key '{sorted(unknown)[0]}' (known: param, scene, resolution, truth)")
+    params = [f"{key}={','.join(str(v) for v in values)}" for key, values in data.get("param", {}).items()]
+    return data, params
+
+
+def configurations(grid):
+    """Every configuration of the grid: per technique, the product of its options' values."""
+    out = []
+    for technique, options in grid.items():
+        names = sorted(options)
+        for values in itertools.product(*(options[n] for n in names)):
+            out.append(Configuration(technique, tuple(zip(names, values))))
+    return out
+
+
+class SweepStore:
+    """The per-configuration records of a sweep under ``<out>/sweep/``."""
+
+    def __init__(self, out_dir, identity):
+        self.root = Path(out_dir) / "sweep"
+        self.identity = identity  # scene, resolution, seed: a record of another run is not reused
+
+    def path(self, configuration):
+        return self.root / configuration.technique / f"{configuration.key}.json"
+
+    def done(self, configuration):
+        path = self.path(configuration)
+        if not path.is_file():
+            return False
+        try:
+            return json.loads(path.read_text())["identity"] == self.identity
+        except (json.JSONDecodeError, KeyError):
+            return False  # a foreign or damaged file: compute again (atomic writes never leave half a file)
+
+    def save(self, configuration, records):
+        document = {"identity": self.identity, "configuration": configuration.describe(), "records": records}
+        atomic_write_text(self.path(configuration), json.dumps(document, indent=2, sort_keys=True) + "\n")
+
+    def records(self):
+        """Every stored record of this sweep's identity."""
+        out = []
+        for path in sorted(self.root.glob("*/*.json")):
+            document = json.loads(path.read_text())
+            if document.get("identity") == self.identity:
+                out += document["records"]
+        return out
+
+
+_WORKER_STATE = {}  # per process: (scene source, resolution, settings) -> (scene, frame, reuse cache)
+
+
+def run_configuration(source, resolution, settings, repeats, configuration):
+    """Analyse one configuration with analysis ``settings``; the records of its results. Runs in the caller or on a Dask worker."""
+    from .analysis import analyze, select_techniques
+
+    scene, frame, reuse = _worker_state(source, resolution, settings)
+    options = {configuration.technique: dict(configuration.options)}
+    techniques = select_techniques(_only(scene, configuration.technique), options)
+    analysis = analyze(_only(scene, configuration.technique), techniques, settings=settings, repeats=repeats, frame=frame, reuse=reuse)
+    results = analysis.document["results"]
+    renderer = analysis.document["versions"]["gl_renderer"]
+    return [
+        {"result": key, "technique": configuration.technique, "options": result["options"], "metrics": result["metrics"], "time_ms": result["time_ms"], "renderer": renderer}
+        for key, result in results.items()
+        if names.parse(key).subject == configuration.technique
+    ]
+
+
+def _only(scene, technique):
+    from dataclasses import replace
+
+    return replace(scene, techniques=(technique,))
+
+
+def _worker_state(source, resolution, settings):
+    key = (source, tuple(resolution) if resolution else None, settings)
+    if key not in _WORKER_STATE:
+        from ..scene.source import load_scene
+        from .frame import Frame
+
+        scene = load_scene(source, resolution)
+        _WORKER_STATE[key] = (scene, Frame(scene, seed=settings.seed), {})
+    return _WORKER_STATE[key]
+
+
+def run_sweep(store, pending, run, *, client=None, on_done=None):
+    """Run ``pending`` configurations with ``run(configuration)``, storing each record as it arrives."""
+    if client is None:
+        for configuration in pending:
+            store.save(configuration, run(configuration))
+            if on_done:
+                on_done(configuration)
+        return
+    from distributed import as_completed
+
+    futures = {client.submit(run, configuration, pure=False): configuration for configuration in pending}
+    for future in as_completed(futures):
+        configuration = futures[future]
+        store.save(configuration, future.result())
+        if on_done:
+            on_done(configuration)

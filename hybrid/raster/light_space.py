@@ -1,0 +1,147 @@
+"""Light-space projections for shadow maps, fitted to what the camera sees.
+
+A directional light gets an orthographic box whose cross-section is the
+tightest square around the receivers' light-space footprint (the G-buffer
+points) and whose depth range spans the whole scene, so every caster between
+the light and a receiver is inside. A spot light gets a perspective frustum
+with the spot's cone angle. Parallel splits fit one box per slice of the view
+frustum; light-space perspective maps (:mod:`hybrid.perspective_warp`) add a
+perspective warp to the box.
+
+Whatever the projection, :meth:`LightFrustum.texel_world_size` measures the
+world size of one texel at a point from the projection's own Jacobian, so the
+depth bias and the metric d use the same local texel size for uniform, split
+and warped maps alike.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..scene.transforms import any_up, look_at, normalize, orthographic, perspective, transform_points
+
+# Widen the fitted box by this fraction of its width on each side, so that
+# receivers on the border still have texel neighbours for filtering.
+FIT_MARGIN = 0.01
+# The spot frustum's near plane, as a fraction of the distance to the farthest geometry.
+SPOT_NEAR_FRACTION = 1e-3
+
+
+@dataclass(frozen=True)
+class LightFrustum:
+    """The view and projection of one shadow map of ``size`` x ``size`` texels.
+
+    ``view`` is a rigid light view (its -z is the light's depth axis: the map
+    stores -z of view space); ``projection`` maps view space to clip space,
+    possibly with a perspective warp.
+    """
+
+    view: np.ndarray
+    projection: np.ndarray
+    size: int
+
+    @property
+    def matrix(self):
+        return self.projection @ self.view
+
+    def texel_coordinates(self, points):
+        """Continuous texel coordinates (u, v) of ``points`` (N, 3) in the map, float64."""
+        clip = _homogeneous(points) @ self.matrix.T
+        return (clip[:, :2] / clip[:, 3:4] * 0.5 + 0.5) * self.size
+
+    def texel_world_size(self, points, to_light):
+        """World size of one texel at ``points`` (N, 3), on the plane perpendicular to the light's ray.
+
+        The square root of the world area one texel covers there, from the
+        Jacobian of the texel coordinates: d_s * r_s of Stamminger & Drettakis,
+        exact for orthographic, perspective and warped maps.
+        """
+        jacobian = self.texel_jacobian(points)  # (N, 2, 3)
+        e1, e2 = _perpendicular_basis(np.broadcast_to(to_light, np.shape(points)))
+        a = np.stack([np.einsum("nij,nj->ni", jacobian, e) for e in (e1, e2)], axis=-1)  # (N, 2, 2)
+        det = np.abs(a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0])
+        with np.errstate(divide="ignore"):
+            return 1.0 / np.sqrt(det)
+
+    def texel_jacobian(self, points):
+        """d(texel u, v)/d(world x, y, z) at ``points``: (N, 2, 3), float64."""
+        m = self.matrix
+        clip = _homogeneous(points) @ m.T
+        w = clip[:, 3]
+        rows = m[:2, :3][None] * w[:, None, None] - clip[:, :2, None] * m[3, :3][None, None]
+        return rows / (w**2)[:, None, None] * (0.5 * self.size)
+
+
+def _homogeneous(points):
+    points = np.asarray(points, dtype=np.float64)
+    return np.concatenate([points, np.ones((len(points), 1))], axis=1)
+
+
+def _perpendicular_basis(directions):
+    """Two unit vectors (N, 3) each, perpendicular to ``directions`` and to each other."""
+    d = normalize(directions)
+    helper = np.where(np.abs(d[:, 1:2]) > 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    e1 = normalize(np.cross(d, helper))
+    return e1, np.cross(d, e1)
+
+
+def box_corners(bounds):
+    """The 8 corners (8, 3) of an axis-aligned box given as (min, max)."""
+    lo, hi = bounds
+    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+
+
+def directional_view(direction, scene_bounds, up=None):
+    """A light view looking along ``direction``, its eye outside the scene's bounding sphere."""
+    direction = normalize(direction)
+    lo, hi = scene_bounds
+    center = (lo + hi) / 2.0
+    radius = max(np.linalg.norm(hi - lo) / 2.0, 1e-6)
+    return look_at(center - direction * 2.0 * radius, center, any_up(direction) if up is None else up)
+
+
+def depth_range(view, scene_bounds):
+    """Light-view depths that hold every corner of the scene's box, slightly padded."""
+    depths = -transform_points(view, box_corners(scene_bounds))[:, 2]
+    return depths.min() * 0.99, depths.max() * 1.01
+
+
+def fit_directional(direction, receivers, scene_bounds, size):
+    """Orthographic frustum of a directional light, tight around ``receivers`` (N, 3)."""
+    view = directional_view(direction, scene_bounds)
+    points = receivers if len(receivers) else box_corners(scene_bounds)
+    footprint = transform_points(view, points)[:, :2]
+    f_lo, f_hi = footprint.min(axis=0), footprint.max(axis=0)
+    scale = np.linalg.norm(scene_bounds[1] - scene_bounds[0])
+    half = max((f_hi - f_lo).max() / 2.0, 1e-6 * scale) * (1.0 + 2.0 * FIT_MARGIN)
+    mid = (f_lo + f_hi) / 2.0
+    near, far = depth_range(view, scene_bounds)
+    projection = orthographic(mid[0] - half, mid[0] + half, mid[1] - half, mid[1] + half, near, far)
+    return LightFrustum(view, projection, size)
+
+
+def fit_spot(position, axis, fov, scene_bounds, size):
+    """Perspective frustum of a spot light with full cone angle ``fov`` degrees."""
+    corners = box_corners(scene_bounds)
+    far = max(np.linalg.norm(corners - position, axis=1).max(), 1e-6)
+    view = look_at(position, position + axis, any_up(axis))
+    projection = perspective(fov, 1.0, far * SPOT_NEAR_FRACTION, far)
+    return LightFrustum(view, projection, size)
+
+
+def fit_light(light, receivers, scene_bounds, size):
+    """The single shadow-map frustum for ``light``: orthographic for directional, perspective for spot."""
+    if light.kind == "directional":
+        return fit_directional(light.direction, receivers, scene_bounds, size)
+    if light.kind == "spot":
+        return fit_spot(light.position, light.axis, light.fov, scene_bounds, size)
+    raise ValueError(f"no single shadow-map frustum for a {light.kind} light")
+
+
+def frustum_slice_corners(camera, near, far):
+    """World corners (8, 3) of the camera frustum between view depths ``near`` and ``far``."""
+    tan_y = np.tan(np.radians(camera.fov_y) / 2.0)
+    tan_x = tan_y * camera.aspect
+    to_world = np.linalg.inv(camera.view_matrix())
+    corners = [[sx * tan_x * z, sy * tan_y * z, -z] for z in (near, far) for sx in (-1, 1) for sy in (-1, 1)]
+    return transform_points(to_world, np.array(corners))

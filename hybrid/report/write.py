@@ -1,0 +1,66 @@
+"""Writing an analysis to disk: report.exr, metrics.json, PNG previews and index.html.
+
+Every file is written atomically (temp file + rename), after the whole
+analysis has finished, so a failed or interrupted run never leaves a partial
+or corrupt report behind.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..compare.error_classes import CLASS_LABELS
+from .exr import write_exr
+from .html import write_html_report
+from .metrics_json import write_metrics_json
+from .previews import save_error_class_png, save_heatmap_png, save_image_png
+
+EXR_NAME = "report.exr"
+METRICS_NAME = "metrics.json"
+
+
+def write_report(analysis, out_dir, *, source, options):
+    """Write the report files into ``out_dir``; returns their paths."""
+    out = Path(out_dir)
+    layers = analysis.layers
+    document = analysis.document
+    metadata = {
+        "scene": document["scene"],
+        "source": source,
+        "options": json.dumps(options, sort_keys=True),
+        "versions": json.dumps(document["versions"], sort_keys=True),
+        "time_ms": json.dumps({key: r["time_ms"] for key, r in document["results"].items()}, sort_keys=True),
+    }
+    written = [out / EXR_NAME, out / METRICS_NAME]
+    write_exr(written[0], layers, metadata)
+    write_metrics_json(written[1], document)
+    previews = _previews(out, layers)
+    written += previews
+    written.append(write_html_report(out, document, previews))
+    return written
+
+
+def _previews(out, layers):
+    written = []
+    coverage = layers["gbuffer.coverage"] > 0.5
+    for name, image in layers.items():
+        if name.endswith(".image"):
+            path = out / f"{name.removesuffix('.image')}.png"
+            save_image_png(path, image)
+            written.append(path)
+        elif name.endswith(".error_class"):
+            path = out / f"{_file_stem(name)}.png"
+            save_error_class_png(path, image.astype(np.int64), CLASS_LABELS)
+            written.append(path)
+        elif name.endswith(".d"):
+            path = out / f"{_file_stem(name)}.png"
+            valid = layers.get(name + "_valid", coverage) > 0.5
+            save_heatmap_png(path, image, valid, label="d: shadow-map texel size in screen pixels", log=True, center=1.0)
+            written.append(path)
+    return written
+
+
+def _file_stem(layer):
+    """``shadow_map:sun.d`` -> ``shadow_map-sun.d`` (no colons in file names)."""
+    return layer.replace(":", "-")

@@ -1,0 +1,104 @@
+"""Result kinds: what a producer hands the comparison.
+
+A producer (a built-in technique, and later a user's shader or a buffer from
+a user's engine) renders and declares, for each thing it writes, one of these
+kinds. The analysis attaches the one comparison registered for that kind
+(:mod:`hybrid.compare`), so the comparison never knows who produced the
+result, and a producer never imports the truth or the metrics.
+
+==========================  ==================================================
+kind                        what the producer writes
+==========================  ==================================================
+:class:`HardShadow`         ``<producer>:<light>.visibility`` (H, W) in [0, 1];
+                            with ``texels=True`` also ``.texel`` (H, W, 2), the
+                            shadow-map texel coordinates of each lookup,
+                            ``.split`` (H, W), the map index, and ``.map``, an
+                            object whose ``frusta[i].texel_world_size(points,
+                            to_light)`` gives map i's texel size in world units
+                            (what the sampling-error metric d needs)
+:class:`AmbientOcclusion`   ``<producer>.ao`` (H, W) in [0, 1] under a named
+                            :class:`Definition`
+==========================  ==================================================
+
+Each kind belongs to one *effect* of a scene (:data:`EFFECTS`): the analysis
+of a scene runs the producers of the effects it calls for.
+"""
+
+from dataclasses import dataclass
+
+from . import names
+
+HARD_SHADOWS = "hard_shadows"
+AMBIENT_OCCLUSION = "ambient_occlusion"
+EFFECTS = (HARD_SHADOWS, AMBIENT_OCCLUSION)
+
+DEFAULT_AO_RADIUS = 1.0
+# Screen-space AO kernels clamp their screen radius to this fraction of the
+# image height (a shader define); the halo region uses the same reach.
+SCREEN_RADIUS_LIMIT = 0.25
+
+
+@dataclass(frozen=True)
+class Definition:
+    """What an AO value means: weighting (uniform | cosine), falloff (none | linear | quadratic), radius."""
+
+    weighting: str = "uniform"
+    falloff: str = "none"
+    radius: float = DEFAULT_AO_RADIUS
+
+    def classic(self):
+        """The classic definition at the same radius: uniform weighting, no falloff."""
+        return Definition("uniform", "none", self.radius)
+
+    @property
+    def truth(self):
+        """This definition's truth subject: ``truth.ao`` (classic), ``truth.ao.cosine``, ``truth.ao.uniform-quadratic.r2``."""
+        parts = []
+        if (self.weighting, self.falloff) != ("uniform", "none"):
+            parts.append(self.weighting if self.falloff == "none" else f"{self.weighting}-{self.falloff}")
+        if self.radius != DEFAULT_AO_RADIUS:
+            parts.append(f"r{self.radius:g}")
+        return ".".join([names.AO_TRUTH, "-".join(parts)]) if parts else names.AO_TRUTH
+
+
+@dataclass(frozen=True)
+class HardShadow:
+    """Binary visibility of one light at every G-buffer pixel."""
+
+    producer: str
+    light: str
+    texels: bool = False  # the producer also writes texel, split and map (see the module docstring)
+
+    effect = HARD_SHADOWS
+
+    @property
+    def key(self):
+        return names.result_key(self.producer, self.light)
+
+    def resource(self, what):
+        return names.resource(self.producer, what, self.light)
+
+    @property
+    def visibility(self):
+        return self.resource("visibility")
+
+
+@dataclass(frozen=True)
+class AmbientOcclusion:
+    """Ambient occlusion at every G-buffer pixel under ``definition``."""
+
+    producer: str
+    definition: Definition
+
+    effect = AMBIENT_OCCLUSION
+
+    @property
+    def key(self):
+        return names.result_key(self.producer)
+
+    def resource(self, what):
+        return names.resource(self.producer, what)
+
+    @property
+    def ao(self):
+        return self.resource("ao")

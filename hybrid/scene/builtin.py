@@ -1,0 +1,128 @@
+"""Built-in procedural scenes, each a scene dict in the TOML layout.
+
+They pass through the same validation as a user's scene file, so a built-in
+scene is exactly what the equivalent TOML would give. All meshes are closed
+(the ground is a thin slab, not a single-sided quad) so that techniques that
+need closed casters, like shadow volumes, can use every built-in scene.
+"""
+
+from .scene_file import SceneError, scene_from_dict
+
+# sphere-over-plane has nothing within an AO radius of its receivers: it calls for hard shadows only.
+AO_AND_SHADOWS = ["hard_shadows", "ambient_occlusion"]
+
+DEFAULT_SCENE = "pillars"
+
+
+def _box(name, size, translate):
+    return {"name": name, "shape": "box", "size": size, "translate": translate}
+
+
+def _sphere(name, radius, translate, subdivisions=4):
+    return {"name": name, "shape": "sphere", "radius": radius, "translate": translate, "subdivisions": subdivisions}
+
+
+def _ground(extent, thickness=0.2):
+    """A slab whose top face is the plane y = 0."""
+    return _box("ground", [extent, thickness, extent], [0, -thickness / 2, 0])
+
+
+def _pillars():
+    meshes = [_ground(24.0)]
+    for i, (x, z, h) in enumerate([(-4, -3, 3.0), (-1.5, -5, 4.5), (2.5, -2.5, 2.0), (5, -6, 5.0), (-6, -7, 2.5)]):
+        meshes.append(_box(f"pillar{i}", [0.8, h, 0.8], [x, h / 2, z]))
+    for i, (x, z, r) in enumerate([(0.5, 1.0, 0.8), (-3.0, 1.5, 0.6), (3.5, 1.5, 1.0)]):
+        meshes.append(_sphere(f"ball{i}", r, [x, r + 0.25, z], subdivisions=3))
+    return {
+        "name": "pillars",
+        "effects": AO_AND_SHADOWS,
+        "camera": {"eye": [0, 6, 12], "target": [0, 1, -2], "fov": 45, "resolution": [640, 480], "near": 0.1, "far": 100},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [0.55, -1.0, 0.45]}],
+    }
+
+
+def _sphere_over_plane():
+    return {
+        "name": "sphere-over-plane",
+        "camera": {"eye": [0, 5, 7], "target": [0, 0.5, 0], "fov": 40, "resolution": [512, 384], "near": 0.1, "far": 50},
+        "mesh": [_ground(10.0), _sphere("sphere", 1.0, [0, 2, 0], subdivisions=5)],
+        "light": [{"name": "sun", "type": "directional", "direction": [0, -1, 0]}],
+    }
+
+
+def _spot_room():
+    wall = 0.2
+    meshes = [
+        _box("floor", [8, wall, 8], [0, -wall / 2, 0]),
+        _box("ceiling", [8, wall, 8], [0, 4 + wall / 2, 0]),
+        _box("back-wall", [8, 4, wall], [0, 2, -4 - wall / 2]),
+        _box("left-wall", [wall, 4, 8], [-4 - wall / 2, 2, 0]),
+        _box("right-wall", [wall, 4, 8], [4 + wall / 2, 2, 0]),
+        _box("table", [2.0, 0.9, 1.2], [0.3, 0.45, -1.0]),
+        _sphere("ball", 0.5, [-1.6, 0.5, 0.2], subdivisions=4),
+        _box("column", [0.5, 2.6, 0.5], [1.9, 1.3, 0.6]),
+    ]
+    return {
+        "name": "spot-room",
+        "effects": AO_AND_SHADOWS,
+        "camera": {"eye": [0, 2.2, 7.5], "target": [0, 1.2, -1.5], "fov": 50, "resolution": [512, 384], "near": 0.1, "far": 40},
+        "mesh": meshes,
+        "light": [{"name": "spot", "type": "spot", "position": [-1.0, 3.6, 1.5], "target": [0.2, 0, -0.8], "fov": 75}],
+    }
+
+
+def _long_field():
+    """Poles from 2 to 450 units ahead, each bigger with distance, under a low sun from the side."""
+    meshes = [_box("ground", [1200.0, 0.2, 1200.0], [0, -0.1, -500.0])]
+    distance = 2.0
+    for i in range(60):
+        width, height = 0.1 + 0.01 * distance, 0.6 + 0.04 * distance
+        x = (((i * 0.618034) % 1.0) - 0.5) * 0.9 * distance  # spread across the view (golden-ratio sequence)
+        meshes.append(_box(f"pole{i}", [width, height, width], [x, height / 2, -distance]))
+        distance *= 1.1
+    return {
+        "name": "long-field",
+        "effects": AO_AND_SHADOWS,
+        "camera": {"eye": [0, 1.7, 0], "target": [0, 0.2, -40], "fov": 55, "resolution": [640, 360], "near": 0.1, "far": 500},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [1.0, -0.35, 0.15]}],
+    }
+
+
+def _corner_room():
+    """Ambient occlusion's cases: creases, a resting sphere, thin slats, an overhang, edges over empty space."""
+    meshes = [
+        _box("floor", [7.0, 0.2, 6.0], [0.5, -0.1, 0.0]),  # ends in mid-air at x = 4 and z = 3
+        _box("back-wall", [7.0, 3.5, 0.2], [0.5, 1.75, -3.1]),
+        _box("left-wall", [0.2, 3.5, 6.0], [-3.1, 1.75, 0.0]),
+        _box("shelf", [1.8, 0.08, 0.45], [1.6, 1.5, -2.775]),  # an overhang on the back wall
+        _sphere("ball", 0.6, [-1.4, 0.6, -0.9], subdivisions=4),  # resting on the floor
+        _box("block", [0.8, 1.6, 0.8], [3.1, 0.8, 0.4]),  # near the floor's edge: empty space behind
+    ]
+    for i in range(8):  # a screen of thin slats, gaps narrower than the AO radius
+        meshes.append(_box(f"slat{i}", [0.05, 1.3, 0.4], [0.3 + 0.15 * i, 0.65, -1.6]))
+    return {
+        "name": "corner-room",
+        "effects": AO_AND_SHADOWS,
+        "camera": {"eye": [3.9, 2.5, 5.4], "target": [-0.4, 0.5, -1.5], "fov": 50, "resolution": [512, 384], "near": 0.1, "far": 40},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [-0.4, -1.0, -0.3]}],
+    }
+
+
+BUILTIN_SCENES = {
+    "pillars": ("ground, boxes and spheres under a directional sun (the default)", _pillars),
+    "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
+    "spot-room": ("a spot light in a room with a table, a ball and a column", _spot_room),
+    "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
+    "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
+}
+
+
+def builtin_scene(name):
+    """The built-in scene called ``name``."""
+    if name not in BUILTIN_SCENES:
+        known = ", ".join(BUILTIN_SCENES)
+        raise SceneError(f"unknown built-in scene '{name}' (known: {known}; or give a .toml file)")
+    return scene_from_dict(BUILTIN_SCENES[name][1](), source=f"builtin:{name}")

@@ -1,0 +1,178 @@
+"""The scene model: triangle meshes, one camera, lights.
+
+A :class:`Scene` is plain data (float64 numpy arrays); the GL passes and the
+ray tracer both read it, so raster and truth see the same triangles. Scenes
+come from TOML files (:mod:`hybrid.scene_file`) or from the built-in
+procedural scenes (:mod:`hybrid.builtin_scenes`).
+
+Conventions (DESIGN.md): right-handed world, +y up; the camera is a look-at
+with a vertical field of view; pixel (x, y) has x to the right and y down, and
+its centre ray passes through NDC ((x+0.5)/W*2-1, 1-(y+0.5)/H*2).
+"""
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .transforms import look_at, normalize, perspective
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """A named triangle mesh in world space."""
+
+    name: str
+    vertices: np.ndarray  # (V, 3) float64
+    faces: np.ndarray  # (F, 3) int64
+
+    @property
+    def triangle_count(self):
+        return len(self.faces)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera: look-at, vertical field of view in degrees, W x H pixels."""
+
+    eye: np.ndarray
+    target: np.ndarray
+    up: np.ndarray
+    fov_y: float
+    width: int
+    height: int
+    near: float
+    far: float
+
+    @property
+    def aspect(self):
+        return self.width / self.height
+
+    @property
+    def forward(self):
+        return normalize(self.target - self.eye)
+
+    def view_matrix(self):
+        return look_at(self.eye, self.target, self.up)
+
+    def projection_matrix(self, far=None):
+        return perspective(self.fov_y, self.aspect, self.near, self.far if far is None else far)
+
+    def pixel_rays(self):
+        """World-space rays through every pixel centre: origins (3,), directions (H, W, 3) unit, float64."""
+        tan_half = np.tan(np.radians(self.fov_y) / 2.0)
+        ndc_x = (np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0
+        ndc_y = 1.0 - (np.arange(self.height) + 0.5) / self.height * 2.0
+        x, y = np.meshgrid(ndc_x * tan_half * self.aspect, ndc_y * tan_half)
+        camera_dirs = np.stack([x, y, -np.ones_like(x)], axis=-1)
+        to_world = self.view_matrix()[:3, :3].T
+        return self.eye.copy(), normalize(camera_dirs @ to_world.T)
+
+    def pixel_angle(self):
+        """theta_i per pixel: the square root of each pixel's solid angle, in radians, (H, W).
+
+        On the optical axis this is 2*tan(fov/2)/H; off axis a pixel subtends
+        less (cos^3 of the off-axis angle in solid angle), which the
+        sampling-error metric d must account for to be exact at the corners.
+        """
+        _, dirs = self.pixel_rays()
+        cos_off_axis = dirs @ self.forward
+        on_axis = 2.0 * np.tan(np.radians(self.fov_y) / 2.0) / self.height
+        return on_axis * cos_off_axis**1.5
+
+    def pixels_per_unit(self):
+        """The focal length in pixels, H / (2 tan(fov/2)): a length L at depth z spans L * this / z pixels."""
+        return self.height / (2.0 * np.tan(np.radians(self.fov_y) / 2.0))
+
+
+@dataclass(frozen=True)
+class DirectionalLight:
+    """A light at infinity; ``direction`` is the way its light travels."""
+
+    name: str
+    direction: np.ndarray
+    intensity: float = 1.0
+    kind = "directional"
+
+    def to_light(self, points):
+        """Unit vectors from ``points`` (N, 3) toward the light."""
+        return np.broadcast_to(-normalize(self.direction), np.shape(points)).copy()
+
+    def illuminates(self, points):
+        """True where ``points`` (N, 3) are within the light's reach (everywhere, for the sun)."""
+        return np.ones(len(points), dtype=bool)
+
+
+@dataclass(frozen=True)
+class PointLight:
+    """An isotropic point light."""
+
+    name: str
+    position: np.ndarray
+    intensity: float = 1.0
+    kind = "point"
+
+    def to_light(self, points):
+        return normalize(self.position - np.asarray(points, dtype=np.float64))
+
+    def illuminates(self, points):
+        return np.ones(len(points), dtype=bool)
+
+
+@dataclass(frozen=True)
+class SpotLight(PointLight):
+    """A point light restricted to a cone of full angle ``fov`` degrees around ``target``."""
+
+    target: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    fov: float = 60.0
+    kind = "spot"
+
+    @property
+    def axis(self):
+        return normalize(self.target - self.position)
+
+    def illuminates(self, points):
+        """True where ``points`` (N, 3) lie inside the spot's cone."""
+        cos_angle = -self.to_light(points) @ self.axis
+        return cos_angle > np.cos(np.radians(self.fov) / 2.0)
+
+
+Light = DirectionalLight | PointLight | SpotLight
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything a run needs to know about the world.
+
+    ``effects`` are what the analysis measures (:data:`hybrid.results.EFFECTS`);
+    ``techniques`` name the techniques to run, overriding the effects'
+    default set; ``truth`` holds the AO truth's sampling options the scene sets.
+    """
+
+    name: str
+    meshes: tuple
+    camera: Camera
+    lights: tuple
+    techniques: tuple = ()
+    effects: tuple = ("hard_shadows",)
+    truth: dict = field(default_factory=dict)
+    albedo: float = 0.8
+    ambient: float = 0.15
+
+    def triangles(self):
+        """All meshes concatenated: vertices (V, 3) float64, faces (F, 3) int64."""
+        offsets = np.cumsum([0] + [len(m.vertices) for m in self.meshes])
+        vertices = np.concatenate([m.vertices for m in self.meshes])
+        faces = np.concatenate([m.faces + o for m, o in zip(self.meshes, offsets)])
+        return vertices, faces
+
+    def bounds(self):
+        """Axis-aligned bounding box of all geometry: (min (3,), max (3,))."""
+        vertices, _ = self.triangles()
+        return vertices.min(axis=0), vertices.max(axis=0)
+
+    def light(self, name):
+        return next(light for light in self.lights if light.name == name)
+
+    def with_resolution(self, width, height):
+        """The same scene seen at another resolution."""
+        return replace(self, camera=replace(self.camera, width=width, height=height))

@@ -1,0 +1,108 @@
+"""Checks made before any work starts, so a bad input fails in one line and leaves no partial report."""
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import HybridError
+
+# Peak host memory per screen pixel of one analysis (G-buffer read-backs,
+# float64 copies in the truth and metric passes, report layers). Measured:
+# peak RSS of `hybrid analyze pillars` grew by ~435 bytes per pixel from
+# 320x240 to 1280x960 (/usr/bin/time -v); kept ~4x above that as headroom for
+# the techniques still to come.
+BYTES_PER_PIXEL = 2048
+# Host memory per shadow-map texel (the read-back-free R32F map plus its depth buffer).
+BYTES_PER_TEXEL = 16
+
+
+def available_memory():
+    """Bytes of physical memory this process may use.
+
+    Linux's MemAvailable (free memory plus reclaimable page cache) where there
+    is one, else the free pages; capped by a cgroup (container) memory limit.
+    """
+    have = _meminfo_available()
+    if have is None:
+        have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+    limit = _cgroup_headroom()
+    return have if limit is None else min(have, limit)
+
+
+def _meminfo_available():
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def _cgroup_headroom():
+    """Bytes left under a cgroup v2 memory limit, or None where there is none."""
+    try:
+        limit = Path("/sys/fs/cgroup/memory.max").read_text().strip()
+        if limit == "max":
+            return None
+        used = int(Path("/sys/fs/cgroup/memory.current").read_text().strip())
+        return max(int(limit) - used, 0)
+    except (OSError, ValueError):
+        return None
+
+
+def _shapes(map_sizes):
+    """Map sizes as (width, height): an int N is an N x N map, a pair an atlas of several."""
+    return [(s, s) if isinstance(s, int) else tuple(s) for s in map_sizes]
+
+
+def check_memory(scene, map_sizes, *, available=None, source=None):
+    """Refuse a run whose resolution or maps would not fit in memory."""
+    camera = scene.camera
+    shapes = _shapes(map_sizes)
+    need = camera.width * camera.height * BYTES_PER_PIXEL + sum(w * h * BYTES_PER_TEXEL for w, h in shapes)
+    have = available_memory() if available is None else available
+    if need > have:
+        maps = f" with shadow maps {', '.join(f'{w}x{h}' for w, h in shapes)}" if shapes else ""
+        raise HybridError(
+            f"{source or scene.name}: resolution {camera.width}x{camera.height}{maps} needs about "
+            f"{need / 2**30:.1f} GiB of memory but {have / 2**30:.1f} GiB is available; "
+            "choose a smaller --resolution or --shadow-map-size"
+        )
+
+
+def check_camera_outside(scene, *, source=None):
+    """Refuse a camera whose eye is inside a closed mesh: it would see only back faces."""
+    eye = np.asarray(scene.camera.eye, dtype=np.float64)
+    for mesh in scene.meshes:
+        lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+        if np.any(eye < lo) or np.any(eye > hi):
+            continue  # outside the bounding box: cannot be inside
+        import trimesh
+
+        tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+        if tm.is_watertight and tm.contains(eye[None])[0]:
+            where = ", ".join(f"{v:g}" for v in eye)
+            raise HybridError(
+                f"{source or scene.name}: camera.eye ({where}) is inside the closed mesh '{mesh.name}'; "
+                "move the camera outside it"
+            )
+
+
+def check_gl_limits(scene, map_sizes, ctx):
+    """Refuse an image or shadow map larger than the GL driver's texture limit."""
+    from ..raster.gl import check_texture_size
+
+    camera = scene.camera
+    check_texture_size(ctx, camera.width, camera.height, "resolution")
+    for width, height in _shapes(map_sizes):
+        check_texture_size(ctx, width, height, "shadow-map atlas (lower --shadow-map-size, or the size or splits set with --set)")
+
+
+def preflight(scene, map_sizes, *, source=None, ctx=None):
+    """All checks; ``source`` names the input in messages, ``ctx`` (a GL context) enables the GL limit check."""
+    check_memory(scene, map_sizes, source=source)
+    check_camera_outside(scene, source=source)
+    if ctx is not None:
+        check_gl_limits(scene, map_sizes, ctx)

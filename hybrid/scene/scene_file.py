@@ -1,0 +1,275 @@
+"""Scene files: TOML (or a plain dict) validated into a :class:`~hybrid.scene.Scene`.
+
+Example::
+
+    name = "two-boxes"
+    techniques = ["shadow_map"]          # optional: default every technique of the scene's effects
+    effects = ["hard_shadows", "ambient_occlusion"]   # optional: default hard shadows, plus AO if `ambient` is set
+    ambient = 0.15                       # the ambient term of the previews' shading; setting it calls for AO
+
+    [truth]                              # optional: how the AO truth samples (see hybrid.truth.ambient_occlusion)
+    tolerance = 0.01
+    max_samples = 2048
+
+    [camera]
+    eye = [0, 4, 10]
+    target = [0, 0, 0]
+    fov = 45                             # vertical, degrees
+    resolution = [640, 480]
+    near = 0.1
+    far = 100
+
+    [[mesh]]
+    file = "ground.obj"                  # any format trimesh loads, relative to this file
+    [[mesh]]
+    shape = "sphere"                     # or a primitive: box (size), sphere (radius, subdivisions)
+    radius = 1.0
+    translate = [0, 2, 0]
+
+    [[light]]
+    name = "sun"
+    type = "directional"                 # directional | spot | point
+    direction = [-0.3, -1, -0.2]         # the way the light travels
+
+Every problem is reported as one line naming the file and the key, e.g.
+``scene.toml: light[0].direction: must be a non-zero vector``.
+"""
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from ..errors import HybridError
+from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS
+from .model import Camera, DirectionalLight, Mesh, PointLight, Scene, SpotLight
+
+Vec3 = tuple[float, float, float]
+MAX_RESOLUTION = 16384
+
+
+class SceneError(HybridError):
+    """A scene file or scene dict that cannot be used."""
+
+
+class _Strict(BaseModel):
+    # allow_inf_nan=False: TOML has `inf` and `nan`, and neither is a usable
+    # coordinate, distance, scale or intensity.
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+def _finite(values):
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError("must be finite numbers")
+    return values
+
+
+def _nonzero(values):
+    if not any(values):
+        raise ValueError("must be a non-zero vector")
+    return values
+
+
+def _positive(values):
+    if not all(v > 0 for v in values):
+        raise ValueError("must be positive in every component")
+    return values
+
+
+# Light names become parts of result keys, EXR layer names and file names
+# (``shadow_map:sun.visibility``, ``shadow_map-sun.d.png``).
+LIGHT_NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_-]*$"
+
+
+class CameraSpec(_Strict):
+    eye: Vec3
+    target: Vec3
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov: float = Field(45.0, gt=0.0, lt=180.0)
+    resolution: tuple[Annotated[int, Field(gt=0, le=MAX_RESOLUTION)], Annotated[int, Field(gt=0, le=MAX_RESOLUTION)]] = (
+        640,
+        480,
+    )
+    near: float = Field(0.1, gt=0.0)
+    far: float = Field(100.0, gt=0.0)
+
+    _check_finite = field_validator("eye", "target", "up")(_finite)
+    _check_up = field_validator("up")(_nonzero)
+
+
+class MeshSpec(_Strict):
+    name: str | None = None
+    file: str | None = None
+    shape: Literal["box", "sphere"] | None = None
+    size: Vec3 = (1.0, 1.0, 1.0)
+    radius: float = Field(1.0, gt=0.0)
+    subdivisions: int = Field(3, ge=0, le=6)
+    translate: Vec3 = (0.0, 0.0, 0.0)
+    scale: float = Field(1.0, gt=0.0)
+
+    _check_finite = field_validator("size", "translate")(_finite)
+    _check_size = field_validator("size")(_positive)
+
+
+class LightSpec(_Strict):
+    name: Annotated[str, Field(pattern=LIGHT_NAME_PATTERN)]
+    type: Literal["directional", "spot", "point"]
+    direction: Vec3 | None = None
+    position: Vec3 | None = None
+    target: Vec3 | None = None
+    fov: float = Field(60.0, gt=0.0, lt=180.0)
+    intensity: float = Field(1.0, ge=0.0)
+
+    _check_finite = field_validator("direction", "position", "target")(lambda v: v if v is None else _finite(v))
+    _check_direction = field_validator("direction")(lambda v: v if v is None else _nonzero(v))
+
+
+class TruthSpec(_Strict):
+    """The AO truth's sampling (hybrid.truth.ambient_occlusion.TruthSampling); absent keys keep its defaults."""
+
+    tolerance: float | None = Field(None, gt=0.0, le=1.0)
+    min_samples: int | None = Field(None, ge=1)
+    batch: int | None = Field(None, ge=1)
+    max_samples: int | None = Field(None, ge=1)
+    sequence: Literal["sobol", "stratified"] | None = None
+
+
+class SceneSpec(_Strict):
+    name: str = "scene"
+    techniques: tuple[str, ...] = ()
+    effects: tuple[Literal[EFFECTS], ...] | None = None
+    ambient: float | None = Field(None, ge=0.0)
+    truth: TruthSpec = TruthSpec()
+    camera: CameraSpec
+    mesh: tuple[MeshSpec, ...] = Field(min_length=1)
+    light: tuple[LightSpec, ...] = Field(min_length=1)
+
+
+def load_scene_file(path):
+    """Read and validate a TOML scene file; raises :class:`SceneError` naming the file and key."""
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"{path}: no such scene file (run 'hybrid scenes' for the built-in ones)")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise SceneError(f"{path}: not valid TOML: {err}") from None
+    data.setdefault("name", path.stem)
+    return scene_from_dict(data, source=str(path), base_dir=path.parent)
+
+
+def scene_from_dict(data, *, source, base_dir=None):
+    """Validate a scene dict (the TOML layout) and build the :class:`Scene`."""
+    try:
+        spec = SceneSpec.model_validate(data)
+    except ValidationError as err:
+        first = err.errors()[0]
+        raise SceneError(f"{source}: {_key_path(first['loc'])}: {_message(first)}") from None
+    meshes = tuple(_build_mesh(m, i, source, base_dir) for i, m in enumerate(spec.mesh))
+    lights = tuple(_build_light(spec_light, i, source) for i, spec_light in enumerate(spec.light))
+    _check_unique_light_names(lights, source)
+    camera = _build_camera(spec.camera, source)
+    extra = {"ambient": spec.ambient} if spec.ambient is not None else {}
+    truth = spec.truth.model_dump(exclude_none=True)
+    return Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, effects=_effects(spec), truth=truth, **extra)
+
+
+def _effects(spec):
+    """The effects a scene calls for: as listed, else hard shadows for its lights and AO where it sets an ambient term."""
+    if spec.effects is not None:
+        return tuple(spec.effects)
+    return (HARD_SHADOWS,) + ((AMBIENT_OCCLUSION,) if spec.ambient else ())
+
+
+def _message(error):
+    """Pydantic's message for one error, without its "Value error, " prefix."""
+    if error["type"] == "string_pattern_mismatch":
+        return "must be letters, digits, '-' or '_', starting with a letter or digit"
+    return error["msg"].removeprefix("Value error, ")
+
+
+def _key_path(loc):
+    parts = []
+    for item in loc:
+        parts.append(f"[{item}]" if isinstance(item, int) else ("." if parts else "") + str(item))
+    return "".join(parts) or "(top level)"
+
+
+def _build_camera(spec, source):
+    if spec.far <= spec.near:
+        raise SceneError(f"{source}: camera.far: must be greater than camera.near ({spec.near})")
+    eye, target, up = (np.array(v, dtype=np.float64) for v in (spec.eye, spec.target, spec.up))
+    forward = target - eye
+    if not forward.any():
+        raise SceneError(f"{source}: camera.target: must differ from camera.eye")
+    if np.linalg.norm(np.cross(forward, up)) < 1e-9 * np.linalg.norm(forward) * np.linalg.norm(up):
+        raise SceneError(f"{source}: camera.up: must not be parallel to the viewing direction")
+    width, height = spec.resolution
+    return Camera(eye, target, up, spec.fov, width, height, spec.near, spec.far)
+
+
+def _build_mesh(spec, index, source, base_dir):
+    key = f"mesh[{index}]"
+    if (spec.file is None) == (spec.shape is None):
+        raise SceneError(f"{source}: {key}: give exactly one of 'file' or 'shape'")
+    import trimesh  # heavy: only building a scene needs it
+
+    if spec.shape == "box":
+        tm = trimesh.creation.box(extents=spec.size)
+    elif spec.shape == "sphere":
+        tm = trimesh.creation.icosphere(subdivisions=spec.subdivisions, radius=spec.radius)
+    else:
+        tm = _load_mesh_file(spec.file, key, source, base_dir)
+    vertices = np.asarray(tm.vertices, dtype=np.float64) * spec.scale + np.array(spec.translate)
+    faces = np.asarray(tm.faces, dtype=np.int64)
+    name = spec.name or (Path(spec.file).stem if spec.file else f"{spec.shape}{index}")
+    return Mesh(name=name, vertices=vertices, faces=faces)
+
+
+def _load_mesh_file(file, key, source, base_dir):
+    path = Path(file) if base_dir is None else Path(base_dir) / file
+    if not path.is_file():
+        raise SceneError(f"{source}: {key}.file: no such mesh file '{path}'")
+    import trimesh
+
+    try:
+        tm = trimesh.load(path, force="mesh", process=False)
+    except Exception as err:  # trimesh raises many types for unreadable files
+        raise SceneError(f"{source}: {key}.file: cannot read '{path}' as a mesh: {err}") from None
+    if len(tm.faces) == 0:
+        raise SceneError(f"{source}: {key}.file: '{path}' holds no triangles")
+    if not np.isfinite(tm.vertices).all():
+        bad = int((~np.isfinite(tm.vertices)).any(axis=1).sum())
+        raise SceneError(f"{source}: {key}.file: '{path}' has {bad} vertices with NaN or inf coordinates")
+    return tm
+
+
+def _build_light(spec, index, source):
+    key = f"light[{index}]"
+    needs = {"directional": ("direction",), "point": ("position",), "spot": ("position", "target")}[spec.type]
+    for attribute in needs:
+        if getattr(spec, attribute) is None:
+            raise SceneError(f"{source}: {key}.{attribute}: required for a {spec.type} light")
+    if spec.type == "directional":
+        return DirectionalLight(spec.name, np.array(spec.direction, dtype=np.float64), spec.intensity)
+    position = np.array(spec.position, dtype=np.float64)
+    if spec.type == "point":
+        return PointLight(spec.name, position, spec.intensity)
+    target = np.array(spec.target, dtype=np.float64)
+    if not (target - position).any():
+        raise SceneError(f"{source}: {key}.target: must differ from the light's position")
+    return SpotLight(spec.name, position, spec.intensity, target=target, fov=spec.fov)
+
+
+def _check_unique_light_names(lights, source):
+    first = {}
+    for index, light in enumerate(lights):
+        if light.name in first:
+            raise SceneError(
+                f"{source}: light[{index}].name: '{light.name}' is already the name of light[{first[light.name]}]; "
+                "light names must be unique"
+            )
+        first[light.name] = index

@@ -1,0 +1,288 @@
+"""The shadow-map family (Williams 1978): depth from the light, a comparison per receiver.
+
+Every member renders one or more maps into one atlas and looks them up with
+the same pass; members differ only in how they fit their light frusta:
+
+- ``shadow_map``: one uniform map (:mod:`.shadow_map`);
+- ``pssm``: one map per slice of the view frustum (:mod:`.pssm`);
+- ``lispsm``: one map with a perspective warp (:mod:`.lispsm`).
+
+Passes: :class:`ShadowMapFitPass` fits the frusta to the receivers the
+camera sees, :class:`ShadowMapRenderPass` renders the linear light depth;
+:class:`ShadowLookupPass` filters the comparisons (nearest, an NxN box, the
+hardware's 2x2 bilinear compare, or a rotated, seeded Poisson disk) and
+writes, besides the visibility, each pixel's texel coordinates and map: a
+:class:`~hybrid.results.HardShadow` result with ``texels=True``, for which
+the comparison computes the sampling-error metric d.
+
+Options shared by every member are the fields of :class:`ShadowMapOptions`,
+each with its meaning (``hybrid analyze --help`` lists them); biases are in
+units of the receiver's texel size.
+
+Per-light bias defaults (:data:`DEFAULT_BIAS`): a texel stores the depth at its
+centre and a receiver lies up to sqrt(2)/2 texel from it, where a plane tilted
+by alpha is tan(alpha) deeper per unit, so ``slope_bias`` >= 0.71 removes acne
+on planes; the constant covers rounding. ``benchmarks/bias_defaults.py``
+sweeps a grid: slope 2 beat slope 1 on spot-room (perspective map) and on
+long-field (large texels), and equalled it on pillars; a normal offset helped
+only long-field's 1024^2 map. Because biases are in local texel sizes, the
+same numbers serve both light types.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ... import names
+from ...names import resource
+from ...pipeline.graph import METRICS, Accounting, Deferred, Pass
+from ...raster.gl import check_texture_size, deferred_read
+from ...raster.shader_loader import load_program
+from ...scene.transforms import gl_matrix
+from ..hard_shadow import HardShadowTechnique
+from ..technique import option
+
+DEPTH_SHADER = "shadow_depth"
+LOOKUP_SHADER = "shadow_lookup"
+FILTERS = {"none": 0, "pcf": 1, "bilinear": 2, "poisson": 3}
+MAX_SPLITS = 8
+MAX_POISSON_SAMPLES = 64
+# Cleared value of the map: farther than any geometry, so empty texels never shadow.
+EMPTY_DEPTH = 3.0e38
+DEFAULT_BIAS = {
+    "directional": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},
+    "spot": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},
+}
+
+
+@dataclass(frozen=True)
+class ShadowMapOptions:
+    size: int = option(2048, "texels per side of each map")
+    constant_bias: float | None = option(None, "depth bias in texels (rounding, rasterisation); None: per light type")
+    slope_bias: float | None = option(None, "depth bias in texels per unit tan(alpha); None: per light type")
+    normal_offset: float | None = option(None, "lookup point moved along the normal, in texels; None: per light type")
+    max_slope: float = option(10.0, "tan(alpha) is clamped here in the slope bias (grazing light)")
+    filter: str = option("none", "none | pcf (NxN box) | bilinear (hardware 2x2 compare) | poisson (rotated disk)")
+    filter_width: int = option(3, "PCF box width / Poisson disk diameter, in texels")
+    samples: int = option(16, f"Poisson disk taps (1 to {MAX_POISSON_SAMPLES})")
+
+    def __post_init__(self):
+        if self.filter not in FILTERS:
+            raise ValueError(f"filter must be one of {', '.join(FILTERS)}, got '{self.filter}'")
+        if self.size < 1 or self.filter_width < 1 or not 1 <= self.samples <= MAX_POISSON_SAMPLES:
+            raise ValueError(f"size and filter_width must be >= 1 and samples in 1..{MAX_POISSON_SAMPLES}")
+
+    def biases(self, light):
+        """The three biases used for ``light``: given values, else the light type's defaults."""
+        defaults = DEFAULT_BIAS[light.kind]
+        return {key: defaults[key] if getattr(self, key) is None else getattr(self, key) for key in defaults}
+
+
+@dataclass
+class ShadowMapSet:
+    """Rendered maps: an atlas of tiles, one per split, with their frusta."""
+
+    color: object  # R32F linear light depth
+    depth: object  # the depth attachment, for the hardware compare
+    frusta: list
+    tiles: list  # (x, y) texel offset of each tile
+    split_far: list  # view depth where each split ends (inf for the last)
+    size: int
+    atlas_size: tuple
+
+
+class ShadowMapFamily(HardShadowTechnique):
+    """Base of the shadow-map techniques: subclasses implement :meth:`fit`."""
+
+    Options = ShadowMapOptions
+    texels = True  # the lookup writes texel coordinates and the split: the comparison computes d
+
+    def fit(self, frame, light, positions, coverage, depth):
+        """(frusta, split_far): the light frusta and the view depth where each ends."""
+        raise NotImplementedError
+
+    map_count = 1  # maps per light in the atlas (PSSM: its splits)
+
+    def atlas_shape(self):
+        """(width, height) in texels of the atlas that holds this technique's maps of one light."""
+        return atlas_layout(self.map_count, self.options.size)[0]
+
+    def light_passes(self, light):
+        return [
+            ShadowMapFitPass(self, light),
+            ShadowMapRenderPass(self, light),
+            ShadowLookupPass(self, light),
+        ]
+
+    def light_outputs(self, light):
+        return (resource(self.name, "split", light.name),)
+
+
+def atlas_layout(count, size):
+    """((width, height) of an atlas of ``count`` square maps of ``size``, [(x, y) of each tile])."""
+    columns = math.ceil(math.sqrt(count))
+    rows = math.ceil(count / columns)
+    tiles = [((i % columns) * size, (i // columns) * size) for i in range(count)]
+    return (columns * size, rows * size), tiles
+
+
+class ShadowMapFitPass(Pass):
+    """Fit the light frusta to the receivers the camera sees.
+
+    Setup, not cost: hybrid fits on the CPU over every read-back G-buffer
+    point, where an engine would reduce the depth buffer on the GPU; its time
+    is reported apart (``time_ms.setup``) so it does not distort the
+    technique's cost.
+    """
+
+    accounting = Accounting.SETUP
+
+    def __init__(self, technique, light):
+        self.technique, self.light = technique, light
+        self.name = resource(technique.name, "fit", light.name)
+        self.result = names.result_key(technique.name, light.name)
+        self.description = f"fit the {technique.name} frusta of '{light.name}' to the visible receivers"
+        self.inputs = (names.POSITION, names.COVERAGE, names.DEPTH)
+        self.outputs = (resource(technique.name, "frusta", light.name),)
+
+    def execute(self, frame, inputs):
+        frusta, split_far = self.technique.fit(frame, self.light, inputs[names.POSITION], inputs[names.COVERAGE], inputs[names.DEPTH])
+        metrics = {"split_boundaries": [float(f) for f in split_far[:-1]]} if len(frusta) > 1 else {}
+        return {self.outputs[0]: (frusta, split_far), METRICS: metrics}
+
+
+class ShadowMapRenderPass(Pass):
+    accounting = Accounting.RENDER
+
+    def __init__(self, technique, light):
+        self.technique, self.light = technique, light
+        self.name = resource(technique.name, "render", light.name)
+        self.result = names.result_key(technique.name, light.name)
+        self.description = f"render the {technique.name} depth maps of '{light.name}' into one atlas"
+        self.inputs = (resource(technique.name, "frusta", light.name),)
+        self.outputs = (resource(technique.name, "map", light.name),)
+
+    def execute(self, frame, inputs):
+        ctx, size = frame.gl, self.technique.options.size
+        frusta, split_far = inputs[self.inputs[0]]
+        atlas, tiles = atlas_layout(len(frusta), size)
+        check_texture_size(ctx, *atlas, f"{self.technique.name} map atlas ({len(frusta)} maps of {size}^2)")
+        fbo = frame.gl_object(self, atlas, lambda: _atlas_framebuffer(ctx, atlas))
+        program = load_program(ctx, DEPTH_SHADER)
+        fbo.use()
+        fbo.clear(EMPTY_DEPTH, 0.0, 0.0, 0.0, depth=1.0)
+        ctx.enable(ctx.DEPTH_TEST)
+        ctx.disable(ctx.CULL_FACE)
+        vao = frame.triangle_vao(program)
+        for frustum, tile in zip(frusta, tiles):
+            fbo.viewport = (*tile, size, size)
+            program["light_view"].write(gl_matrix(frustum.view))
+            program["light_projection"].write(gl_matrix(frustum.projection))
+            vao.render()
+        fbo.viewport = (0, 0, *atlas)
+        maps = ShadowMapSet(fbo.color_attachments[0], fbo.depth_attachment, frusta, tiles, list(split_far), size, atlas)
+        return {self.outputs[0]: maps}
+
+
+def _atlas_framebuffer(ctx, atlas):
+    color = ctx.texture(atlas, 1, dtype="f4")
+    color.filter = (ctx.NEAREST, ctx.NEAREST)
+    depth = ctx.depth_texture(atlas)
+    depth.compare_func = "<="
+    depth.filter = (ctx.LINEAR, ctx.LINEAR)
+    return ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+
+
+class ShadowLookupPass(Pass):
+    accounting = Accounting.RENDER
+
+    def __init__(self, technique, light):
+        self.technique, self.light = technique, light
+        name = technique.name
+        self.name = resource(name, "lookup", light.name)
+        self.result = names.result_key(name, light.name)
+        self.description = f"filter the depth comparisons of every G-buffer point ({technique.options.filter})"
+        self.inputs = (names.TEXTURES, resource(name, "map", light.name))
+        self.outputs = tuple(resource(name, what, light.name) for what in ("visibility", "texel", "split"))
+
+    def options(self):
+        return self.technique.options.biases(self.light)
+
+    def execute(self, frame, inputs):
+        ctx, camera, options = frame.gl, frame.scene.camera, self.technique.options
+        maps, textures = inputs[self.inputs[1]], inputs[names.TEXTURES]
+        defines = {
+            "FILTER": FILTERS[options.filter],
+            "KERNEL": options.filter_width,
+            "SAMPLES": options.samples,
+            "DIRECTIONAL": int(self.light.kind == "directional"),
+            "MAX_SPLITS": MAX_SPLITS,
+            "EMPTY_DEPTH": EMPTY_DEPTH,
+        }
+        program = load_program(ctx, LOOKUP_SHADER, defines)
+        self._set_uniforms(program, maps, frame.seed)
+        fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _lookup_framebuffer(ctx, camera))
+        fbo.use()
+        for unit, texture in enumerate((textures.position, textures.normal, maps.color, maps.depth)):
+            texture.use(unit)
+        ctx.disable(ctx.DEPTH_TEST)
+        frame.fullscreen_vao(program).render(vertices=3)
+        result = deferred_read(fbo.color_attachments[0], 4)  # read back after timing: analysis, not the technique
+        parts = (Deferred(lambda: result()[..., 0]), Deferred(lambda: result()[..., 1:3]), Deferred(lambda: result()[..., 3]))
+        return dict(zip(self.outputs, parts))
+
+    def _set_uniforms(self, program, maps, seed):
+        options, light = self.technique.options, self.light
+        count = len(maps.frusta)
+        pad = MAX_SPLITS - count
+        values = {
+            "positions": 0,
+            "normals": 1,
+            "shadow_atlas": 2,
+            "depth_atlas": 3,
+            "split_count": count,
+            "map_size": float(maps.size),
+            "atlas_size": tuple(float(v) for v in maps.atlas_size),
+            "max_slope": options.max_slope,
+            "seed": seed % 2**32,
+            **options.biases(light),
+        }
+        if light.kind == "directional":
+            values["to_light"] = tuple(-light.direction / np.linalg.norm(light.direction))
+        else:
+            values["light_position"] = tuple(light.position)
+        for name, value in values.items():
+            if name in program:
+                program[name].value = value
+        matrices = [f.matrix for f in maps.frusta] + [np.eye(4)] * pad
+        arrays = {
+            "light_view": gl_matrix(maps.frusta[0].view),
+            "split_matrix": b"".join(gl_matrix(m) for m in matrices),
+            "split_tile": np.array(maps.tiles + [(0, 0)] * pad, dtype=np.float32).tobytes(),
+            "split_far": np.array([min(f, EMPTY_DEPTH) for f in maps.split_far] + [EMPTY_DEPTH] * pad, dtype=np.float32).tobytes(),
+            "poisson_disk": poisson_disk(options.samples, seed).astype(np.float32).tobytes(),
+        }
+        for name, data in arrays.items():
+            if name in program:  # the compiler drops what a filter does not use
+                program[name].write(data)
+
+
+def _lookup_framebuffer(ctx, camera):
+    return ctx.framebuffer(color_attachments=[ctx.texture((camera.width, camera.height), 4, dtype="f4")])
+
+
+def poisson_disk(count, seed, candidates=32):
+    """``count`` well-spread points in the unit disk (Mitchell's best candidate), reproducible from ``seed``."""
+    rng = np.random.default_rng(seed)
+    points = np.zeros((0, 2))
+    for _ in range(count):
+        radius = np.sqrt(rng.random(candidates))
+        angle = rng.random(candidates) * 2 * np.pi
+        trial = np.stack([radius * np.cos(angle), radius * np.sin(angle)], axis=1)
+        if len(points) == 0:
+            points = trial[:1]
+            continue
+        spacing = np.linalg.norm(trial[:, None] - points[None], axis=-1).min(axis=1)
+        points = np.vstack([points, trial[np.argmax(spacing)]])
+    return points

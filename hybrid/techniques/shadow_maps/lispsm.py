@@ -1,0 +1,28 @@
+"""Light-space perspective shadow maps (Wimmer et al. 2004) for a directional light.
+
+One map, warped by :func:`hybrid.perspective_warp.fit_lispsm` so that its
+texels concentrate near the eye. Because the texel size varies over the map,
+d is computed with each pixel's *local* texel size from the warp's Jacobian;
+the DESIGN.md formula with a single texel size applies to uniform maps only,
+and the measured d (``d_measured``) is the check that the local size is right.
+Options: the family's (:class:`.family.ShadowMapOptions`).
+"""
+
+import numpy as np
+
+from .perspective_warp import fit_lispsm
+from .family import ShadowMapFamily
+from ..technique import register
+
+
+@register
+class LiSPSMTechnique(ShadowMapFamily):
+    name = "lispsm"
+    description = "light-space perspective shadow map: one map warped along the view direction"
+    order = 2
+    light_kinds = ("directional",)
+
+    def fit(self, frame, light, positions, coverage, depth):
+        scene = frame.scene
+        frustum = fit_lispsm(light.direction, scene.camera, positions[coverage].astype(np.float64), scene.bounds(), self.options.size)
+        return [frustum], [np.inf]

@@ -1,0 +1,53 @@
+"""Regression baseline: the restructuring into producers and comparisons changed no figure.
+
+``tests/data/metrics_before_restructure.json`` was recorded by the code
+before techniques and comparisons were split (commit 397a067), on every
+built-in scene at 96x72 with every technique that supports its lights, seed
+0, AO truth at tolerance 0.03 / 256 samples; timing fields and rays_per_s
+are left out. The same run today must give the same metrics and options.
+"""
+
+import json
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from hybrid.pipeline.analysis import Settings, analyze, select_techniques
+from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
+from hybrid.techniques import registered
+from hybrid.truth.ambient_occlusion import TruthSampling
+
+BASELINE = json.loads((Path(__file__).parent / "data" / "metrics_before_restructure.json").read_text())
+SETTINGS = Settings(ao_truth=TruthSampling(tolerance=0.03, max_samples=256))
+# Options renamed since the baseline was recorded (one name per meaning).
+RENAMED = {"kernel": {"shadow_map": "filter_width", "pssm": "filter_width", "lispsm": "filter_width", "ssao": "kernel_shape"}}
+
+
+def _renamed(key, options):
+    technique = key.split(":")[0].split(".")[0]
+    return {RENAMED.get(name, {}).get(technique, name): value for name, value in options.items()}
+
+
+def _same(now, before):
+    """Equal; numbers to 1e-12 relative (the computation is the same, only its wiring moved)."""
+    if isinstance(before, float) and isinstance(now, (int, float)):
+        return now == pytest.approx(before, rel=1e-12, abs=0) or (math.isinf(before) and now == before)
+    return now == before
+
+
+@pytest.mark.parametrize("scene_name", list(BUILTIN_SCENES))
+def test_every_metric_of_every_builtin_scene_is_unchanged(gl_ctx, scene_name):
+    scene = builtin_scene(scene_name).with_resolution(96, 72)
+    every = tuple(cls.name for cls in registered() if any(cls.supports(light) for light in scene.lights))
+    scene = replace(scene, techniques=every)
+    results = analyze(scene, select_techniques(scene), settings=SETTINGS, repeats=0).document["results"]
+    expected = BASELINE[scene_name]
+    assert sorted(results) == sorted(expected)
+    for key, entry in expected.items():
+        metrics = {k: v for k, v in results[key]["metrics"].items() if k != "rays_per_s"}
+        assert sorted(metrics) == sorted(entry["metrics"]), key
+        for name, value in entry["metrics"].items():
+            assert _same(metrics[name], value), f"{key}: {name} was {value}, now {metrics[name]}"
+        assert results[key]["options"] == _renamed(key, entry["options"]), key
