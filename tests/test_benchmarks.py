@@ -18,6 +18,7 @@ RUNS = {
     "ao_adaptive.py": ["--resolution", "48x36"],
     "shadow_volume_cost.py": ["--resolution", "96x72", "--repeats", "1", "--subdivisions", "1", "2", "3"],
     "bias_defaults.py": ["--scenes", "sphere-over-plane", "--size", "64"],
+    "cli_startup.py": ["--repeats", "1"],
 }
 
 

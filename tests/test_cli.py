@@ -352,3 +352,20 @@ def test_plan_of_a_scene_file_reports_its_errors_as_one_line(tmp_path):
 def test_a_setting_for_a_technique_that_does_not_run_is_an_error(tmp_path):
     result = run_hybrid("analyze", "sphere-over-plane", "-t", "ssao", "--set", "shadow_map.size=512", *TINY, "--out", tmp_path / "out", cwd=tmp_path)
     assert result.returncode == 2 and "not run here" in result.stderr and not (tmp_path / "out").exists()
+
+
+HEAVY_MODULES = ("moderngl", "embreex", "scipy", "trimesh", "matplotlib", "OpenEXR")
+
+
+@pytest.mark.parametrize("command", ["--help", "scenes", "analyze --help"])
+def test_help_and_scenes_import_no_gl_embree_scipy_or_trimesh(command):
+    code = (
+        "import sys\n"
+        f"sys.argv = ['hybrid', *{command.split()!r}]\n"
+        "from hybrid.cli import main\n"
+        "try:\n    main()\nexcept SystemExit:\n    pass\n"
+        f"print(sorted(m for m in {HEAVY_MODULES!r} if m in sys.modules))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]", done.stdout[-300:]

@@ -35,3 +35,12 @@ def test_boolean_settings_accept_true_false_and_refuse_anything_else():
     assert parse_setting("ssao.blur=false")[2] is False and parse_setting("ssao.blur=Yes")[2] is True
     with pytest.raises(ValueError, match="not true or false"):
         parse_setting("ssao.blur=flase")
+
+
+def test_docs_techniques_md_is_generated_from_the_options_dataclasses():
+    from pathlib import Path
+
+    from hybrid.techniques.catalogue import markdown
+
+    committed = (Path(__file__).resolve().parents[1] / "docs" / "techniques.md").read_text()
+    assert committed == markdown(), "docs/techniques.md is stale: python -m hybrid.techniques.catalogue > docs/techniques.md"

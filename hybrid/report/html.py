@@ -32,6 +32,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from urllib.parse import quote
 
+from hybrid import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
 
 HTML_NAME = "index.html"
@@ -134,12 +135,12 @@ def group_previews(results: Iterable[str], names: Iterable[str]) -> tuple[dict[s
     part of the file name after the result's stem, e.g. ``error_class``.
     """
     keys = list(results)
-    stems = {key.replace(":", "-"): key for key in keys}
+    stems = {names_.file_stem(key): key for key in keys}
     by_technique: dict[str, list[str]] = {}
     for key in keys:
-        technique, light_sep, _ = key.partition(":")
-        if light_sep:
-            by_technique.setdefault(technique, []).append(key)
+        parsed = names_.parse(key)
+        if parsed.light is not None:
+            by_technique.setdefault(parsed.subject, []).append(key)
     groups: dict[str, dict[str, str]] = {key: {} for key in keys}
     unmatched = []
     for name in sorted(names):
@@ -198,9 +199,9 @@ def _truth_key(key: str, result: Mapping, results: Mapping) -> str | None:
     named = result.get("options", {}).get("truth")
     if isinstance(named, str) and named in results:
         return named
-    _, light_sep, light = key.partition(":")
-    candidate = f"truth:{light}"
-    return candidate if light_sep and candidate in results else None
+    light = names_.parse(key).light
+    candidate = names_.result_key(names_.TRUTH, light)
+    return candidate if light is not None and candidate in results else None
 
 
 def _header(out: Path, document: Mapping, title: str) -> str:

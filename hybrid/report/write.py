@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import names
 from ..compare.error_classes import CLASS_LABELS
 from .exr import write_exr
 from .html import write_html_report
@@ -43,24 +44,21 @@ def write_report(analysis, out_dir, *, source, options):
 
 def _previews(out, layers):
     written = []
-    coverage = layers["gbuffer.coverage"] > 0.5
+    coverage = layers[names.COVERAGE] > 0.5
     for name, image in layers.items():
-        if name.endswith(".image"):
-            path = out / f"{name.removesuffix('.image')}.png"
+        what = names.parse(name).what
+        if what == "image":
+            path = out / f"{names.parse(name).subject}.png"
             save_image_png(path, image)
             written.append(path)
-        elif name.endswith(".error_class"):
-            path = out / f"{_file_stem(name)}.png"
+        elif what == "error_class":
+            path = out / f"{names.file_stem(name)}.png"
             save_error_class_png(path, image.astype(np.int64), CLASS_LABELS)
             written.append(path)
-        elif name.endswith(".d"):
-            path = out / f"{_file_stem(name)}.png"
-            valid = layers.get(name + "_valid", coverage) > 0.5
+        elif what == "d":
+            path = out / f"{names.file_stem(name)}.png"
+            parsed = names.parse(name)
+            valid = layers.get(names.resource(parsed.subject, "d_valid", parsed.light), coverage) > 0.5
             save_heatmap_png(path, image, valid, label="d: shadow-map texel size in screen pixels", log=True, center=1.0)
             written.append(path)
     return written
-
-
-def _file_stem(layer):
-    """``shadow_map:sun.d`` -> ``shadow_map-sun.d`` (no colons in file names)."""
-    return layer.replace(":", "-")
