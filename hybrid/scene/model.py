@@ -136,8 +136,6 @@ class SpotLight(PointLight):
         return cos_angle > np.cos(np.radians(self.fov) / 2.0)
 
 
-Light = DirectionalLight | PointLight | SpotLight
-
 
 @dataclass(frozen=True)
 class Scene:
