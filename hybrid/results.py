@@ -52,7 +52,7 @@ class Definition:
 
     @property
     def truth(self):
-        """This definition's truth subject: ``truth.ao`` (classic), ``truth.ao.cosine``, ``truth.ao.uniform-quadratic.r2``."""
+        """This definition's truth subject: ``truth.ao`` (classic), ``truth.ao.cosine``, ``truth.ao.uniform-quadratic-r2``."""
         parts = []
         if (self.weighting, self.falloff) != ("uniform", "none"):
             parts.append(self.weighting if self.falloff == "none" else f"{self.weighting}-{self.falloff}")

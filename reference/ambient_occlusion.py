@@ -27,33 +27,46 @@ weight cancels) and a ray *length* ``s`` drawn so that ``P(s > t) = w(t)``:
 ``s = r`` for ``none``, ``s = r u`` for ``linear``, ``s = r sqrt(u)`` for
 ``quadratic``. One Embree occlusion query on ``[0, s]`` then is a Bernoulli
 variable with mean ``1 - AO`` for every definition, so the estimate is the
-fraction of unoccluded rays and its standard error is the binomial one,
-``sqrt(p (1 - p) / (n - 1))``. (It is also what an SSAO kernel of points
-at distances ``s`` estimates, up to its screen-space approximations; see
-Loos & Sloan 2010 for the volumetric view.)
+fraction of unoccluded rays. (It is also what an SSAO kernel of points at
+distances ``s`` estimates, up to its screen-space approximations; see Loos
+& Sloan 2010 for the volumetric view.)
 
-The ``n`` samples of a point are a shared low-discrepancy or stratified
-point set in ``[0, 1)^3`` (direction u1, azimuth u2, length u3) moved by a
-per-point random toroidal shift (Cranley & Patterson 1976), so that every
-point gets an unbiased, independent estimate and neighbouring pixels show
-no correlated pattern:
+Error bars: randomised QMC with independent replicates
+------------------------------------------------------
+The samples of a point are ``R`` *replicates* (``REPLICATES`` = 16) of one
+low-discrepancy or stratified point set of ``m`` points in ``[0, 1)^3``
+(direction u1, azimuth u2, length u3), each replicate moved by its own
+independent random toroidal shift (Cranley & Patterson 1976):
 
-- ``sobol``: an Owen-scrambled Sobol' sequence (``scipy.stats.qmc``);
-  consecutive blocks of a power of two are nets, so batches stay balanced;
-- ``stratified``: per batch, a jittered grid in (u1, u2) and jittered
+- ``sobol``: the first ``m`` points (a power of two: a net) of an
+  Owen-scrambled Sobol' sequence (``scipy.stats.qmc``);
+- ``stratified``: a jittered grid of ``m`` cells in (u1, u2) and jittered
   Latin strata in u3.
 
-Stratified sampling never has a larger variance than independent
-sampling, so there the binomial standard error is conservative; the Sobol'
-set has no such guarantee but does better in practice (the closed-form
-tests see errors of a tenth of it). Everything is seeded: the same inputs
-and seed give bit-identical results, whatever the thread count.
+A shifted point set is uniformly distributed point by point, so every
+replicate's unoccluded fraction ``x_j`` is an unbiased estimate of AO, and
+the replicates are independent. The estimate is their mean and its standard
+error is their spread, ``sqrt(sum_j (x_j - mean)^2 / (R (R - 1)))``: an
+unbiased variance estimate whatever the point set's own variance, where the
+binomial formula applied to QMC samples overstated the error about
+threefold. (Where all replicates agree it is 0: the point is open or closed
+to within what the rays can see.)
 
-The adaptive mode samples each point in batches until its standard error
-is at most a tolerance or ``max_samples`` is reached. All samples agreeing
-gives a sample standard error of 0, so a point also keeps sampling until
-the Laplace-smoothed error ``sqrt(p~(1 - p~)/n)``, ``p~ = (k + 1)/(n + 2)``,
-is within the tolerance: it cannot stop on a lucky run.
+Adaptive sampling without bias
+------------------------------
+The adaptive mode first traces a *pilot* of ``R`` replicates with their own
+independent shifts, only to decide each point's count: the per-ray variance
+it shows, ``m_pilot * Var(x_j)``, over the squared tolerance (or, where every
+pilot ray agreed, ``1 / tolerance`` rays: the count at which the
+Laplace-smoothed error of all-agreeing rays, about 1/n, meets the
+tolerance), rounded up to ``R`` times a power of two within
+``[min_samples, max_samples]``. The estimate then comes from fresh samples
+only: its count is independent of its values, so stopping cannot bias it (a
+rule that stops when the estimate's own error looks small stops on lucky
+runs: +29 standard errors of bias on sphere-over-plane before this).
+
+Everything is seeded: the same inputs and seed give bit-identical results,
+whatever the thread count.
 
 References
 ----------
@@ -98,8 +111,12 @@ SEQUENCES = ("sobol", "stratified")
 #: Rays traced per work item: large enough that numpy's per-call overhead
 #: is small, small enough that a chunk's arrays stay in cache.
 RAYS_PER_CHUNK = 65536
-#: Batch size of the adaptive mode, and its default first batch.
-DEFAULT_BATCH = 32
+#: Independent replicates per point: their spread is the standard error.
+#: With 16, a pixel's error over its own error bar is t-distributed with 15
+#: degrees of freedom: 99.1% of pixels lie within 3 of their error bars.
+REPLICATES = 16
+#: Rays per point of the adaptive mode's pilot (2 per replicate).
+PILOT_SAMPLES = 32
 #: Dimensions of a sample: direction (u1), azimuth (u2), ray length (u3).
 SAMPLE_DIMENSIONS = 3
 
@@ -113,20 +130,23 @@ class AOEstimate:
     ao : (N,) float64
         Estimated AO in [0, 1] (1 = fully open).
     stderr : (N,) float64
-        Standard error of ``ao``: ``sqrt(ao (1 - ao) / (n - 1))``; 0 where
-        every sample agreed.
+        Standard error of ``ao`` from the spread of its independent
+        replicates; 0 where every replicate agreed.
     samples : (N,) int64
-        Rays traced for each point.
+        Rays of the estimate at each point.
+    pilot : int
+        Rays the adaptive mode spent deciding the counts (not in the estimate).
     """
 
     ao: np.ndarray
     stderr: np.ndarray
     samples: np.ndarray
+    pilot: int = 0
 
     @property
     def rays(self) -> int:
-        """Rays traced in all."""
-        return int(self.samples.sum())
+        """Rays traced in all, the pilot's included."""
+        return int(self.samples.sum()) + self.pilot
 
 
 def ambient_occlusion(
@@ -142,7 +162,7 @@ def ambient_occlusion(
     seed: int = 0,
     threads: int | None = None,
 ) -> AOEstimate:
-    """Ambient occlusion at surface points, ``samples`` rays each.
+    """Ambient occlusion at surface points, ``samples`` rays each (``REPLICATES`` replicates of ``samples / REPLICATES``).
 
     Parameters
     ----------
@@ -154,21 +174,23 @@ def ambient_occlusion(
     radius : float
         Maximum ray length ``r`` (``inf`` allowed only without falloff).
     samples : int
-        Rays per point; a power of two keeps a Sobol' set balanced.
+        Rays per point, a multiple of ``REPLICATES``; ``REPLICATES`` times a
+        power of two keeps each replicate a Sobol' net.
     weighting : {"uniform", "cosine"}
     falloff : {"none", "linear", "quadratic"}
     sequence : {"sobol", "stratified"}
     seed : int
-        Seed of the point set and the per-point shifts.
+        Seed of the point set and the per-replicate shifts.
     threads : int, optional
         Worker threads; the scene's by default.
     """
     _check_count("samples", samples)
-    sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, seed, samples)
-    every = np.arange(sampler.n_points)
-    unoccluded = sampler.trace(every, 0, samples, threads)
-    counts = np.full(sampler.n_points, samples, dtype=np.int64)
-    return _estimate(unoccluded, counts)
+    if samples % REPLICATES:
+        raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
+    estimate_seed = np.random.SeedSequence(seed).spawn(2)[0]
+    sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, estimate_seed)
+    per_replicate = np.full(sampler.n_points, samples // REPLICATES, dtype=np.int64)
+    return sampler.estimate(per_replicate, threads)
 
 
 def adaptive_ambient_occlusion(
@@ -178,8 +200,7 @@ def adaptive_ambient_occlusion(
     *,
     tolerance: float,
     max_samples: int,
-    min_samples: int = DEFAULT_BATCH,
-    batch: int = DEFAULT_BATCH,
+    min_samples: int = PILOT_SAMPLES,
     radius: float = math.inf,
     weighting: str = "uniform",
     falloff: str = "none",
@@ -187,66 +208,68 @@ def adaptive_ambient_occlusion(
     seed: int = 0,
     threads: int | None = None,
 ) -> AOEstimate:
-    """Ambient occlusion sampled per point until its standard error is at most ``tolerance``.
+    """Ambient occlusion with each point's ray count chosen for a standard error of about ``tolerance``.
 
-    Every point gets ``min_samples`` rays; then, in rounds of ``batch`` rays,
-    each point whose standard error (sample and Laplace-smoothed, see the
-    module docstring) exceeds ``tolerance`` gets more, up to ``max_samples``.
-    The samples of a point are the first ones of the same sequence the
-    fixed-count :func:`ambient_occlusion` uses, so both agree where they
-    trace the same count. Other parameters as there.
+    A pilot of ``PILOT_SAMPLES`` rays per point, traced with its own shifts
+    and then discarded, decides each count (module docstring); the estimate
+    is traced afresh, so it is unbiased. Counts are ``REPLICATES`` times a
+    power of two within ``[min_samples, max_samples]``. Other parameters as
+    :func:`ambient_occlusion`; where a point is given ``max_samples`` the
+    estimate is the fixed-count one of the same seed.
     """
-    for name, value in (("min_samples", min_samples), ("batch", batch), ("max_samples", max_samples)):
+    for name, value in (("min_samples", min_samples), ("max_samples", max_samples)):
         _check_count(name, value)
     if min_samples > max_samples:
         raise ValueError(f"min_samples ({min_samples}) must not exceed max_samples ({max_samples})")
+    if max_samples < REPLICATES:
+        raise ValueError(f"max_samples must be at least {REPLICATES} (one ray per replicate), got {max_samples}")
     if not tolerance > 0.0:
         raise ValueError(f"tolerance must be positive, got {tolerance!r}")
-    sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, seed, max_samples, batch)
-    counts = np.zeros(sampler.n_points, dtype=np.int64)
-    unoccluded = np.zeros(sampler.n_points, dtype=np.int64)
-    active = np.arange(sampler.n_points)
-    start, size = 0, min_samples
-    while active.size:
-        unoccluded[active] += sampler.trace(active, start, size, threads)
-        counts[active] += size
-        start += size
-        size = min(batch, max_samples - start)
-        active = active[_needs_more(unoccluded[active], counts[active], tolerance, max_samples)]
-    return _estimate(unoccluded, counts)
+    estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
+    pilot = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, pilot_seed)
+    pilot_per_replicate = PILOT_SAMPLES // REPLICATES
+    fractions = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
+    wanted = _rays_needed(fractions, pilot_per_replicate, tolerance)
+    per_replicate = _per_replicate_counts(wanted, min_samples, max_samples)
+    sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, estimate_seed)
+    estimate = sampler.estimate(per_replicate, threads)
+    return AOEstimate(estimate.ao, estimate.stderr, estimate.samples, pilot=PILOT_SAMPLES * pilot.n_points)
 
 
-# -- estimates ----------------------------------------------------------------
+# -- counts and estimates --------------------------------------------------------
 
 
-def _estimate(unoccluded: np.ndarray, counts: np.ndarray) -> AOEstimate:
-    """AO and its standard error: the larger of the binomial and the Laplace-smoothed one.
-
-    Where every sample agrees the binomial estimate is 0, yet the truth is
-    no surer than ~1/n; the Laplace term keeps that uncertainty, so an error
-    below it is still reported as unresolved.
-    """
-    ao = unoccluded / counts
-    return AOEstimate(ao=ao, stderr=_standard_error(unoccluded, counts), samples=counts)
+def _rays_needed(fractions: np.ndarray, per_replicate: int, tolerance: float) -> np.ndarray:
+    """Rays per point for a standard error of ``tolerance``, from pilot replicate fractions (N, R)."""
+    per_ray_variance = fractions.var(axis=1, ddof=1) * per_replicate
+    agreeing = (fractions == 0.0).all(axis=1) | (fractions == 1.0).all(axis=1)
+    # All pilot rays agreed: the Laplace-smoothed error of n agreeing rays is about 1/n.
+    return np.where(agreeing, 1.0 / tolerance, per_ray_variance / tolerance**2)
 
 
-def _standard_error(k: np.ndarray, n: np.ndarray) -> np.ndarray:
-    return np.maximum(_sample_stderr(k / n, n), _laplace_stderr(k, n))
+def _per_replicate_counts(rays: np.ndarray, min_samples: int, max_samples: int) -> np.ndarray:
+    """Rays per replicate: a power of two, REPLICATES times it within [min_samples, max_samples]."""
+    low = max(1, _power_of_two_at_least(math.ceil(min_samples / REPLICATES)))
+    high = max(low, _power_of_two_at_most(max_samples // REPLICATES))
+    wanted = np.maximum(np.ceil(rays / REPLICATES), 1.0)
+    powers = np.exp2(np.ceil(np.log2(wanted))).astype(np.int64)
+    return np.clip(powers, low, high)
 
 
-def _sample_stderr(p: np.ndarray, n: np.ndarray) -> np.ndarray:
-    """Binomial standard error with the unbiased variance: sqrt(p (1 - p) / (n - 1)); 0 for one sample."""
-    return np.sqrt(p * (1.0 - p) / np.maximum(n - 1, 1))
+def _power_of_two_at_least(n: int) -> int:
+    return 1 << max(0, (n - 1).bit_length())
 
 
-def _laplace_stderr(k: np.ndarray, n: np.ndarray) -> np.ndarray:
-    """sqrt(p~ (1 - p~) / n) with p~ = (k + 1) / (n + 2): positive even when all samples agree."""
-    p = (k + 1.0) / (n + 2.0)
-    return np.sqrt(p * (1.0 - p) / n)
+def _power_of_two_at_most(n: int) -> int:
+    return 1 << max(0, n.bit_length() - 1)
 
 
-def _needs_more(k: np.ndarray, n: np.ndarray, tolerance: float, max_samples: int) -> np.ndarray:
-    return (_standard_error(k, n) > tolerance) & (n < max_samples)
+def _estimate(fractions: np.ndarray, per_replicate: np.ndarray) -> AOEstimate:
+    """AO as the mean of the replicates (N, R), its standard error from their spread."""
+    replicates = fractions.shape[1]
+    ao = fractions.mean(axis=1)
+    stderr = fractions.std(axis=1, ddof=1) / math.sqrt(replicates)
+    return AOEstimate(ao=ao, stderr=stderr, samples=per_replicate * replicates)
 
 
 # -- sampling -----------------------------------------------------------------

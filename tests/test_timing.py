@@ -34,3 +34,15 @@ def test_gl_pass_timing_on_a_software_renderer_reports_wall_time_and_says_why(gl
         pytest.skip(f"checks the software-renderer path; this context is {renderer}")
     _, timing = measure(lambda: gl_ctx.clear(), repeats=2, ctx=gl_ctx)
     assert timing.gpu is None and "not meaningful on llvmpipe" in timing.source and timing.wall > 0
+
+
+def test_a_pass_that_opens_the_context_itself_is_finished_and_labelled_with_the_renderer(gl_ctx):
+    opened = []
+
+    def first_gl_pass():  # like the G-buffer: the frame's context is opened inside the timed run
+        opened.append(gl_ctx)
+        gl_ctx.clear()
+
+    _, timing = measure(first_gl_pass, repeats=0, ctx=lambda: opened[0] if opened else None)
+    assert timing.source != "wall (CPU pass)"
+    assert gl_ctx.info["GL_RENDERER"] in timing.source

@@ -224,7 +224,7 @@ def execute(plan_, frame, *, repeats=3, on_step=None, reuse=None):
         outputs, timing = measure(
             lambda: pass_.execute(frame, inputs),
             repeats=repeats if pass_.accounting.repeats else 0,
-            ctx=frame.open_gl,
+            ctx=lambda: frame.open_gl,  # read at each run: a pass may open the context itself
         )
         timings[pass_.name] = timing
         outputs = resolve(outputs)

@@ -47,28 +47,35 @@ def gpu_time_is_credible(renderer, wall_ms, gpu_ms):
 def measure(fn, *, repeats=3, ctx=None):
     """Run ``fn()`` once to warm up, then ``repeats`` times; returns (last result, :class:`Timing`).
 
-    With ``ctx`` (a moderngl context) each run ends with ``ctx.finish()`` and
-    is bracketed by a timer query. ``repeats=0`` runs once, untimed warm-up
-    included, for passes too costly to repeat (the truth).
+    ``ctx`` is a moderngl context, or a callable returning one or None (a
+    frame's context, which the pass itself may be the first to open): each
+    run with a context is bracketed by a timer query where the context was
+    open before it, and ends with ``ctx.finish()`` so the wall time includes
+    the GPU's work. ``repeats=0`` runs once, untimed warm-up included, for
+    passes too costly to repeat (the truth).
     """
+    context = ctx if callable(ctx) else (lambda: ctx)
     runs = 1 + repeats if repeats > 0 else 1
     walls, cpus, gpus = [], [], []
-    query = ctx.query(time=True) if ctx is not None else None
     for _ in range(runs):
+        before = context()
+        query = before.query(time=True) if before is not None else None
         wall0, cpu0 = time.perf_counter(), time.process_time()
         if query is not None:
             with query:
                 result = fn()
-            ctx.finish()
-            gpus.append(query.elapsed / 1e6)
         else:
             result = fn()
+        after = context()
+        if after is not None:
+            after.finish()
         walls.append((time.perf_counter() - wall0) * 1e3)
         cpus.append((time.process_time() - cpu0) * 1e3)
+        gpus.append(query.elapsed / 1e6 if query is not None else None)
     timed = slice(1, None) if runs > 1 else slice(None)
     wall, cpu = statistics.median(walls[timed]), statistics.median(cpus[timed])
-    gpu = statistics.median(gpus[timed]) if gpus else None
-    return result, _labelled(ctx, wall, cpu, gpu, runs - 1 if runs > 1 else 1)
+    gpu = statistics.median(gpus[timed]) if None not in gpus[timed] else None
+    return result, _labelled(context(), wall, cpu, gpu, runs - 1 if runs > 1 else 1)
 
 
 def _labelled(ctx, wall, cpu, gpu, repeats):
