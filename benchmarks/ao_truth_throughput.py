@@ -12,12 +12,13 @@ noise hits all of them), after one warm-up each:
   directions and lengths built per chunk, the threaded Embree queries and
   the per-point counts and standard errors;
 - ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
-  the same rays prepared up front as float32 arrays: Embree alone, on one
-  thread. This is the baseline of the ratio (as in truth_throughput.py);
-- ``raw run, threaded``: the prepared rays in chunks on a pool of the same
-  thread count: what Embree alone does with every core busy.
+  the same rays prepared up front (``reference.ambient_occlusion_rays``):
+  Embree alone, on one thread;
+- ``raw run, threaded (baseline)``: the prepared rays in chunks on a
+  persistent, warm pool of the same thread count: what Embree alone does
+  with every core busy. The ratio column is against it.
 
-Goal: ratio (truth / raw run) >= 0.9. The AO of ``truth`` and of
+Goal: truth >= 0.9 of the baseline. The AO of ``truth`` and of
 ``raw run`` must be identical, or the script exits non-zero.
 """
 
@@ -27,7 +28,6 @@ import argparse
 import os
 import statistics
 import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -37,25 +37,15 @@ from hybrid.pipeline.frame import Frame
 from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
 from hybrid.pipeline.graph import run_pass
 from hybrid.scene.source import parse_resolution
-from reference import TraceScene, ambient_occlusion
-from reference.ambient_occlusion import FALLOFFS, _Sampler
+from reference import REPLICATES, TraceScene, ambient_occlusion, ambient_occlusion_rays
+from reference.ambient_occlusion import FALLOFFS
 
-from throughput_table import print_throughput_table  # benchmarks/, beside this script
+from throughput_table import RAW_THREADED, print_throughput_table, time_side_by_side  # benchmarks/, beside this script
 
 SCENE = "corner-room"
 RADIUS = 1.0
 
 
-
-
-def prepared_rays(trace, points, normals, samples, falloff, seed):
-    """The truth's rays as Embree traces them: float32 origins, directions and tfar, point-major."""
-    sampler = _Sampler(trace, points, normals, RADIUS, "uniform", falloff, "sobol", seed, samples)
-    every = np.arange(len(points))
-    directions = sampler._directions(every, slice(0, samples)).reshape(-1, 3)
-    lengths = np.ascontiguousarray(sampler._lengths(every, slice(0, samples)).reshape(-1))
-    origins = np.repeat(sampler.origins, samples, axis=0)
-    return origins, np.ascontiguousarray(directions), lengths
 
 
 def main(argv=None):
@@ -74,44 +64,37 @@ def main(argv=None):
     gbuf = run_pass(GBufferPass(), Frame(scene), {})
     points, normals = gbuf[POSITION][gbuf[COVERAGE]], gbuf[NORMAL][gbuf[COVERAGE]]
     seed = 0
-    origins, directions, tfar = prepared_rays(trace, points, normals, args.samples, args.falloff, seed)
+    origins, directions, tfar = ambient_occlusion_rays(trace, points, normals, radius=RADIUS, samples=args.samples, falloff=args.falloff, seed=seed)
     n_rays = len(origins)
     embree = trace._scene
+
+    pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
     def raw_threaded():
         bounds = np.linspace(0, n_rays, 4 * trace.threads + 1).astype(int)
         slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-        with ThreadPoolExecutor(trace.threads) as pool:
-            return np.concatenate(list(pool.map(lambda s: embree.run(origins[s], directions[s], dists=tfar[s], query="OCCLUDED"), slices)))
+        return np.concatenate(list(pool.map(lambda s: embree.run(origins[s], directions[s], dists=tfar[s], query="OCCLUDED"), slices)))
 
     methods = {
         "truth (ambient_occlusion)": lambda: ambient_occlusion(
             trace, points, normals, radius=RADIUS, samples=args.samples, falloff=args.falloff, seed=seed
         ),
         "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=tfar, query="OCCLUDED"),
-        "raw run, threaded": raw_threaded,
+        RAW_THREADED: raw_threaded,
     }
-    times = {name: [] for name in methods}
-    results = {name: fn() for name, fn in methods.items()}  # warm-up
-    for _ in range(args.repeats):
-        for name, fn in methods.items():
-            start = time.perf_counter()
-            fn()
-            times[name].append((time.perf_counter() - start) * 1e3)
+    results, times, cpu = time_side_by_side(methods, args.repeats)
 
-    open_rays = (results["raw run (1 call, 1 thread)"] != 0).reshape(len(points), args.samples)
-    raw_ao = open_rays.sum(axis=1) / args.samples
+    open_rays = (results["raw run (1 call, 1 thread)"] != 0).reshape(len(points), REPLICATES, -1)
+    raw_ao = (open_rays.sum(axis=2) / open_rays.shape[2]).mean(axis=1)
     same = np.array_equal(results["truth (ambient_occlusion)"].ao, raw_ao)
-    same = same and np.array_equal(results["raw run, threaded"], results["raw run (1 call, 1 thread)"])
+    same = same and np.array_equal(results[RAW_THREADED], results["raw run (1 call, 1 thread)"])
 
     print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {len(points)} points x {args.samples} "
           f"AO rays (uniform, falloff {args.falloff}, r = {RADIUS:g}) = {n_rays} rays")
     print(f"os.cpu_count() = {os.cpu_count()}, threads used = {trace.threads}, repeats = {args.repeats} (median)")
-    base = statistics.median(times["raw run (1 call, 1 thread)"])
-    print_throughput_table({name: times[name] for name in methods}, n_rays, "raw run (1 call, 1 thread)")
+    base = print_throughput_table(times, cpu, n_rays, trace.threads)
     truth_ms = statistics.median(times["truth (ambient_occlusion)"])
-    print(f"ratio truth / raw run = {base / truth_ms:.2f} (goal >= 0.9); "
-          f"truth / raw run threaded = {statistics.median(times['raw run, threaded']) / truth_ms:.2f}")
+    print(f"ratio truth / raw run threaded on {trace.threads} threads = {base / truth_ms:.2f} (goal >= 0.9)")
     print(f"AO identical (truth == raw run): {'yes' if same else 'NO'} (mean AO {raw_ao.mean():.4f})")
     return 0 if same else 1
 

@@ -14,14 +14,13 @@ interleaved (so machine noise hits all of them), after one warm-up each:
   float32 arrays: Embree alone, on one thread. This is the baseline;
 - ``occluded``: ``TraceScene.occluded`` on the prepared rays: threaded, with
   its ray validation but without the offset;
-- ``raw run, threaded``: the prepared rays split into chunks, each one
-  ``EmbreeScene.run`` call, on a pool of the same thread count: what Embree
-  alone does with every core busy (the ceiling of the threaded paths).
+- ``raw run, threaded (baseline)``: the prepared rays split into chunks,
+  each one ``EmbreeScene.run`` call, on a persistent, warm pool of the same
+  thread count: what Embree alone does with every core busy. The ratio
+  column is against it.
 
-Reading the ratio column (throughput / that of ``raw run``): ``truth`` should
-reach >= 0.9 with all cores busy. Above 1 means threading won more than the
-Python-side work costs; the gap between ``truth`` and ``raw run, threaded``
-is what validation, conversion and the offset cost. The visibilities of
+Goal: ``truth`` >= 0.9 of the baseline. The gap is what validation,
+conversion and the offset cost; rays/s per thread and CPU time say where. The visibilities of
 ``truth`` and ``raw run`` must be identical, or the script exits non-zero.
 """
 
@@ -31,7 +30,6 @@ import argparse
 import os
 import statistics
 import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -44,16 +42,9 @@ from hybrid.scene.source import parse_resolution
 from hybrid.truth.receivers import receivers
 from reference import TraceScene, directional_visibility, offset_ray_origin
 
-from throughput_table import print_throughput_table  # benchmarks/, beside this script
+from throughput_table import RAW_THREADED, print_throughput_table, time_side_by_side  # benchmarks/, beside this script
 
 
-
-
-def timed(fn, times_ms):
-    start = time.perf_counter()
-    result = fn()
-    times_ms.append((time.perf_counter() - start) * 1e3)
-    return result
 
 
 def main(argv=None):
@@ -84,37 +75,34 @@ def main(argv=None):
     tfar = np.full(n, np.inf, np.float32)
     embree = trace._scene
 
+    pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
+
     def raw_threaded():
         bounds = np.linspace(0, n, 4 * trace.threads + 1).astype(int)
         slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-        with ThreadPoolExecutor(trace.threads) as pool:
-            parts = pool.map(lambda s: embree.run(origins[s], dirs[s], dists=tfar[s], query="OCCLUDED"), slices)
-            return np.concatenate(list(parts))
+        parts = pool.map(lambda s: embree.run(origins[s], dirs[s], dists=tfar[s], query="OCCLUDED"), slices)
+        return np.concatenate(list(parts))
 
     methods = {
         "truth (directional_visibility)": lambda: directional_visibility(trace, points, normals, to_light),
         "raw run (1 call, 1 thread)": lambda: embree.run(origins, dirs, dists=tfar, query="OCCLUDED"),
         "occluded (prepared rays)": lambda: trace.occluded(origins, dirs, np.inf),
-        "raw run, threaded": raw_threaded,
+        RAW_THREADED: raw_threaded,
     }
-    times = {name: [] for name in methods}
-    results = {name: fn() for name, fn in methods.items()}  # warm-up
-    for _ in range(args.repeats):
-        for name, fn in methods.items():
-            timed(fn, times[name])
+    results, times, cpu = time_side_by_side(methods, args.repeats)
 
     truth_lit = results["truth (directional_visibility)"] == 1.0
     raw_lit = results["raw run (1 call, 1 thread)"] != 0
     same = np.array_equal(truth_lit, raw_lit)
     same = same and np.array_equal(~results["occluded (prepared rays)"], raw_lit)
-    same = same and np.array_equal(results["raw run, threaded"] != 0, raw_lit)
+    same = same and np.array_equal(results[RAW_THREADED] != 0, raw_lit)
     same = same and bool(np.all(np.isinf(tfar)))  # embreex left the shared tfar alone
 
     print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {n} receiver rays to '{light.name}'")
     print(f"os.cpu_count() = {os.cpu_count()}, threads used = {trace.threads}, repeats = {args.repeats} (median)")
-    print_throughput_table({name: times[name] for name in methods}, n, "raw run (1 call, 1 thread)")
+    base = print_throughput_table(times, cpu, n, trace.threads)
     truth_ms = statistics.median(times["truth (directional_visibility)"])
-    print(f"truth / raw run threaded = {statistics.median(times['raw run, threaded']) / truth_ms:.2f}")
+    print(f"ratio truth / raw run threaded on {trace.threads} threads = {base / truth_ms:.2f} (goal >= 0.9)")
     print(f"visibility identical in all four (truth == raw run): {'yes' if same else 'NO'} "
           f"({int(raw_lit.sum())} lit, {int((~raw_lit).sum())} shadowed)")
     return 0 if same else 1

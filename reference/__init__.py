@@ -18,16 +18,18 @@ ambient_occlusion
     Hemisphere-sampled ambient occlusion with per-point standard errors.
 """
 
-from .ambient_occlusion import AOEstimate, adaptive_ambient_occlusion, ambient_occlusion
+from .ambient_occlusion import REPLICATES, AOEstimate, adaptive_ambient_occlusion, ambient_occlusion, ambient_occlusion_rays
 from .embree_scene import TraceScene, embree_rays
 from .primary import primary_hits
 from .ray_offset import offset_ray_origin
 from .visibility import directional_visibility, point_visibility
 
 __all__ = [
+    "REPLICATES",
     "AOEstimate",
     "TraceScene",
     "adaptive_ambient_occlusion",
+    "ambient_occlusion_rays",
     "ambient_occlusion",
     "directional_visibility",
     "embree_rays",

@@ -49,8 +49,10 @@ the replicates are independent. The estimate is their mean and its standard
 error is their spread, ``sqrt(sum_j (x_j - mean)^2 / (R (R - 1)))``: an
 unbiased variance estimate whatever the point set's own variance, where the
 binomial formula applied to QMC samples overstated the error about
-threefold. (Where all replicates agree it is 0: the point is open or closed
-to within what the rays can see.)
+threefold. Where *every ray* agreed (all escaped or all hit) the spread is
+0, yet an occluder smaller than the rays' spacing may be there: the error is
+then the Laplace-smoothed ``sqrt(p~ (1 - p~) / n)``, ``p~ = (k + 1)/(n + 2)``,
+about 1/n, which ``benchmarks/ao_truth_calibration.py`` shows calibrated.
 
 Adaptive sampling without bias
 ------------------------------
@@ -86,7 +88,6 @@ integrals of smooth functions", Ann. Statist. 25(4), 1997. T. Duff et al.,
 from __future__ import annotations
 
 import math
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,6 +103,7 @@ __all__ = [
     "WEIGHTINGS",
     "adaptive_ambient_occlusion",
     "ambient_occlusion",
+    "ambient_occlusion_rays",
 ]
 
 WEIGHTINGS = ("uniform", "cosine")
@@ -236,6 +238,35 @@ def adaptive_ambient_occlusion(
     return AOEstimate(estimate.ao, estimate.stderr, estimate.samples, pilot=PILOT_SAMPLES * pilot.n_points)
 
 
+def ambient_occlusion_rays(
+    scene: TraceScene,
+    points,
+    normals,
+    *,
+    radius: float = math.inf,
+    samples: int = 64,
+    weighting: str = "uniform",
+    falloff: str = "none",
+    sequence: str = "sobol",
+    seed: int = 0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rays :func:`ambient_occlusion` traces, as Embree takes them: float32 origins, directions, tfar.
+
+    Point-major, replicate next, sample last: ray ``(i * REPLICATES + j) * m + k``
+    is sample k of replicate j of point i (``m = samples / REPLICATES``), so
+    the unoccluded rays reshaped to (N, REPLICATES, m) give the estimate. For
+    benchmarks that time Embree alone on the very same rays.
+    """
+    if samples % REPLICATES:
+        raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
+    sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, np.random.SeedSequence(seed).spawn(2)[0])
+    rows, base = np.arange(sampler.n_points * REPLICATES), sampler._base(samples // REPLICATES)
+    directions = np.ascontiguousarray(sampler._directions(rows, base).reshape(-1, 3))
+    lengths = np.ascontiguousarray(sampler._lengths(rows, base).reshape(-1))
+    origins = np.repeat(sampler.origins, samples, axis=0)
+    return origins, directions, lengths
+
+
 # -- counts and estimates --------------------------------------------------------
 
 
@@ -265,20 +296,36 @@ def _power_of_two_at_most(n: int) -> int:
 
 
 def _estimate(fractions: np.ndarray, per_replicate: np.ndarray) -> AOEstimate:
-    """AO as the mean of the replicates (N, R), its standard error from their spread."""
+    """AO as the mean of the replicates (N, R), its standard error from their spread.
+
+    Where every ray agreed (all escaped, or all hit) the spread is 0 though a
+    small occluder can hide between n rays: there the error is the
+    Laplace-smoothed one, sqrt(p~ (1 - p~) / n) with p~ = (k + 1) / (n + 2),
+    about 1/n (module docstring).
+    """
     replicates = fractions.shape[1]
+    n = per_replicate * replicates
     ao = fractions.mean(axis=1)
-    stderr = fractions.std(axis=1, ddof=1) / math.sqrt(replicates)
-    return AOEstimate(ao=ao, stderr=stderr, samples=per_replicate * replicates)
+    spread = fractions.std(axis=1, ddof=1) / math.sqrt(replicates)
+    agreeing = (fractions == 0.0).all(axis=1) | (fractions == 1.0).all(axis=1)
+    p = (ao * n + 1.0) / (n + 2.0)
+    stderr = np.where(agreeing, np.sqrt(p * (1.0 - p) / n), spread)
+    return AOEstimate(ao=ao, stderr=stderr, samples=n)
 
 
 # -- sampling -----------------------------------------------------------------
 
 
 class _Sampler:
-    """The rays of one estimate: offset origins, shifted frames, and the shared point set."""
+    """The rays of one estimate: offset origins, and per point ``REPLICATES`` independently shifted copies of one point set.
 
-    def __init__(self, scene, points, normals, radius, weighting, falloff, sequence, seed, max_samples, batch=None):
+    A (point, replicate) pair is a *row*, ``row = point * REPLICATES + replicate``:
+    each row has its own toroidal shift of the shared point set (u1 and u3
+    added, the azimuth u2 applied by rotating the row's frame, so cos and
+    sin are taken once per sample, not once per ray).
+    """
+
+    def __init__(self, scene, points, normals, radius, weighting, falloff, sequence, seed):
         _check_choice("weighting", weighting, WEIGHTINGS)
         _check_choice("falloff", falloff, FALLOFFS)
         _check_choice("sequence", sequence, SEQUENCES)
@@ -288,77 +335,92 @@ class _Sampler:
         if falloff != "none" and not math.isfinite(radius):
             raise ValueError(f"falloff {falloff!r} needs a finite radius")
         p, n = _surface(points, normals)
-        sequence_seed, shift_seed = np.random.SeedSequence(seed).spawn(2)
-        shifts = np.random.default_rng(shift_seed).random((len(p), SAMPLE_DIMENSIONS))
-        base = _point_set(sequence, max_samples, batch or max_samples, np.random.default_rng(sequence_seed))
-        self.scene, self.weighting, self.falloff, self.radius = scene, weighting, falloff, radius
+        self.sequence_seed, shift_seed = seed.spawn(2)
+        shifts = np.random.default_rng(shift_seed).random((SAMPLE_DIMENSIONS, len(p) * REPLICATES), dtype=np.float32)
+        self.scene, self.weighting, self.falloff, self.radius, self.sequence = scene, weighting, falloff, radius, sequence
         self.n_points = len(p)
         self.origins = offset_ray_origin(p, n, n) if len(p) else np.zeros((0, 3), np.float32)
-        self.normals, self.turns = n, shifts[:, 1]
-        self.shift_u = shifts[:, 0].astype(np.float32)
-        self.shift_length = shifts[:, 2].astype(np.float32)
-        self.base_u = base[:, 0].astype(np.float32)
-        # The azimuth's shift is applied by rotating each point's frame, so
-        # cos and sin are taken once per sample, not once per ray.
-        self.base_cos = np.cos(2.0 * np.pi * base[:, 1]).astype(np.float32)
-        self.base_sin = np.sin(2.0 * np.pi * base[:, 1]).astype(np.float32)
-        self.base_length = base[:, 2].astype(np.float32)
+        tangent, bitangent = _rotated_frame(n, np.zeros(len(n)))
+        self.tangent, self.bitangent, self.normal32 = (v.astype(np.float32) for v in (tangent, bitangent, n))
+        turn = np.float32(2.0 * np.pi) * shifts[1]
+        self.turn_cos, self.turn_sin = np.cos(turn), np.sin(turn)
+        self.shift_u, self.shift_length = shifts[0], shifts[2]
+        self._bases = {}
 
-    def trace(self, indices: np.ndarray, start: int, count: int, threads: int | None) -> np.ndarray:
-        """Unoccluded rays among samples ``start .. start + count`` of the points ``indices``, (len(indices),) int64."""
+    def estimate(self, per_replicate: np.ndarray, threads: int | None) -> AOEstimate:
+        """The estimate with ``per_replicate[i]`` rays in each replicate of point i."""
+        return _estimate(self.replicates(per_replicate, threads), per_replicate)
+
+    def replicates(self, per_replicate: np.ndarray, threads: int | None) -> np.ndarray:
+        """(N, REPLICATES) float64: each replicate's unoccluded fraction."""
+        unoccluded = np.zeros(self.n_points * REPLICATES, dtype=np.int64)
+        for count in np.unique(per_replicate):
+            points = np.flatnonzero(per_replicate == count)
+            rows = (points[:, None] * REPLICATES + np.arange(REPLICATES)).reshape(-1)
+            unoccluded[rows] = self.trace(rows, int(count), threads)
+        return unoccluded.reshape(self.n_points, REPLICATES) / per_replicate[:, None]
+
+    def trace(self, rows: np.ndarray, count: int, threads: int | None) -> np.ndarray:
+        """Unoccluded rays among the first ``count`` samples of each row, (len(rows),) int64."""
         per_chunk = max(1, RAYS_PER_CHUNK // count)
-        chunks = [indices[i : i + per_chunk] for i in range(0, len(indices), per_chunk)]
-        samples = slice(start, start + count)
+        chunks = [rows[i : i + per_chunk] for i in range(0, len(rows), per_chunk)]
+        base = self._base(count)
 
         def work(chunk):
-            return self._trace_chunk(chunk, samples)
+            return self._trace_chunk(chunk, base)
 
-        workers = min(self.scene.threads if threads is None else threads, len(chunks))
-        if workers <= 1:
-            parts = [work(chunk) for chunk in chunks]
-        else:
-            with ThreadPoolExecutor(max_workers=workers) as pool:
-                parts = list(pool.map(work, chunks))
+        parts = self.scene.map(work, chunks, threads=threads)
         return np.concatenate(parts) if parts else np.zeros(0, np.int64)
 
-    def _trace_chunk(self, points: np.ndarray, samples: slice) -> np.ndarray:
-        directions = self._directions(points, samples)
-        lengths = self._lengths(points, samples)
+    def _base(self, count):
+        """The shared point set of ``count`` samples: u1, cos and sin of 2 pi u2, u3 (float32 each)."""
+        if count not in self._bases:
+            base = _point_set(self.sequence, count, self.sequence_seed)
+            angle = 2.0 * np.pi * base[:, 1]
+            self._bases[count] = tuple(a.astype(np.float32) for a in (base[:, 0], np.cos(angle), np.sin(angle), base[:, 2]))
+        return self._bases[count]
+
+    def _trace_chunk(self, rows: np.ndarray, base) -> np.ndarray:
+        directions = self._directions(rows, base)
+        lengths = self._lengths(rows, base)
         count = lengths.shape[1]
-        origins = np.repeat(self.origins[points], count, axis=0)
+        origins = np.repeat(self.origins[rows // REPLICATES], count, axis=0)
         # Valid by construction (finite float32, unit directions), so the
         # rays go to Embree without TraceScene.occluded's per-ray checks.
         hit = self.scene.occluded_prepared(origins, directions.reshape(-1, 3), lengths.reshape(-1))
-        return count - hit.reshape(len(points), count).sum(axis=1, dtype=np.int64)
+        return count - hit.reshape(len(rows), count).sum(axis=1, dtype=np.int64)
 
-    def _directions(self, points, samples) -> np.ndarray:
-        """(P, S, 3) float32 unit directions in the weighting's density around each normal."""
-        u = _wrap(self.base_u[samples][None, :] + self.shift_u[points][:, None])
-        local = np.empty((*u.shape, 3), dtype=np.float32)
+    def _directions(self, rows, base) -> np.ndarray:
+        """(P, S, 3) float32 unit directions in the weighting's density around each row's normal.
+
+        Elementwise over (P, S) arrays, one component at a time: no batched
+        product of tiny matrices (slow in numpy), and the same arithmetic for
+        a row whatever the chunk, so the result is bit-reproducible.
+        """
+        base_u, base_cos, base_sin, _ = base
+        u = _wrap(base_u[None, :] + self.shift_u[rows][:, None])
         if self.weighting == "uniform":  # cos(theta) uniform in [0, 1]
-            local[..., 2] = u
-            rho = np.sqrt(np.maximum(np.float32(1.0) - u * u, np.float32(0.0)))
+            z, rho = u, np.sqrt(np.maximum(np.float32(1.0) - u * u, np.float32(0.0)))
         else:  # Malley: a uniform disc point lifted to the hemisphere
-            rho = np.sqrt(u)
-            np.sqrt(np.float32(1.0) - u, out=local[..., 2])
-        np.multiply(rho, self.base_cos[samples][None, :], out=local[..., 0])
-        np.multiply(rho, self.base_sin[samples][None, :], out=local[..., 1])
-        # One (S, 3) x (3, 3) product per point: the same arithmetic for a
-        # point whatever the chunk, so the result is bit-reproducible.
-        return np.matmul(local, self._frames(points))
+            z, rho = np.sqrt(np.float32(1.0) - u), np.sqrt(u)
+        # The row's azimuth shift turns the base angle: cos(a + b), sin(a + b).
+        c, s = self.turn_cos[rows][:, None], self.turn_sin[rows][:, None]
+        x = rho * (base_cos[None, :] * c - base_sin[None, :] * s)
+        y = rho * (base_sin[None, :] * c + base_cos[None, :] * s)
+        point = rows // REPLICATES
+        out = np.empty((*u.shape, 3), dtype=np.float32)
+        for axis in range(3):
+            t, b, n = (frame[point, axis][:, None] for frame in (self.tangent, self.bitangent, self.normal32))
+            out[..., axis] = x * t + y * b + z * n
+        return out
 
-    def _frames(self, points) -> np.ndarray:
-        """(P, 3, 3) float32 rows tangent, bitangent, normal: ``local @ frame`` is the world direction."""
-        n = self.normals[points]
-        tangent, bitangent = _rotated_frame(n, self.turns[points])
-        return np.stack([tangent, bitangent, n], axis=1).astype(np.float32)
-
-    def _lengths(self, points, samples) -> np.ndarray:
+    def _lengths(self, rows, base) -> np.ndarray:
         """(P, S) float32 ray lengths s with P(s > t) = falloff weight w(t)."""
-        shape = (len(points), samples.stop - samples.start)
+        base_length = base[3]
+        shape = (len(rows), len(base_length))
         if self.falloff == "none":
             return np.full(shape, self.radius, dtype=np.float32)
-        u = _wrap(self.base_length[samples][None, :] + self.shift_length[points][:, None])
+        u = _wrap(base_length[None, :] + self.shift_length[rows][:, None])
         if self.falloff == "quadratic":
             u = np.sqrt(u)
         return np.ascontiguousarray(np.float32(self.radius) * u)
@@ -370,14 +432,15 @@ def _wrap(u: np.ndarray) -> np.ndarray:
     return u
 
 
-def _point_set(sequence: str, count: int, batch: int, rng: np.random.Generator) -> np.ndarray:
-    """(count, 3) float64 points in [0, 1)^3 whose consecutive batches are each balanced."""
+def _point_set(sequence: str, count: int, seed: np.random.SeedSequence) -> np.ndarray:
+    """(count, 3) float64 points in [0, 1)^3: a scrambled Sobol' prefix (a net where ``count`` is a power of two), or a stratified set."""
+    rng = np.random.default_rng(seed)
     if sequence == "sobol":
         m = max(0, math.ceil(math.log2(count)))
         sobol = qmc.Sobol(SAMPLE_DIMENSIONS, scramble=True, **_rng_keyword(rng))
         return sobol.random_base2(m)[:count]
-    batches = [_stratified_batch(min(batch, count - start), rng) for start in range(0, count, batch)]
-    return np.concatenate(batches)
+    # A stratified set of another size is another set: seeded by its size too.
+    return _stratified_batch(count, np.random.default_rng(np.random.SeedSequence(seed.entropy, spawn_key=(*seed.spawn_key, count))))
 
 
 def _stratified_batch(size: int, rng: np.random.Generator) -> np.ndarray:

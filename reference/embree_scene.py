@@ -268,6 +268,18 @@ class TraceScene:
         ng[miss] = 0.0
         return t, prim, ng
 
+    def map(self, work: Callable, items: list, *, threads: int | None = None) -> list:
+        """``[work(item) for item in items]`` on the scene's kept thread pool (in order).
+
+        For callers that build rays themselves and trace them with
+        :meth:`occluded_prepared` (the AO truth): the same warm threads as
+        the scene's own queries. ``work`` must not wait on this pool.
+        """
+        workers = min(_resolve_threads(threads, self.threads), len(items))
+        if workers <= 1:
+            return [work(item) for item in items]
+        return list(self._pool(workers).map(work, items))
+
     def _map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None) -> list:
         """Run ``work`` on consecutive slices of ``range(n)`` on the thread pool; results in order.
 

@@ -17,8 +17,9 @@ closed boxes and a fine icosphere:
   (h/r)^2 (cosine), 1 - (1 - h/r)^2 (uniform, quadratic falloff) and
   h/r + (h/r) ln(r/h) (uniform, linear falloff).
 
-"Within 3 standard errors" uses the estimate's own standard error, as the
-comparisons of the AO techniques do; failures print both values.
+"Within 3 standard errors" uses the estimate's own standard error (the
+spread of 16 independent replicates), as the comparisons of the AO
+techniques do; failures print both values.
 """
 
 import math
@@ -64,8 +65,7 @@ def _up(n):
 
 
 def _assert_within_3_stderr(estimate, expected, what):
-    z = (estimate.ao - expected) / estimate.stderr
-    assert np.all(np.abs(z) <= 3.0), f"{what}: estimate {estimate.ao}, expected {expected}, stderr {estimate.stderr}"
+    assert np.all(np.abs(estimate.ao - expected) <= 3.0 * estimate.stderr), f"{what}: estimate {estimate.ao}, expected {expected}, stderr {estimate.stderr}"
 
 
 # -- closed forms ---------------------------------------------------------------
@@ -146,12 +146,42 @@ def _partly_occluded_points(n=64):
 
 
 @pytest.mark.parametrize("sequence", SEQUENCES)
-def test_standard_error_halves_when_the_samples_quadruple(sequence):
+def test_standard_error_falls_at_least_as_fast_as_one_over_root_n(sequence):
+    """Quadrupling the rays at least halves the error bar (QMC may do better than Monte Carlo's 1/sqrt(n))."""
     scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
     points = _partly_occluded_points()
     few, many = (ambient_occlusion(scene, points, _up(len(points)), samples=n, sequence=sequence) for n in (256, 1024))
-    ratio = many.stderr.mean() / few.stderr.mean()
-    assert ratio == pytest.approx(0.5, rel=0.1), f"stderr {few.stderr.mean():.5f} -> {many.stderr.mean():.5f}"
+    ratio = np.sqrt(np.mean(many.stderr**2) / np.mean(few.stderr**2))
+    assert 0.2 < ratio <= 0.55, f"RMS stderr {np.sqrt(np.mean(few.stderr**2)):.5f} -> {np.sqrt(np.mean(many.stderr**2)):.5f}"
+
+
+def _calibration_points(n=1500):
+    """Floor points around the sphere's foot, with the closed-form cosine AO of each."""
+    rng = np.random.default_rng(11)
+    xz = rng.uniform(-3.0, 3.0, size=(n, 2))
+    points = np.column_stack([xz[:, 0], np.zeros(n), xz[:, 1]])
+    offset = SPHERE_CENTRE - points
+    return points, 1.0 - SPHERE_RADIUS**2 * offset[:, 1] / np.linalg.norm(offset, axis=1) ** 3
+
+
+@pytest.mark.parametrize("tolerance", [0.01, 0.03])
+def test_adaptive_error_bars_are_calibrated_and_the_counts_bring_no_bias(tolerance):
+    """Against the closed form: RMS error over RMS error bar near 1, ~99% within 3 error bars, mean error ~0.
+
+    16 replicates make error / error bar a t variable with 15 degrees of
+    freedom: 99.1% of it lies within 3. The counts come from a discarded
+    pilot, so the mean error is the tessellation's alone (~1e-5 here).
+    """
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=5))
+    points, expected = _calibration_points()
+    runs = [adaptive_ambient_occlusion(scene, points, _up(len(points)), tolerance=tolerance, max_samples=2048, weighting="cosine", seed=s) for s in range(2)]
+    error = np.concatenate([run.ao - expected for run in runs])
+    stderr = np.concatenate([run.stderr for run in runs])
+    calibration = np.sqrt(np.mean(error**2) / np.mean(stderr**2))
+    assert 0.8 <= calibration <= 1.25, f"RMS error / RMS error bar = {calibration:.3f}"
+    assert np.mean(np.abs(error) <= 3 * stderr) >= 0.98
+    bias_se = error.std(ddof=1) / np.sqrt(error.size)
+    assert abs(error.mean()) <= 4 * bias_se, f"mean error {error.mean():.2e} is {error.mean() / bias_se:.1f} of its standard errors"
 
 
 def test_the_same_seed_gives_bit_identical_estimates_whatever_the_threads():
@@ -168,20 +198,20 @@ def test_the_same_seed_gives_bit_identical_estimates_whatever_the_threads():
 # -- adaptive sampling -----------------------------------------------------------
 
 
-def test_adaptive_sampling_stops_each_point_at_the_tolerance_or_the_maximum():
+def test_adaptive_sampling_gives_open_points_fewer_rays_and_meets_the_tolerance_on_average():
     scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
     points = np.concatenate([_partly_occluded_points(100), [[40.0, 0.0, 40.0]]])  # the last one is open
     estimate = adaptive_ambient_occlusion(scene, points, _up(len(points)), tolerance=0.02, max_samples=512)
-    done = (estimate.stderr <= 0.02) | (estimate.samples == 512)
-    assert done.all()
-    assert estimate.samples[-1] < estimate.samples[:-1].min(), "an open point needs fewer rays"
+    assert np.sqrt(np.mean(estimate.stderr[:-1] ** 2)) <= 0.02
+    assert estimate.samples[-1] < np.median(estimate.samples[:-1]), "an open point needs fewer rays"
+    assert estimate.rays == estimate.samples.sum() + 32 * len(points)  # the pilot's rays are counted
 
 
 def test_adaptive_sampling_run_to_the_maximum_is_the_fixed_count_estimate():
     scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
     points = _partly_occluded_points(50)
     fixed = ambient_occlusion(scene, points, _up(50), samples=256, seed=3)
-    adaptive = adaptive_ambient_occlusion(scene, points, _up(50), tolerance=1e-9, max_samples=256, batch=64, seed=3)
+    adaptive = adaptive_ambient_occlusion(scene, points, _up(50), tolerance=1e-9, max_samples=256, seed=3)
     np.testing.assert_array_equal(adaptive.samples, 256)
     np.testing.assert_array_equal(adaptive.ao, fixed.ao)
 
@@ -197,6 +227,7 @@ def test_adaptive_sampling_run_to_the_maximum_is_the_fixed_count_estimate():
         ({"falloff": "linear"}, "finite radius"),
         ({"radius": 0.0}, "radius"),
         ({"samples": 0}, "samples"),
+        ({"samples": 40}, "multiple of 16"),
         ({"sequence": "halton"}, "sequence"),
     ],
 )

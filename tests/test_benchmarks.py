@@ -15,10 +15,11 @@ BENCHMARKS = Path(__file__).parent.parent / "benchmarks"
 RUNS = {
     "truth_throughput.py": ["--resolution", "96x72", "--repeats", "1"],
     "ao_truth_throughput.py": ["--resolution", "64x48", "--repeats", "1"],
-    "ao_adaptive.py": ["--resolution", "48x36"],
+    "ao_adaptive.py": ["--resolution", "48x36", "--reference", "512"],
     "shadow_volume_cost.py": ["--resolution", "96x72", "--repeats", "1", "--subdivisions", "1", "2", "3"],
     "bias_defaults.py": ["--scenes", "sphere-over-plane", "--size", "64"],
     "cli_startup.py": ["--repeats", "1"],
+    "ao_truth_calibration.py": ["--resolution", "48x48", "--seeds", "1", "--tolerances", "0.05", "--fixed", "32"],
 }
 
 

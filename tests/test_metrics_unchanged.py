@@ -4,7 +4,12 @@
 before techniques and comparisons were split (commit 397a067), on every
 built-in scene at 96x72 with every technique that supports its lights, seed
 0, AO truth at tolerance 0.03 / 256 samples; timing fields and rays_per_s
-are left out. The same run today must give the same metrics and options.
+are left out. The same run today must give the same metrics and options, for every result
+whose truth is unchanged since: the hard-shadow results (and the G-buffer
+check). The AO truth's estimator was replaced on purpose afterwards (16
+independent replicates, counts from a discarded pilot: issue 10), so AO
+results no longer match that recording; closed forms hold them instead
+(tests/test_ambient_occlusion_truth.py).
 """
 
 import json
@@ -14,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from hybrid.names import AO_TRUTH
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
 from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
 from hybrid.techniques import registered
@@ -30,6 +36,11 @@ def _renamed(key, options):
     return {RENAMED.get(name, {}).get(technique, name): value for name, value in options.items()}
 
 
+def _uses_ao_truth(key):
+    """AO techniques and AO truths: their numbers come from the AO truth."""
+    return key.startswith(AO_TRUTH) or key in {"ssao", "hbao", "gtao"}
+
+
 def _same(now, before):
     """Equal; numbers to 1e-12 relative (the computation is the same, only its wiring moved)."""
     if isinstance(before, float) and isinstance(now, (int, float)):
@@ -43,8 +54,8 @@ def test_every_metric_of_every_builtin_scene_is_unchanged(gl_ctx, scene_name):
     every = tuple(cls.name for cls in registered() if any(cls.supports(light) for light in scene.lights))
     scene = replace(scene, techniques=every)
     results = analyze(scene, select_techniques(scene), settings=SETTINGS, repeats=0).document["results"]
-    expected = BASELINE[scene_name]
-    assert sorted(results) == sorted(expected)
+    expected = {key: entry for key, entry in BASELINE[scene_name].items() if not _uses_ao_truth(key)}
+    assert sorted(key for key in results if not _uses_ao_truth(key)) == sorted(expected)
     for key, entry in expected.items():
         metrics = {k: v for k, v in results[key]["metrics"].items() if k != "rays_per_s"}
         assert sorted(metrics) == sorted(entry["metrics"]), key

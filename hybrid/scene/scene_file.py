@@ -131,9 +131,9 @@ class TruthSpec(_Strict):
     """The AO truth's sampling (hybrid.truth.ambient_occlusion.TruthSampling); absent keys keep its defaults."""
 
     tolerance: float | None = Field(None, gt=0.0, le=1.0)
-    min_samples: int | None = Field(None, ge=1)
-    batch: int | None = Field(None, ge=1)
-    max_samples: int | None = Field(None, ge=1)
+    min_samples: int | None = Field(None, ge=16)
+    max_samples: int | None = Field(None, ge=16)
+    samples: int | None = Field(None, ge=0)
     sequence: Literal["sobol", "stratified"] | None = None
 
 

@@ -10,7 +10,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
-from reference import adaptive_ambient_occlusion
+from reference import REPLICATES, adaptive_ambient_occlusion, ambient_occlusion
 
 from .. import names
 from ..pipeline.graph import METRICS, Accounting, Pass
@@ -18,28 +18,28 @@ from ..pipeline.graph import METRICS, Accounting, Pass
 
 @dataclass(frozen=True)
 class TruthSampling:
-    """How the AO truth samples: adaptive, until a pixel's standard error is at most ``tolerance``.
+    """How the AO truth samples (:mod:`reference.ambient_occlusion`).
 
-    The defaults give a truth whose RMS standard error is about 0.008 on the
-    built-in scenes (250 to 330 rays per pixel on average on pillars, 3 to 5 s
-    per definition at 640x480 on 2 cores), so MAEs above about 0.013 (twice
-    the noise floor sqrt(2/pi) * 0.008) are resolved: the techniques' MAEs on
-    spot-room, long-field and corner-room are; pillars' (~0.007, mostly open
-    ground) are not, its RMSEs are. Tighten ``tolerance`` (and raise
-    ``max_samples``) for finer comparisons.
+    Adaptive by default: a pilot decides each pixel's ray count for a
+    standard error of about ``tolerance``, between ``min_samples`` and
+    ``max_samples``; ``samples`` > 0 traces that fixed count everywhere
+    instead. Counts are multiples of the 16 replicates whose spread is the
+    standard error. The seed is the analysis seed.
     """
 
     tolerance: float = 0.01
     min_samples: int = 32
-    batch: int = 32
     max_samples: int = 2048
+    samples: int = 0
     sequence: str = "sobol"
 
     def __post_init__(self):
         if not 0.0 < self.tolerance <= 1.0:
             raise ValueError(f"tolerance must be in (0, 1], got {self.tolerance}")
-        if not 1 <= self.min_samples <= self.max_samples or self.batch < 1:
-            raise ValueError(f"need 1 <= min_samples ({self.min_samples}) <= max_samples ({self.max_samples}) and batch >= 1")
+        if not REPLICATES <= self.min_samples <= self.max_samples:
+            raise ValueError(f"need {REPLICATES} <= min_samples ({self.min_samples}) <= max_samples ({self.max_samples})")
+        if self.samples < 0 or self.samples % REPLICATES:
+            raise ValueError(f"samples must be 0 (adaptive) or a multiple of {REPLICATES}, got {self.samples}")
         if self.sequence not in ("sobol", "stratified"):
             raise ValueError(f"sequence must be sobol or stratified, got '{self.sequence}'")
 
@@ -74,10 +74,8 @@ class AOTruthPass(Pass):
         self.definition, self.sampling, self.seed = definition, sampling, seed
         self.name = self.result = definition.truth
         d = definition
-        self.description = (
-            f"trace {d.weighting}-weighted AO rays, falloff {d.falloff}, radius {d.radius:g}, "
-            f"until stderr <= {sampling.tolerance:g} or {sampling.max_samples} rays (Embree)"
-        )
+        count = f"{sampling.samples} rays" if sampling.samples else f"a pilot's count for stderr {sampling.tolerance:g}, at most {sampling.max_samples} rays"
+        self.description = f"trace {d.weighting}-weighted AO rays, falloff {d.falloff}, radius {d.radius:g}: {count} (Embree)"
         self.inputs = (names.POSITION, names.NORMAL, names.COVERAGE)
         self.outputs = tuple(names.resource(self.name, what) for what in self.WHAT)
 
@@ -86,20 +84,16 @@ class AOTruthPass(Pass):
 
     def execute(self, frame, inputs):
         coverage = inputs[names.COVERAGE]
-        estimate = adaptive_ambient_occlusion(
-            frame.trace_scene,
-            inputs[names.POSITION][coverage],
-            inputs[names.NORMAL][coverage],
-            tolerance=self.sampling.tolerance,
-            max_samples=self.sampling.max_samples,
-            min_samples=self.sampling.min_samples,
-            batch=self.sampling.batch,
-            radius=self.definition.radius,
-            weighting=self.definition.weighting,
-            falloff=self.definition.falloff,
-            sequence=self.sampling.sequence,
-            seed=self.seed,
-        )
+        points, normals = inputs[names.POSITION][coverage], inputs[names.NORMAL][coverage]
+        d, sampling = self.definition, self.sampling
+        common = dict(radius=d.radius, weighting=d.weighting, falloff=d.falloff, sequence=sampling.sequence, seed=self.seed)
+        if sampling.samples:
+            estimate = ambient_occlusion(frame.trace_scene, points, normals, samples=sampling.samples, **common)
+        else:
+            estimate = adaptive_ambient_occlusion(
+                frame.trace_scene, points, normals, tolerance=sampling.tolerance,
+                min_samples=sampling.min_samples, max_samples=sampling.max_samples, **common,
+            )
         layers = {}
         for what, values, sky in zip(self.WHAT, (estimate.ao, estimate.stderr, estimate.samples), (1.0, 0.0, 0.0)):
             layer = np.full(coverage.shape, sky, dtype=np.float32)
@@ -114,6 +108,7 @@ def _truth_metrics(estimate):
         return {"rays": 0}
     return {
         "rays": estimate.rays,
+        "pilot_rays": estimate.pilot,
         "samples_mean": float(estimate.samples.mean()),
         "samples_max": int(estimate.samples.max()),
         "stderr_max": float(estimate.stderr.max()),

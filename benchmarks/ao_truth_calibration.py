@@ -1,0 +1,85 @@
+"""Is the AO truth's error bar right? Bias and calibration against the closed form on sphere-over-plane.
+
+On the plane of ``sphere-over-plane`` (sphere of radius R = 1 centred at
+c = (0, 2, 0), fully above every plane point's horizon), cosine-weighted AO
+with unbounded radius is exactly ``1 - R^2 (c - p)_y / |c - p|^3`` (the
+sphere's projected solid angle over pi). The G-buffer's plane pixels are
+traced at several tolerances (and fixed counts) and seeds; printed per row:
+
+- bias: mean error over every plane pixel and seed, with its standard error
+  (pixels of one seed are independent draws: every pixel has its own shifts);
+- calibration: RMS actual error over RMS reported standard error (1 is right);
+- within 3 sigma: share of pixels whose error is at most 3 reported errors;
+- rays per pixel, the pilot's included.
+
+The tessellation of the icosphere (subdivisions 5) alone biases AO by about
++2e-5 (fixed counts see it); ``--subdivisions`` changes it.
+"""
+
+import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from hybrid import names  # noqa: E402
+from hybrid.pipeline.frame import Frame  # noqa: E402
+from hybrid.pipeline.graph import run_pass  # noqa: E402
+from hybrid.raster.gbuffer import GBufferPass  # noqa: E402
+from hybrid.scene.builtin import builtin_scene  # noqa: E402
+from hybrid.scene.source import parse_resolution  # noqa: E402
+from reference import adaptive_ambient_occlusion, ambient_occlusion  # noqa: E402
+
+CENTRE, RADIUS = np.array([0.0, 2.0, 0.0]), 1.0
+
+
+def plane_pixels(resolution):
+    """G-buffer points and normals of the plane pixels of sphere-over-plane, and the scene's frame."""
+    scene = builtin_scene("sphere-over-plane").with_resolution(*resolution)
+    frame = Frame(scene)
+    g = run_pass(GBufferPass(), frame, {})
+    points, normals = g[names.POSITION][g[names.COVERAGE]], g[names.NORMAL][g[names.COVERAGE]]
+    plane = (np.abs(points[:, 1]) < 1e-4) & (normals[:, 1] > 0.999) & (np.abs(points[:, [0, 2]]) < 4.99).all(axis=1)
+    return points[plane], normals[plane], frame.trace_scene
+
+
+def closed_form(points):
+    offset = CENTRE - points.astype(np.float64)
+    return 1.0 - RADIUS**2 * offset[:, 1] / np.linalg.norm(offset, axis=1) ** 3
+
+
+def row(label, runs, expected):
+    errors = np.concatenate([run.ao - expected for run in runs])
+    stderr = np.concatenate([run.stderr for run in runs])
+    bias, bias_se = errors.mean(), errors.std(ddof=1) / np.sqrt(errors.size)
+    calibration = np.sqrt(np.mean(errors**2)) / np.sqrt(np.mean(stderr**2))
+    within = np.mean(np.abs(errors) <= 3 * stderr)
+    rays = np.mean([run.rays / len(expected) for run in runs])
+    print(f"  {label:<22} {bias:+.2e} +- {bias_se:.1e}   {calibration:6.3f}   {within:7.4f}   {rays:7.1f}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--resolution", type=parse_resolution, default=(256, 256))
+    parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--tolerances", type=float, nargs="+", default=[0.01, 0.02, 0.03])
+    parser.add_argument("--fixed", type=int, nargs="*", default=[256])
+    args = parser.parse_args()
+    points, normals, scene = plane_pixels(args.resolution)
+    expected = closed_form(points)
+    print(f"sphere-over-plane {args.resolution[0]}x{args.resolution[1]}: {len(points)} plane pixels, cosine AO, r = inf, {args.seeds} seeds")
+    print(f"  {'sampling':<22} {'bias (mean error)':<20} {'calib.':>6}   {'in 3 sd':>7}   {'rays/px':>7}")
+    common = dict(weighting="cosine")
+    for tolerance in args.tolerances:
+        runs = [adaptive_ambient_occlusion(scene, points, normals, tolerance=tolerance, max_samples=2048, seed=s, **common) for s in range(args.seeds)]
+        row(f"adaptive, tol {tolerance:g}", runs, expected)
+    for samples in args.fixed:
+        runs = [ambient_occlusion(scene, points, normals, samples=samples, seed=s, **common) for s in range(args.seeds)]
+        row(f"fixed {samples}", runs, expected)
+
+
+if __name__ == "__main__":
+    main()
