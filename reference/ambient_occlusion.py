@@ -134,6 +134,11 @@ class AOEstimate:
     stderr : (N,) float64
         Standard error of ``ao`` from the spread of its independent
         replicates; 0 where every replicate agreed.
+    spread : (N,) float64
+        The replicates' spread alone, ``std / sqrt(R)``: 0 where all agree;
+        its square is an unbiased estimate of the estimate's variance (what
+        subtracting the truth's noise from a squared error needs), where
+        ``stderr`` adds the all-agree bound (what an error bar needs).
     samples : (N,) int64
         Rays of the estimate at each point.
     pilot : int
@@ -142,6 +147,7 @@ class AOEstimate:
 
     ao: np.ndarray
     stderr: np.ndarray
+    spread: np.ndarray
     samples: np.ndarray
     pilot: int = 0
 
@@ -235,7 +241,7 @@ def adaptive_ambient_occlusion(
     per_replicate = _per_replicate_counts(wanted, min_samples, max_samples)
     sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, estimate_seed)
     estimate = sampler.estimate(per_replicate, threads)
-    return AOEstimate(estimate.ao, estimate.stderr, estimate.samples, pilot=PILOT_SAMPLES * pilot.n_points)
+    return AOEstimate(estimate.ao, estimate.stderr, estimate.spread, estimate.samples, pilot=PILOT_SAMPLES * pilot.n_points)
 
 
 def ambient_occlusion_rays(
@@ -310,7 +316,7 @@ def _estimate(fractions: np.ndarray, per_replicate: np.ndarray) -> AOEstimate:
     agreeing = (fractions == 0.0).all(axis=1) | (fractions == 1.0).all(axis=1)
     p = (ao * n + 1.0) / (n + 2.0)
     stderr = np.where(agreeing, np.sqrt(p * (1.0 - p) / n), spread)
-    return AOEstimate(ao=ao, stderr=stderr, samples=n)
+    return AOEstimate(ao=ao, stderr=stderr, spread=spread, samples=n)
 
 
 # -- sampling -----------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""metrics.json: required keys, plain JSON values, NaN refused, inf as null."""
+"""metrics.json: required keys, plain JSON values, NaN refused, inf as the string "inf"."""
 
 import json
 
@@ -78,15 +78,15 @@ def test_nan_in_an_array_names_its_index(tmp_path):
         write_metrics_json(tmp_path / "m.json", document)
 
 
-def test_infinity_is_written_as_null(tmp_path):
+def test_infinity_is_written_as_a_string_that_float_reads_back_never_as_null(tmp_path):
     path = tmp_path / "m.json"
     document = _document()
     document["results"]["shadow_map:sun"]["metrics"]["d_p95"] = np.inf
     document["results"]["shadow_map:sun"]["metrics"]["d_min"] = float("-inf")
     write_metrics_json(path, document)
     metrics = json.loads(path.read_text())["results"]["shadow_map:sun"]["metrics"]
-    assert metrics["d_p95"] is None
-    assert metrics["d_min"] is None
+    assert metrics["d_p95"] == "inf" and float(metrics["d_p95"]) == np.inf
+    assert metrics["d_min"] == "-inf" and float(metrics["d_min"]) == -np.inf
 
 
 def test_non_json_values_are_refused(tmp_path):

@@ -27,6 +27,8 @@ from hybrid.truth.ambient_occlusion import TruthSampling
 
 BASELINE = json.loads((Path(__file__).parent / "data" / "metrics_before_restructure.json").read_text())
 SETTINGS = Settings(ao_truth=TruthSampling(tolerance=0.03, max_samples=256))
+# Metrics added since the recording (the G-buffer check's exclusions: issue 10).
+ADDED = {"excluded_primary_disagreement"}
 # Options renamed since the baseline was recorded (one name per meaning).
 RENAMED = {"kernel": {"shadow_map": "filter_width", "pssm": "filter_width", "lispsm": "filter_width", "ssao": "kernel_shape"}}
 
@@ -58,7 +60,7 @@ def test_every_metric_of_every_builtin_scene_is_unchanged(gl_ctx, scene_name):
     assert sorted(key for key in results if not _uses_ao_truth(key)) == sorted(expected)
     for key, entry in expected.items():
         metrics = {k: v for k, v in results[key]["metrics"].items() if k != "rays_per_s"}
-        assert sorted(metrics) == sorted(entry["metrics"]), key
+        assert set(entry["metrics"]) <= set(metrics) and set(metrics) - set(entry["metrics"]) <= ADDED, key
         for name, value in entry["metrics"].items():
             assert _same(metrics[name], value), f"{key}: {name} was {value}, now {metrics[name]}"
         assert results[key]["options"] == _renamed(key, entry["options"]), key

@@ -12,7 +12,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from hybrid.compare.ambient_occlusion import UNRESOLVED, HaloRegionPass, error_summary
+from hybrid.compare.ambient_occlusion import HaloRegionPass
 from hybrid.names import AO_TRUTH as CLASSIC_TRUTH
 from hybrid.pipeline.analysis import Settings, analyze, build_graph, select_techniques
 from hybrid.results import Definition
@@ -28,7 +28,8 @@ SMALL = (96, 72)
 # Each technique's own truth, by its definition.
 OWN_TRUTH = {"ssao": "truth.ao.uniform-quadratic", "hbao": "truth.ao.uniform-quadratic", "gtao": "truth.ao.cosine"}
 COMPARISON_METRICS = (
-    "mae", "rmse", "mean_error", "mae_halo", "rmse_halo", "mae_interior", "rmse_interior",
+    "mae", "rmse", "mean_error", "mae_interval", "rmse_interval", "mae_occluded", "rmse_occluded",
+    "mae_halo", "rmse_halo", "mae_interior", "rmse_interior", "occluded_fraction", "excluded_primary_disagreement",
     "mae_classic", "rmse_classic", "definitional_bias_mae", "definitional_bias_rmse",
     "definitional_bias_mean_error", "ssim", "flip", "halo_fraction", "unresolved_fraction", "truth_stderr_rms",
 )  # fmt: skip
@@ -172,16 +173,6 @@ def test_halo_region_is_the_far_surface_around_a_nearer_one():
     # r = 1 at depth 10 spans 40 / (2 tan 30 deg) / 10 = 3.46 px.
     assert not halo[15:25, 15:25].any(), "the near square is not its own halo"
     assert halo[20, 12] and halo[20, 27] and not halo[20, 10] and not halo[20, 30]
-
-
-def test_an_error_within_the_truths_noise_is_unresolved():
-    truth = np.full(10_000, 0.5)
-    stderr = np.full(10_000, 0.02)
-    noisy = truth + np.random.default_rng(0).normal(0.0, 0.02, truth.shape)
-    mask = np.ones(truth.shape, dtype=bool)
-    assert error_summary(noisy, truth, stderr, mask) == {"mae": UNRESOLVED, "rmse": UNRESOLVED, "mean_error": UNRESOLVED}
-    summary = error_summary(noisy + 0.1, truth, stderr, mask)
-    assert summary["mae"] == pytest.approx(0.1, abs=0.005) and summary["mean_error"] == pytest.approx(0.1, abs=0.001)
 
 
 def test_noise_tile_takes_every_stratum_once_per_channel():

@@ -17,7 +17,7 @@ TINY = ["--resolution", "64x48", "--repeats", "0", "-q"]
 
 
 def stored(out):
-    return {p.name: p.read_text() for p in sorted((out / "sweep").glob("*/*.json"))}
+    return {p.name: p.read_text() for p in sorted((out / "sweep").glob("*/[!.]*.json"))}
 
 
 def metrics_of(out):
@@ -72,12 +72,12 @@ def test_sweep_killed_midway_resumes_without_recomputing_and_matches_a_full_run(
     process.wait()
     before = stored(killed)
     assert 0 < len(before) < 6, f"kill landed after {len(before)} of 6 configurations"
-    assert not list((killed / "sweep").glob("*/.*"))  # no temp file survives as a record
-    mtimes = {p.name: p.stat().st_mtime_ns for p in (killed / "sweep").glob("*/*.json")}
+    mtimes = {p.name: p.stat().st_mtime_ns for p in (killed / "sweep").glob("*/[!.]*.json")}
 
     subprocess.run([*HYBRID, "sweep", "sphere-over-plane", *grid, *TINY, "--out", str(killed)], check=True)
-    after = {p.name: p.stat().st_mtime_ns for p in (killed / "sweep").glob("*/*.json")}
+    after = {p.name: p.stat().st_mtime_ns for p in (killed / "sweep").glob("*/[!.]*.json")}
     assert all(after[name] == mtime for name, mtime in mtimes.items()), "a finished configuration was recomputed"
+    assert not list((killed / "sweep").glob("*/.*.tmp.json")), "the killed run's temp file was not cleaned"
     assert strip_rates(metrics_of(killed)) == strip_rates(metrics_of(full))
 
 
@@ -89,3 +89,16 @@ def test_dask_cluster_of_two_workers_gives_the_same_results(tmp_path):
     subprocess.run([*HYBRID, "sweep", "sphere-over-plane", *grid, *TINY, "--out", str(local)], check=True)
     subprocess.run([*HYBRID, "sweep", "sphere-over-plane", *grid, *TINY, "--workers", "2", "--out", str(cluster)], check=True, timeout=300)
     assert strip_rates(metrics_of(cluster)) == strip_rates(metrics_of(local))
+
+
+def test_a_second_sweep_into_a_store_a_live_sweep_holds_is_refused(tmp_path):
+    from hybrid.errors import HybridError
+    from hybrid.pipeline.sweep import SweepStore
+
+    store = SweepStore(tmp_path, {"scene": "x"})
+    with store.hold():
+        with pytest.raises(HybridError, match="another hybrid sweep is writing here"):
+            with SweepStore(tmp_path, {"scene": "x"}).hold():
+                pass
+    with SweepStore(tmp_path, {"scene": "x"}).hold():  # released when the first ended
+        pass

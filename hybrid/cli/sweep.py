@@ -59,11 +59,12 @@ def sweep(
     settings = analysis_settings(loaded, edge_width=DEFAULT_EDGE_WIDTH, seed=seed, truth=truth)
     store = SweepStore(out, sweep_identity(loaded, scene, size, settings))
     todo = configurations(grid)
-    pending = [c for c in todo if not store.done(c)]
-    say(quiet, f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
-    run = partial(run_configuration, scene, tuple(size), settings, repeats)
-    with _SweepProgress(quiet, len(pending)) as progress, _dask_client(workers, scheduler) as client:
-        run_sweep(store, pending, run, client=client, on_done=progress)
+    with store.hold():
+        pending = [c for c in todo if not store.done(c)]
+        say(quiet, f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
+        run = partial(run_configuration, scene, tuple(size), settings, repeats)
+        with _SweepProgress(quiet, len(pending)) as progress, _dask_client(workers, scheduler) as client:
+            run_sweep(store, pending, run, client=client, on_done=progress)
     records = store.records()
     metrics = list(metric or DEFAULT_SWEEP_METRICS)
     write_front_files(out, records, metrics)

@@ -19,10 +19,13 @@ distance, and a radius r (``reference.ambient_occlusion`` defines each).
 - the *definitional bias*: own truth minus classic truth, what a perfect
   estimator of the technique's definition still differs from the classic
   AO; and the total error against the classic truth;
-- *unresolved*: a pixel whose error is below twice the truth's standard
-  error (``<t>.unresolved``), and a summary error below twice what the
-  truth's noise alone would give (:func:`error_summary`), is reported as
-  ``"unresolved"``, not as a number.
+- every error with the truth's noise taken out and a 95% interval
+  (:mod:`hybrid.compare.noisy_truth`), over all compared pixels and per
+  region: the occluded pixels (own truth below 1 - ``OCCLUDED_THRESHOLD``),
+  the halo region, the rest; ``"unresolved"`` only where the interval
+  reaches zero, with how many more truth rays would resolve it. A pixel of
+  ``<t>.unresolved`` is one whose own error is within 1.96 truth standard
+  errors of zero.
 
 The analysis traces one truth per definition, shared by every producer
 that uses it; all truths use the same seed, so their difference (the definitional
@@ -42,15 +45,18 @@ from dataclasses import asdict
 
 import numpy as np
 
+from reference import REPLICATES
+
 from .. import names
 from ..pipeline.graph import METRICS, Pass
 from ..results import DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion
 from . import compares
+from .noisy_truth import UNRESOLVED, Z, error_estimates
 from .shading import AOShadePass
 
-UNRESOLVED = "unresolved"
-# An error below this many truth standard errors is unresolved (docs/design.md).
-RESOLUTION_FACTOR = 2.0
+# A pixel is *occluded* where its own truth's AO is below 1 minus this: where
+# occlusion happens, so an error there cannot hide among open pixels.
+OCCLUDED_THRESHOLD = 0.05
 
 
 @compares(AmbientOcclusion)
@@ -128,7 +134,15 @@ def _slices(axis, offset):
 
 
 class AOComparisonPass(Pass):
-    """A technique's AO against the truth of its definition and the classic truth."""
+    """A producer's AO against the truth of its definition and the classic truth, per region.
+
+    Compared where the G-buffer is trusted: covered pixels whose point Embree's
+    primary ray confirms (``gbuffer.primary_agreement``); the others are
+    counted in ``excluded_primary_disagreement``. Every error is reported with
+    the truth's noise taken out and a 95% interval (:mod:`hybrid.compare.noisy_truth`),
+    over all pixels, the *occluded* ones (own truth below 1 - ``OCCLUDED_THRESHOLD``),
+    the halo region and the rest (``_interior``).
+    """
 
     def __init__(self, result):
         self.definition = definition = result.definition
@@ -136,68 +150,54 @@ class AOComparisonPass(Pass):
         self.name = result.resource("compare")
         self.result = result.key
         self.description = f"{result.producer} against {own} (estimator error) and {classic} (definitional bias)"
+        truth = [names.resource(subject, what) for subject in (own, classic) for what in ("ao", "stderr", "spread")]
         self.inputs = (
             result.ao,
-            names.resource(own, "ao"),
-            names.resource(own, "stderr"),
-            names.resource(classic, "ao"),
-            names.resource(classic, "stderr"),
+            *truth,
             halo_region(definition.radius),
             names.COVERAGE,
+            names.PRIMARY_AGREEMENT,
             names.image(result.producer),
             names.image(own),
         )
         self.outputs = (result.resource("error"), result.resource("unresolved"))
 
     def options(self):
-        return {"definition": asdict(self.definition), "truth": self.definition.truth}
+        return {"definition": asdict(self.definition), "truth": self.definition.truth, "occluded_threshold": OCCLUDED_THRESHOLD}
 
     def execute(self, frame, inputs):
-        ao, own, own_se, classic, classic_se, halo, coverage, image, own_image = (inputs[name] for name in self.inputs)
-        error = np.where(coverage, ao.astype(np.float64) - own, 0.0)
-        unresolved = coverage & (np.abs(error) < RESOLUTION_FACTOR * own_se)
-        metrics = {
-            **error_summary(ao, own, own_se, coverage),
-            **{f"{k}_halo": v for k, v in error_summary(ao, own, own_se, coverage & halo, signed=False).items()},
-            **{f"{k}_interior": v for k, v in error_summary(ao, own, own_se, coverage & ~halo, signed=False).items()},
-            **{f"{k}_classic": v for k, v in error_summary(ao, classic, classic_se, coverage).items()},
-            **{f"definitional_bias_{k}": v for k, v in error_summary(own, classic, np.hypot(own_se, classic_se), coverage).items()},
-            "ssim": masked_ssim(own, ao, coverage),
-            "flip": masked_flip(own_image, image, coverage),
-            "halo_fraction": _fraction(halo & coverage, coverage),
-            "unresolved_fraction": _fraction(unresolved, coverage),
-            "truth_stderr_rms": _rms(own_se[coverage]),
-        }
+        ao, own, own_se, own_v, classic, classic_se, classic_v, halo, coverage, agree, image, own_image = (inputs[name] for name in self.inputs)
+        own_v, classic_v = own_v.astype(np.float64) ** 2, classic_v.astype(np.float64) ** 2  # spreads -> variances
+        domain = coverage & agree
+        error = np.where(domain, ao.astype(np.float64) - own, 0.0)
+        unresolved = domain & (np.abs(error) < Z * own_se)
+        occluded = domain & (own < 1.0 - OCCLUDED_THRESHOLD)
+
+        def errors(test, truth, stderr, variance, mask, suffix=""):
+            return error_estimates(test, truth, stderr, variance, mask, replicates=REPLICATES, suffix=suffix)
+
+        regions = {"": domain, "_occluded": occluded, "_halo": domain & halo, "_interior": domain & ~halo}
+        metrics = {}
+        for suffix, mask in regions.items():
+            metrics.update(errors(ao, own, own_se, own_v, mask, suffix))
+        metrics.update(errors(ao, classic, classic_se, classic_v, domain, "_classic"))
+        bias = errors(own, classic, np.hypot(own_se, classic_se), own_v + classic_v, domain)
+        metrics.update({f"definitional_bias_{key}": value for key, value in bias.items()})
+        metrics.update(
+            {
+                "ssim": masked_ssim(own, ao, domain),
+                "flip": masked_flip(own_image, image, domain),
+                "halo_fraction": _fraction(halo & domain, domain),
+                "occluded_fraction": _fraction(occluded, domain),
+                "unresolved_fraction": _fraction(unresolved, domain),
+                "truth_stderr_rms": _rms(own_se[domain]),
+                "excluded_primary_disagreement": int((coverage & ~agree).sum()),
+            }
+        )
         return {self.outputs[0]: error.astype(np.float32), self.outputs[1]: unresolved, METRICS: metrics}
 
 
 # -- metrics ------------------------------------------------------------------
-
-
-def error_summary(test, truth, stderr, mask, *, signed=True):
-    """MAE, RMSE (and the mean error) of ``test - truth`` over ``mask``, each a number or ``"unresolved"``.
-
-    Each is compared with its *noise floor*, what the truth's noise alone
-    (standard error s per pixel) gives a perfect technique: sqrt(2/pi) mean(s)
-    for the MAE, RMS(s) for the RMSE, RMS(s)/sqrt(n) for the mean error. One
-    below twice its floor is unresolved (DESIGN.md).
-    """
-    if not mask.any():
-        return {"mae": None, "rmse": None, **({"mean_error": None} if signed else {})}
-    error = test[mask].astype(np.float64) - truth[mask]
-    s = stderr[mask].astype(np.float64)
-    summary = {
-        "mae": _resolved(np.abs(error).mean(), np.sqrt(2.0 / np.pi) * s.mean()),
-        "rmse": _resolved(_rms(error), _rms(s)),
-    }
-    if signed:
-        summary["mean_error"] = _resolved(error.mean(), _rms(s) / np.sqrt(error.size))
-    return summary
-
-
-def _resolved(value, floor):
-    value = float(value)
-    return value if abs(value) >= RESOLUTION_FACTOR * floor else UNRESOLVED
 
 
 def masked_ssim(truth, test, mask):

@@ -90,20 +90,27 @@ def class_fractions(classes, raster, truth, receivers):
 
 
 class ErrorClassPass(Pass):
-    """Error classes of a :class:`~hybrid.results.HardShadow` result against ``truth:<light>.visibility``."""
+    """Error classes of a :class:`~hybrid.results.HardShadow` result against ``truth:<light>.visibility``.
+
+    Classified are the light's receivers whose G-buffer point Embree's
+    primary ray confirms; the others (a silhouette pixel, a back face the
+    rasteriser kept) are left out and counted in ``excluded_primary_disagreement``.
+    """
 
     def __init__(self, result, *, edge_width=DEFAULT_EDGE_WIDTH):
         self.edge_width = edge_width
         self.name = result.resource("error_class")
         self.result = result.key
         self.description = f"classify each receiver's error against the truth (edge width {edge_width} px)"
-        self.inputs = (result.visibility, names.truth_visibility(result.light), names.receivers(result.light))
+        self.inputs = (result.visibility, names.truth_visibility(result.light), names.receivers(result.light), names.PRIMARY_AGREEMENT)
         self.outputs = (self.name,)
 
     def options(self):
         return {"edge_width": self.edge_width}
 
     def execute(self, frame, inputs):
-        raster, truth, mask = (inputs[name] for name in self.inputs)
+        raster, truth, receivers, agree = (inputs[name] for name in self.inputs)
+        mask = receivers & agree
         classes = classify(raster, truth, mask, edge_width=self.edge_width)
-        return {self.outputs[0]: classes, METRICS: class_fractions(classes, raster, truth, mask)}
+        metrics = {**class_fractions(classes, raster, truth, mask), "excluded_primary_disagreement": int((receivers & ~agree).sum())}
+        return {self.outputs[0]: classes, METRICS: metrics}

@@ -156,11 +156,12 @@ class SamplingErrorPass(Pass):
         self.description = "the sampling-error metric d (Stamminger & Drettakis), analytic and measured"
         self.inputs = (names.POSITION, names.NORMAL, names.receivers(light.name)) + tuple(
             result.resource(what) for what in ("map", "texel", "split", "error_class")
-        )
+        ) + (names.PRIMARY_AGREEMENT,)
         self.outputs = tuple(result.resource(what) for what in self.WHAT)
 
     def execute(self, frame, inputs):
-        positions, normals, mask = (inputs[name] for name in self.inputs[:3])
+        positions, normals, receivers = (inputs[name] for name in self.inputs[:3])
+        mask = receivers & inputs[names.PRIMARY_AGREEMENT]  # as the error classes: where the G-buffer is confirmed
         maps, texel, split = (inputs[name] for name in self.inputs[3:6])
         d, perspective, projective, valid = self._analytic(frame.scene.camera, positions, normals, mask, maps, split)
         d_meas, _ = measured_d(texel, positions, normals, mask, perspective, labels=split)

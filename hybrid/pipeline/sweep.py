@@ -16,6 +16,7 @@ import hashlib
 import itertools
 import json
 import tomllib
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -87,6 +88,26 @@ class SweepStore:
     def path(self, configuration):
         return self.root / configuration.technique / f"{configuration.key}.json"
 
+    @contextmanager
+    def hold(self):
+        """Hold the store for one sweep: a second sweep into it is refused; a killed run's temp files are removed.
+
+        The lock is an advisory ``flock`` on ``sweep/.lock``, released by
+        the kernel when the process ends however it ends, so a killed sweep
+        never leaves the store locked.
+        """
+        import fcntl
+
+        self.root.mkdir(parents=True, exist_ok=True)
+        with open(self.root / ".lock", "w") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                raise HybridError(f"{self.root}: another hybrid sweep is writing here; wait for it or give another --out") from None
+            for stale in self.root.glob("*/.*.tmp.json"):  # written by a run killed mid-write
+                stale.unlink(missing_ok=True)
+            yield self
+
     def done(self, configuration):
         path = self.path(configuration)
         if not path.is_file():
@@ -103,7 +124,7 @@ class SweepStore:
     def records(self):
         """Every stored record of this sweep's identity."""
         out = []
-        for path in sorted(self.root.glob("*/*.json")):
+        for path in sorted(self.root.glob("*/[!.]*.json")):  # not a temp file of an unfinished write
             document = json.loads(path.read_text())
             if document.get("identity") == self.identity:
                 out += document["records"]

@@ -9,9 +9,10 @@ Schema (DESIGN.md, "metrics.json")::
 
 Only the required keys are checked; more may be added. Values are converted
 to plain JSON: numpy scalars to Python numbers, arrays and tuples to lists.
-JSON has no infinity, so a non-finite float (+inf or -inf, e.g. a d statistic
-over masked pixels only) is written as ``null``, the same as "no value". NaN
-is never written: it signals a bug upstream and is refused with a ValueError
+JSON has no infinity, so an infinite float is written as the string
+``"inf"`` or ``"-inf"`` (e.g. the AO radius of an unbounded definition, a d
+statistic over masked pixels only), never as ``null``, which means "no
+value"; ``float(x)`` reads either back. NaN is never written: it signals a bug upstream and is refused with a ValueError
 naming its key path, e.g. ``results.shadow_map:sun.metrics.mae``.
 
 Keys are sorted and the file is written atomically, so reruns give
@@ -66,7 +67,7 @@ def _plain(value, where: str):
     if isinstance(value, list | tuple):
         return [_plain(item, f"{where}[{index}]") for index, item in enumerate(value)]
     if isinstance(value, float):
-        return _finite_or_none(value, where)
+        return _finite_or_text(value, where)
     if value is None or isinstance(value, str | int):  # bool is an int
         return value
     raise TypeError(f"metrics.json: '{where}' has type {type(value).__name__}, not a JSON type")
@@ -78,10 +79,10 @@ def _key(key, where: str) -> str:
     raise TypeError(f"metrics.json: key {key!r} under '{where}' is not a string")
 
 
-def _finite_or_none(value: float, where: str) -> float | None:
+def _finite_or_text(value: float, where: str) -> float | str:
     if math.isnan(value):
         raise ValueError(f"metrics.json: '{where}' is NaN")
-    return value if math.isfinite(value) else None
+    return value if math.isfinite(value) else ("inf" if value > 0 else "-inf")
 
 
 def _join(where: str, key: str) -> str:

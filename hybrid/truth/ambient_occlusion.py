@@ -67,7 +67,7 @@ def parse_sampling(settings, *, base=None):
 class AOTruthPass(Pass):
     """Ray-traced AO of one definition at every covered G-buffer point, with its standard error."""
 
-    WHAT = ("ao", "stderr", "samples")
+    WHAT = ("ao", "stderr", "spread", "samples")
     accounting = Accounting.TRUTH  # depends on the scene and seed only: a sweep traces it once
 
     def __init__(self, definition, sampling, seed):
@@ -95,7 +95,7 @@ class AOTruthPass(Pass):
                 min_samples=sampling.min_samples, max_samples=sampling.max_samples, **common,
             )
         layers = {}
-        for what, values, sky in zip(self.WHAT, (estimate.ao, estimate.stderr, estimate.samples), (1.0, 0.0, 0.0)):
+        for what, values, sky in zip(self.WHAT, (estimate.ao, estimate.stderr, estimate.spread, estimate.samples), (1.0, 0.0, 0.0, 0.0)):
             layer = np.full(coverage.shape, sky, dtype=np.float32)
             layer[coverage] = values
             layers[names.resource(self.name, what)] = layer
