@@ -369,3 +369,11 @@ def test_help_and_scenes_import_no_gl_embree_scipy_or_trimesh(command):
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "[]", done.stdout[-300:]
+
+
+def test_truth_only_run_traces_the_scenes_truths_and_renders_no_technique(tmp_path):
+    result = invoke("analyze", "pillars", "--resolution", "48x36", "-t", "truth", "--truth", "max_samples=64", "-q", "--out", tmp_path)
+    assert result.exit_code == 0, result.output or repr(result.exception)
+    results = json.loads((tmp_path / "metrics.json").read_text())["results"]
+    assert set(results) == {"gbuffer", "truth:sun", "truth.ao"}  # pillars calls for hard shadows and AO
+    assert results["truth.ao"]["options"]["max_samples"] == 64

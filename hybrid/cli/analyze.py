@@ -58,7 +58,7 @@ def analyze(
     scene: SceneArg = "pillars",
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE].")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
-    technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Run only this technique (repeatable) [default: the scene's, else all].")] = None,
+    technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Run only this technique (repeatable); 'truth' runs none, only the truths [default: the scene's, else its effects' techniques].")] = None,
     setting: Annotated[Optional[list[str]], typer.Option("--set", help="A technique option, TECHNIQUE.OPTION=VALUE (repeatable; list below).")] = None,
     shadow_map_size: Annotated[Optional[int], typer.Option(min=1, help="Map size R (R x R texels per map) of every shadow-map technique.")] = None,
     edge_width: Annotated[int, typer.Option(min=0, help="Pixels from a truth shadow boundary that count as edge aliasing.")] = 2,
@@ -107,6 +107,7 @@ SUMMARY_COLUMNS = (  # (metric, heading, format): one row per result, blank wher
     ("edge_aliasing", "edge", "{:.2%}"),
     ("bias_error", "bias", "{:.2%}"),
     ("mae", "MAE", "{:.4f}"),
+    ("mae_occluded", "MAE occl.", "{:.4f}"),
     ("d_median", "d med", "{:.3f}"),
 )
 
@@ -117,11 +118,14 @@ def _summary(document, out, written):
     from rich.table import Table
 
     title = f"{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}"
-    caption = "wrong/edge/bias: misclassified, edge-aliasing, bias-error share of receivers; d med: median d; ms: wall per frame"
+    caption = (
+        "wrong/edge/bias: misclassified, edge-aliasing, bias-error share of receivers; MAE (occl.): AO error "
+        "over all (occluded) pixels, the truth's noise taken out; d med: median d; ms: wall per frame"
+    )
     table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD)
     table.add_column("result", no_wrap=True, min_width=max(len(key) for key in document["results"]))
     for name, heading, _ in SUMMARY_COLUMNS:
-        table.add_column(heading, justify="right", no_wrap=True, min_width=len("unresolved") if name == "mae" else None)
+        table.add_column(heading, justify="right", no_wrap=True, min_width=len("unresolved") if name.startswith("mae") else None)
     table.add_column("ms", justify="right")
     for key, result in document["results"].items():
         metrics = result["metrics"]

@@ -16,6 +16,7 @@ import importlib
 import pkgutil
 
 COMPARISONS = {}
+TRUTHS = {}  # effect -> a function(graph) requesting that effect's truths alone (a truth-only run)
 
 
 def compares(kind):
@@ -28,10 +29,26 @@ def compares(kind):
     return register
 
 
+def truths_of(effect):
+    """Decorator: the decorated function requests the truths of ``effect`` with nothing to compare (``-t truth``)."""
+
+    def register(request):
+        TRUTHS[effect] = request
+        return request
+
+    return register
+
+
 def load_all():
     """Import every comparison module, so that each registers itself."""
     for module in pkgutil.iter_modules(__path__):
         importlib.import_module(f"{__name__}.{module.name}")
+
+
+def request_truths(effect, graph):
+    """Request the truths of ``effect`` alone, as :func:`truths_of` registered them."""
+    load_all()
+    TRUTHS[effect](graph)
 
 
 def comparison_for(result):

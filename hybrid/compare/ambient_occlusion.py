@@ -49,8 +49,8 @@ from reference import REPLICATES
 
 from .. import names
 from ..pipeline.graph import METRICS, Pass
-from ..results import DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion
-from . import compares
+from ..results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion, Definition
+from . import compares, truths_of
 from .noisy_truth import UNRESOLVED, Z, error_estimates
 from .shading import AOShadePass
 
@@ -64,14 +64,24 @@ def compare_ambient_occlusion(result, graph):
     """Attach to one AO result its truths (own and classic definition), halo region, comparison and previews."""
     own = result.definition
     for definition in (own, own.classic()):
-        truth = graph.ao_truth(definition)
-        graph.once(("shade", definition.truth), lambda: [AOShadePass(definition.truth, truth[0])])
-        graph.request(*truth, names.image(definition.truth))
+        _request_truth(definition, graph)
     graph.once(("halo", own.radius), lambda: [HaloRegionPass(own.radius)])
     comparison = AOComparisonPass(result)
     graph.add(AOShadePass(result.producer, result.ao))
     graph.add(comparison)
     graph.request(result.ao, names.image(result.producer), *comparison.outputs, halo_region(own.radius))
+
+
+@truths_of(AMBIENT_OCCLUSION)
+def ambient_occlusion_truths(graph):
+    """The classic AO truth and its preview, with no technique to compare."""
+    _request_truth(Definition(), graph)
+
+
+def _request_truth(definition, graph):
+    truth = graph.ao_truth(definition)
+    graph.once(("shade", definition.truth), lambda: [AOShadePass(definition.truth, truth[0])])
+    graph.request(*truth, names.image(definition.truth))
 
 
 def halo_region(radius):

@@ -9,8 +9,8 @@ with its visibility of every light, beside the truth's (:mod:`hybrid.compare.sha
 """
 
 from .. import names
-from ..results import HardShadow
-from . import compares
+from ..results import HARD_SHADOWS, HardShadow
+from . import compares, truths_of
 from .error_classes import ErrorClassPass
 from .sampling_error import SamplingErrorPass
 from .shading import ShadePass
@@ -29,6 +29,13 @@ def compare_hard_shadow(result, graph):
         graph.add(d)
         graph.request(*d.outputs)
     graph.once(("shade", result.producer), lambda: _shade(result.producer, graph))
+
+
+@truths_of(HARD_SHADOWS)
+def hard_shadow_truths(graph):
+    """Every light's truth and the truth's preview, with no technique to compare."""
+    graph.request(*(graph.truth_visibility(light) for light in graph.scene.lights), names.image(names.TRUTH))
+    graph.once(("shade", names.TRUTH), lambda: [_shade_truth(graph)])
 
 
 def _shade(producer, graph):

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import __version__, names
-from ..compare import comparison_for
+from ..compare import comparison_for, request_truths
 from ..compare.error_classes import DEFAULT_EDGE_WIDTH
 from ..errors import HybridError
 from ..raster.gbuffer import GBufferPass
@@ -28,6 +28,7 @@ from ..truth.receivers import ReceiversPass
 from .frame import Frame
 from .graph import Accounting, PlanError, execute, plan
 
+TRUTH_ONLY = "truth"  # -t truth: trace the truths, render no technique
 SCENE_OUTPUTS = (names.POSITION, names.NORMAL, names.DEPTH, names.COVERAGE, names.PRIMARY_AGREEMENT)
 
 
@@ -53,9 +54,12 @@ def select_techniques(scene, overrides=None):
 
     The scene's ``techniques`` if it names them; otherwise every registered
     technique of an effect the scene calls for (``scene.effects``) that
-    supports one of its lights.
+    supports one of its lights. ``techniques = ("truth",)`` selects none: a
+    truth-only run.
     """
     overrides = overrides or {}
+    if scene.techniques == (TRUTH_ONLY,):
+        return {}
     registry = {cls.name: cls for cls in registered()}
     names_ = scene.techniques or tuple(cls.name for cls in registry.values() if cls.effect in scene.effects)
     unknown = [n for n in list(names_) + list(overrides) if n not in TECHNIQUES]
@@ -140,6 +144,12 @@ def build_graph(scene, techniques, settings=Settings()):
         comparison_for(result)(result, graph)
         for name in set(graph.passes) - before:
             graph.effects.setdefault(name, result.effect)
+    if not techniques:  # a truth-only run: the truths of the scene's effects
+        for effect in scene.effects:
+            before = set(graph.passes)
+            request_truths(effect, graph)
+            for name in set(graph.passes) - before:
+                graph.effects.setdefault(name, effect)
     return graph
 
 
