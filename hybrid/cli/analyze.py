@@ -72,11 +72,7 @@ def analyze(
     Writes report.exr (one float32 layer per result), metrics.json, and PNG
     previews (shaded image, truth, error classes, d heat map) into --out.
     """
-    from ..pipeline.analysis import analyze as run_analysis
     from ..pipeline.analysis import select_techniques
-    from ..raster.gl import create_context
-    from ..report.write import write_report
-    from ..scene.preflight import check_gl_limits, preflight
     from ..scene.source import load_scene
 
     loaded = load_scene(scene, resolution)
@@ -84,22 +80,45 @@ def analyze(
         loaded = replace(loaded, techniques=tuple(technique))
     techniques = select_techniques(loaded, overrides(setting or [], shadow_map_size))
     check_settings_apply(setting or [], techniques)
-    map_sizes = [t.atlas_shape() for t in techniques.values() if hasattr(t, "atlas_shape")]
-    preflight(loaded, map_sizes, source=scene)
+    settings = analysis_settings(loaded, edge_width=edge_width, seed=seed, truth=truth)
+    run_and_report(loaded, techniques, settings, source=scene, out=out, repeats=repeats, quiet=quiet)
+
+
+def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, check=None):
+    """Check limits, analyse ``loaded`` with ``producers``, ``check(analysis)`` if given, write the report, summarise.
+
+    Shared by ``analyze`` and ``compare``: the report is written only when
+    the analysis (and the check) succeeded, so a refused run leaves no report.
+    """
+    from ..pipeline.analysis import analyze as run_analysis
+    from ..raster.gl import create_context
+    from ..report.write import write_report
+    from ..scene.preflight import check_gl_limits, preflight
+
+    map_sizes = [t.atlas_shape() for t in producers.values() if hasattr(t, "atlas_shape")]
+    preflight(loaded, map_sizes, source=source)
     out = out or Path("reports") / loaded.name
     if out.exists() and not out.is_dir():
         raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
-    settings = analysis_settings(loaded, edge_width=edge_width, seed=seed, truth=truth)
     check_gl_limits(loaded, map_sizes, create_context())
     with _Progress(quiet) as progress:
-        analysis = run_analysis(loaded, techniques, settings=settings, repeats=repeats, on_step=progress)
-    options = {"edge_width": edge_width, "seed": seed, "repeats": repeats, "truth": asdict(settings.ao_truth), **{n: t.options_dict() for n, t in techniques.items()}}
+        analysis = run_analysis(loaded, producers, settings=settings, repeats=repeats, on_step=progress)
+    if check is not None:
+        check(analysis)
+    options = {
+        "edge_width": settings.edge_width,
+        "seed": settings.seed,
+        "repeats": repeats,
+        "truth": asdict(settings.ao_truth),
+        **{name: producer.options_dict() for name, producer in producers.items()},
+    }
     try:
-        written = write_report(analysis, out, source=scene, options=options)
+        written = write_report(analysis, out, source=source, options=options)
     except OSError as err:
         raise HybridError(f"--out {out}: cannot write the report: {err.strerror or err}") from None
     if not quiet:
         _summary(analysis.document, out, written)
+    return analysis
 
 
 SUMMARY_COLUMNS = (  # (metric, heading, format): one row per result, blank where it does not apply

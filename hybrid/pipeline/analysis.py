@@ -123,7 +123,7 @@ class GraphBuilder:
         return self._truths[light.name]
 
     def ao_truth(self, definition):
-        """The resources (ao, stderr, samples) of the AO truth of ``definition``, its pass added on first use."""
+        """The resources (ao, stderr, spread, samples) of the AO truth of ``definition``, its pass added on first use."""
         if definition not in self._truths:
             truth = AOTruthPass(definition, self.settings.ao_truth, self.settings.seed)
             self.add(truth, effect=AMBIENT_OCCLUSION)

@@ -1,0 +1,1 @@
+"""Results from outside hybrid: a buffer another renderer wrote, measured like a built-in technique."""

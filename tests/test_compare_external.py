@@ -1,0 +1,109 @@
+"""hybrid compare: a buffer from a renderer that is not hybrid's gets the comparison a built-in technique gets.
+
+The outside renderer here is a small numpy ray caster (Moeller-Trumbore on
+the exported triangles), reading only what ``hybrid export`` writes: the
+PLY, the camera matrices and the conventions of camera.json. It shares no
+code with hybrid's raster or truth. Its shadows are exact, like the stencil
+shadow volumes', so both must misclassify (almost) nothing.
+"""
+
+import json
+
+import numpy as np
+import pytest
+import trimesh
+from skimage import io
+
+from hybrid.cli import app
+from typer.testing import CliRunner
+
+RESOLUTION = (48, 36)
+runner = CliRunner()
+
+
+def _invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def _first_hits(origins, directions, corners, chunk=24):
+    """Distance to the nearest triangle along each ray (inf on a miss): Moeller-Trumbore, vectorised."""
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    e1, e2 = b - a, c - a
+    t_best = np.full(len(origins), np.inf)
+    for start in range(0, len(origins), chunk):
+        o, d = origins[start : start + chunk, None, :], directions[start : start + chunk, None, :]
+        p = np.cross(d, e2)
+        det = np.einsum("rtk,tk->rt", p, e1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / det
+            s = o - a
+            u = np.einsum("rtk,rtk->rt", s, p) * inv
+            q = np.cross(s, e1)
+            v = np.einsum("rk,rtk->rt", d[:, 0], q) * inv
+            t = np.einsum("tk,rtk->rt", e2, q) * inv
+            hit = (np.abs(det) > 1e-12) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-6)
+        t_best[start : start + chunk] = np.where(hit, t, np.inf).min(axis=1)
+    return t_best
+
+
+def _outside_render(export):
+    """Visibility of the sun per pixel, (H, W) uint8, from the exported files alone."""
+    camera = json.loads((export / "camera.json").read_text())
+    mesh = trimesh.load(export / "scene.ply", process=False)
+    corners = np.asarray(mesh.vertices)[np.asarray(mesh.faces)]
+    width, height = camera["resolution"]
+    inverse = np.linalg.inv(np.array(camera["projection"]) @ np.array(camera["view"]))
+    xs, ys = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)  # row 0 at the top
+    ndc = np.stack([xs / width * 2 - 1, 1 - ys / height * 2, np.ones_like(xs), np.ones_like(xs)], axis=-1).reshape(-1, 4)
+    far = ndc @ inverse.T
+    eye = np.array(camera["eye"])
+    directions = far[:, :3] / far[:, 3:] - eye
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    t = _first_hits(np.broadcast_to(eye, directions.shape), directions, corners)
+    hit = np.isfinite(t)
+    to_sun = -np.array(camera["lights"][0]["direction"])
+    to_sun /= np.linalg.norm(to_sun)
+    points = eye + directions[hit] * t[hit, None]
+    blocked = np.isfinite(_first_hits(points + 1e-4 * to_sun, np.broadcast_to(to_sun, points.shape), corners))
+    visibility = np.zeros(len(t))
+    visibility[np.flatnonzero(hit)] = ~blocked
+    return (visibility.reshape(height, width) * 255).astype(np.uint8)
+
+
+SIZE = f"{RESOLUTION[0]}x{RESOLUTION[1]}"
+
+
+@pytest.fixture(scope="module")
+def outside(tmp_path_factory, gl_ctx):
+    """The outside renderer's visibility of the exported sphere-over-plane, (H, W) uint8."""
+    folder = tmp_path_factory.mktemp("outside")
+    exported = _invoke("export", "sphere-over-plane", "--resolution", SIZE, "--out", folder / "export")
+    assert exported.exit_code == 0, exported.output
+    return _outside_render(folder / "export")
+
+
+def test_an_outside_ray_caster_is_measured_like_the_exact_builtin_technique(tmp_path, outside):
+    size = SIZE
+    io.imsave(tmp_path / "caster.png", outside, check_contrast=False)
+    result = _invoke("compare", "sphere-over-plane", "--resolution", size, "--visibility", f"sun={tmp_path / 'caster.png'}",
+                     "--name", "caster", "-t", "shadow_volume", "-q", "--out", tmp_path / "report")  # fmt: skip
+    assert result.exit_code == 0, result.output or repr(result.exception)
+    results = json.loads((tmp_path / "report" / "metrics.json").read_text())["results"]
+    caster, volumes = results["caster:sun"]["metrics"], results["shadow_volume:sun"]["metrics"]
+    assert caster["misclassified"] <= 0.005 and volumes["misclassified"] <= 0.005
+    assert abs(caster["misclassified"] - volumes["misclassified"]) <= 0.005
+    assert results["caster:sun"]["options"]["visibility"] == {"sun": str(tmp_path / "caster.png")}
+
+
+@pytest.mark.parametrize("transform, named", [(np.flipud, "flipped"), (lambda v: np.roll(v, 2, axis=1), "moved by")])
+def test_a_flipped_or_shifted_buffer_is_refused_with_one_line_and_no_report(tmp_path, outside, transform, named):
+    np.save(tmp_path / "bad.npy", transform(outside / 255.0))
+    result = _invoke("compare", "sphere-over-plane", "--resolution", SIZE, "--visibility", f"sun={tmp_path / 'bad.npy'}", "-q", "--out", tmp_path / "report")
+    assert result.exception is not None and named in str(result.exception)
+    assert not (tmp_path / "report").exists()
+
+
+def test_a_buffer_of_another_size_is_refused_naming_both_sizes(tmp_path):
+    np.save(tmp_path / "small.npy", np.ones((10, 12)))
+    result = _invoke("compare", "sphere-over-plane", "--resolution", "48x36", "--visibility", f"sun={tmp_path / 'small.npy'}", "--out", tmp_path / "r")
+    assert "12x10" in str(result.exception) and "48x36" in str(result.exception)
