@@ -33,6 +33,8 @@ AMBIENT_OCCLUSION = "ambient_occlusion"
 EFFECTS = (HARD_SHADOWS, AMBIENT_OCCLUSION)
 
 DEFAULT_AO_RADIUS = 1.0
+WEIGHTINGS = ("uniform", "cosine")
+FALLOFFS = ("none", "linear", "quadratic")
 # Screen-space AO kernels clamp their screen radius to this fraction of the
 # image height (a shader define); the halo region uses the same reach.
 SCREEN_RADIUS_LIMIT = 0.25
@@ -45,6 +47,20 @@ class Definition:
     weighting: str = "uniform"
     falloff: str = "none"
     radius: float = DEFAULT_AO_RADIUS
+
+    @classmethod
+    def parse(cls, text):
+        """``"cosine"``, ``"uniform,quadratic"``, ``"cosine,none,2"`` -> a Definition; ValueError naming what is wrong."""
+        parts = [part.strip() for part in text.split(",")]
+        if not 1 <= len(parts) <= 3 or parts[0] not in WEIGHTINGS or (len(parts) > 1 and parts[1] not in FALLOFFS):
+            raise ValueError(f"{text}: expected WEIGHTING[,FALLOFF[,RADIUS]] with weighting {' | '.join(WEIGHTINGS)}, falloff {' | '.join(FALLOFFS)}")
+        try:
+            radius = float(parts[2]) if len(parts) == 3 else DEFAULT_AO_RADIUS
+        except ValueError:
+            raise ValueError(f"{text}: radius '{parts[2]}' is not a number") from None
+        if not radius > 0:
+            raise ValueError(f"{text}: the radius must be positive")
+        return cls(parts[0], parts[1] if len(parts) > 1 else "none", radius)
 
     def classic(self):
         """The classic definition at the same radius: uniform weighting, no falloff."""

@@ -88,7 +88,7 @@ integrals of smooth functions", Ann. Statist. 25(4), 1997. T. Duff et al.,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.stats import qmc
@@ -142,7 +142,13 @@ class AOEstimate:
     samples : (N,) int64
         Rays of the estimate at each point.
     pilot : int
-        Rays the adaptive mode spent deciding the counts (not in the estimate).
+        Rays of the pilot (not in the estimate): the adaptive mode's, or the
+        one ``selection=True`` asks for.
+    selection : (N,) float64 or None
+        The pilot's own AO: a coarse estimate independent of ``ao``, for
+        choosing pixels by their AO (e.g. the occluded ones) without
+        biasing errors measured against ``ao`` (a choice made with ``ao``
+        itself favours pixels where its noise went one way).
     """
 
     ao: np.ndarray
@@ -150,6 +156,7 @@ class AOEstimate:
     spread: np.ndarray
     samples: np.ndarray
     pilot: int = 0
+    selection: np.ndarray | None = None
 
     @property
     def rays(self) -> int:
@@ -169,6 +176,7 @@ def ambient_occlusion(
     sequence: str = "sobol",
     seed: int = 0,
     threads: int | None = None,
+    selection: bool = False,
 ) -> AOEstimate:
     """Ambient occlusion at surface points, ``samples`` rays each (``REPLICATES`` replicates of ``samples / REPLICATES``).
 
@@ -191,14 +199,21 @@ def ambient_occlusion(
         Seed of the point set and the per-replicate shifts.
     threads : int, optional
         Worker threads; the scene's by default.
+    selection : bool
+        Also trace the adaptive mode's pilot, for ``AOEstimate.selection``.
     """
     _check_count("samples", samples)
     if samples % REPLICATES:
         raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
-    estimate_seed = np.random.SeedSequence(seed).spawn(2)[0]
+    estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
     sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, estimate_seed)
     per_replicate = np.full(sampler.n_points, samples // REPLICATES, dtype=np.int64)
-    return sampler.estimate(per_replicate, threads)
+    estimate = sampler.estimate(per_replicate, threads)
+    if not selection:
+        return estimate
+    pilot = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, pilot_seed)
+    fractions = pilot.replicates(np.full(pilot.n_points, PILOT_SAMPLES // REPLICATES, dtype=np.int64), threads)
+    return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=fractions.mean(axis=1))
 
 
 def adaptive_ambient_occlusion(
@@ -241,7 +256,7 @@ def adaptive_ambient_occlusion(
     per_replicate = _per_replicate_counts(wanted, min_samples, max_samples)
     sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, estimate_seed)
     estimate = sampler.estimate(per_replicate, threads)
-    return AOEstimate(estimate.ao, estimate.stderr, estimate.spread, estimate.samples, pilot=PILOT_SAMPLES * pilot.n_points)
+    return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=fractions.mean(axis=1))
 
 
 def ambient_occlusion_rays(

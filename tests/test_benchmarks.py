@@ -19,6 +19,7 @@ RUNS = {
     "shadow_volume_cost.py": ["--resolution", "96x72", "--repeats", "1", "--subdivisions", "1", "2", "3"],
     "bias_defaults.py": ["--scenes", "sphere-over-plane", "--size", "64"],
     "cli_startup.py": ["--repeats", "1"],
+    "regress_false_alarms.py": ["--seeds", "2", "--resolution", "32x24"],
     "ao_truth_calibration.py": ["--resolution", "48x48", "--seeds", "1", "--tolerances", "0.05", "--fixed", "32"],
 }
 

@@ -1,4 +1,4 @@
-"""The command line: one module per command (``analyze``, ``compare``, ``export``, ``sweep``, ``recommend``, ``plan``, ``scenes``).
+"""The command line: one module per command (``analyze``, ``compare``, ``export``, ``regress``, ``sweep``, ``recommend``, ``plan``, ``scenes``).
 
 Heavy modules (GL, Embree, SciPy, trimesh, matplotlib) are imported inside the
 commands, so ``hybrid --help`` and ``hybrid scenes`` stay instant. Expected
@@ -9,7 +9,7 @@ only bugs show a traceback.
 import sys
 
 from ..errors import HybridError
-from . import analyze, compare, export, plan, recommend, scenes, sweep  # noqa: F401  (each registers its command)
+from . import analyze, compare, export, plan, recommend, regress, scenes, sweep  # noqa: F401  (each registers its command)
 from .common import app
 
 __all__ = ["app", "main"]

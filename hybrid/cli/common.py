@@ -48,7 +48,7 @@ def check_settings_apply(settings, techniques):
 
 TruthOption = typer.Option(
     "--truth",
-    help="The AO truth's sampling, OPTION=VALUE (repeatable): tolerance, min_samples, max_samples, samples (a fixed count; 0: adaptive), sequence [default: the scene's [truth], else tolerance=0.01, max_samples=2048].",
+    help="The AO truth's sampling, OPTION=VALUE (repeatable): tolerance, min_samples, max_samples, samples (a fixed count; 0: adaptive), sequence, seed (the truth's alone) [default: the scene's [truth], else tolerance=0.01, max_samples=2048].",
 )
 
 

@@ -70,16 +70,10 @@ def compare(
 def _definition(text):
     from ..results import Definition
 
-    parts = [part.strip() for part in text.split(",")]
-    if not 1 <= len(parts) <= 3 or parts[0] not in ("uniform", "cosine") or (len(parts) > 1 and parts[1] not in ("none", "linear", "quadratic")):
-        raise HybridError(f"--ao-definition {text}: expected WEIGHTING[,FALLOFF[,RADIUS]], e.g. cosine,none,1")
     try:
-        radius = float(parts[2]) if len(parts) == 3 else 1.0
-    except ValueError:
-        raise HybridError(f"--ao-definition {text}: radius '{parts[2]}' is not a number") from None
-    if not radius > 0:
-        raise HybridError(f"--ao-definition {text}: the radius must be positive")
-    return Definition(parts[0], parts[1] if len(parts) > 1 else "none", radius)
+        return Definition.parse(text)
+    except ValueError as err:
+        raise HybridError(f"--ao-definition {err}") from None
 
 
 def _check_registration(producer, analysis):

@@ -21,7 +21,7 @@ distance, and a radius r (``reference.ambient_occlusion`` defines each).
   AO; and the total error against the classic truth;
 - every error with the truth's noise taken out and a 95% interval
   (:mod:`hybrid.compare.noisy_truth`), over all compared pixels and per
-  region: the occluded pixels (own truth below 1 - ``OCCLUDED_THRESHOLD``),
+  region: the occluded pixels (by the truth's independent pilot, below 1 - ``OCCLUDED_THRESHOLD``),
   the halo region, the rest; ``"unresolved"`` only where the interval
   reaches zero, with how many more truth rays would resolve it. A pixel of
   ``<t>.unresolved`` is one whose own error is within 1.96 truth standard
@@ -54,8 +54,8 @@ from . import compares, truths_of
 from .noisy_truth import UNRESOLVED, Z, error_estimates
 from .shading import AOShadePass
 
-# A pixel is *occluded* where its own truth's AO is below 1 minus this: where
-# occlusion happens, so an error there cannot hide among open pixels.
+# A pixel is *occluded* where the truth's pilot puts its AO below 1 minus this:
+# where occlusion happens, so an error there cannot hide among open pixels.
 OCCLUDED_THRESHOLD = 0.05
 
 
@@ -150,7 +150,9 @@ class AOComparisonPass(Pass):
     primary ray confirms (``gbuffer.primary_agreement``); the others are
     counted in ``excluded_primary_disagreement``. Every error is reported with
     the truth's noise taken out and a 95% interval (:mod:`hybrid.compare.noisy_truth`),
-    over all pixels, the *occluded* ones (own truth below 1 - ``OCCLUDED_THRESHOLD``),
+    over all pixels, the *occluded* ones (below 1 - ``OCCLUDED_THRESHOLD`` by
+    the truth's independent pilot, so that the choice does not favour pixels
+    where the truth's noise went down),
     the halo region and the rest (``_interior``).
     """
 
@@ -164,6 +166,7 @@ class AOComparisonPass(Pass):
         self.inputs = (
             result.ao,
             *truth,
+            names.resource(own, "selection"),
             halo_region(definition.radius),
             names.COVERAGE,
             names.PRIMARY_AGREEMENT,
@@ -176,12 +179,12 @@ class AOComparisonPass(Pass):
         return {"definition": asdict(self.definition), "truth": self.definition.truth, "occluded_threshold": OCCLUDED_THRESHOLD}
 
     def execute(self, frame, inputs):
-        ao, own, own_se, own_v, classic, classic_se, classic_v, halo, coverage, agree, image, own_image = (inputs[name] for name in self.inputs)
+        ao, own, own_se, own_v, classic, classic_se, classic_v, selection, halo, coverage, agree, image, own_image = (inputs[name] for name in self.inputs)
         own_v, classic_v = own_v.astype(np.float64) ** 2, classic_v.astype(np.float64) ** 2  # spreads -> variances
         domain = coverage & agree
         error = np.where(domain, ao.astype(np.float64) - own, 0.0)
         unresolved = domain & (np.abs(error) < Z * own_se)
-        occluded = domain & (own < 1.0 - OCCLUDED_THRESHOLD)
+        occluded = domain & (selection < 1.0 - OCCLUDED_THRESHOLD)  # chosen by the pilot: independent of `own`'s noise
 
         def errors(test, truth, stderr, variance, mask, suffix=""):
             return error_estimates(test, truth, stderr, variance, mask, replicates=REPLICATES, suffix=suffix)

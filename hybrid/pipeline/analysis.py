@@ -125,7 +125,8 @@ class GraphBuilder:
     def ao_truth(self, definition):
         """The resources (ao, stderr, spread, samples) of the AO truth of ``definition``, its pass added on first use."""
         if definition not in self._truths:
-            truth = AOTruthPass(definition, self.settings.ao_truth, self.settings.seed)
+            sampling = self.settings.ao_truth
+            truth = AOTruthPass(definition, sampling, sampling.seed if sampling.seed >= 0 else self.settings.seed)
             self.add(truth, effect=AMBIENT_OCCLUSION)
             self._truths[definition] = truth.outputs
         return self._truths[definition]

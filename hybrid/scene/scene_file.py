@@ -134,6 +134,7 @@ class TruthSpec(_Strict):
     min_samples: int | None = Field(None, ge=16)
     max_samples: int | None = Field(None, ge=16)
     samples: int | None = Field(None, ge=0)
+    seed: int | None = Field(None, ge=-1)
     sequence: Literal["sobol", "stratified"] | None = None
 
 

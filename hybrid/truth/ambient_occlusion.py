@@ -24,7 +24,9 @@ class TruthSampling:
     standard error of about ``tolerance``, between ``min_samples`` and
     ``max_samples``; ``samples`` > 0 traces that fixed count everywhere
     instead. Counts are multiples of the 16 replicates whose spread is the
-    standard error. The seed is the analysis seed.
+    standard error. ``seed`` seeds the truth alone (-1: the analysis seed,
+    which also seeds the techniques' noise): a new truth seed draws a new
+    truth of an unchanged technique.
     """
 
     tolerance: float = 0.01
@@ -32,6 +34,7 @@ class TruthSampling:
     max_samples: int = 2048
     samples: int = 0
     sequence: str = "sobol"
+    seed: int = -1
 
     def __post_init__(self):
         if not 0.0 < self.tolerance <= 1.0:
@@ -67,7 +70,7 @@ def parse_sampling(settings, *, base=None):
 class AOTruthPass(Pass):
     """Ray-traced AO of one definition at every covered G-buffer point, with its standard error."""
 
-    WHAT = ("ao", "stderr", "spread", "samples")
+    WHAT = ("ao", "stderr", "spread", "samples", "selection")
     accounting = Accounting.TRUTH  # depends on the scene and seed only: a sweep traces it once
 
     def __init__(self, definition, sampling, seed):
@@ -88,14 +91,15 @@ class AOTruthPass(Pass):
         d, sampling = self.definition, self.sampling
         common = dict(radius=d.radius, weighting=d.weighting, falloff=d.falloff, sequence=sampling.sequence, seed=self.seed)
         if sampling.samples:
-            estimate = ambient_occlusion(frame.trace_scene, points, normals, samples=sampling.samples, **common)
+            estimate = ambient_occlusion(frame.trace_scene, points, normals, samples=sampling.samples, selection=True, **common)
         else:
             estimate = adaptive_ambient_occlusion(
                 frame.trace_scene, points, normals, tolerance=sampling.tolerance,
                 min_samples=sampling.min_samples, max_samples=sampling.max_samples, **common,
             )
         layers = {}
-        for what, values, sky in zip(self.WHAT, (estimate.ao, estimate.stderr, estimate.spread, estimate.samples), (1.0, 0.0, 0.0, 0.0)):
+        values_of = (estimate.ao, estimate.stderr, estimate.spread, estimate.samples, estimate.selection)
+        for what, values, sky in zip(self.WHAT, values_of, (1.0, 0.0, 0.0, 0.0, 1.0)):
             layer = np.full(coverage.shape, sky, dtype=np.float32)
             layer[coverage] = values
             layers[names.resource(self.name, what)] = layer
