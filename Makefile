@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test wheel-check bench clean
+.PHONY: demo test examples wheel-check bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,6 +19,12 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# The user-shader examples: each held to its baseline, and its own test.
+examples: $(STAMP)
+	$(BIN)/hybrid regress examples/user-shadow/baseline.toml
+	$(BIN)/hybrid regress examples/user-ao/baseline.toml
+	$(BIN)/python -m pytest -q examples
 
 # Build the wheel, install it into a fresh venv, and run it from outside the checkout.
 wheel-check: $(STAMP)

@@ -25,6 +25,7 @@
 #define FILTER_PCF 1
 #define FILTER_BILINEAR 2
 #define FILTER_POISSON 3
+#define FILTER_USER 4
 #ifndef KERNEL
 #define KERNEL 3
 #endif
@@ -94,6 +95,12 @@ float compare(vec2 tile, vec2 texel, float depth) {
     return depth <= occluder ? 1.0 : 0.0;
 }
 
+#if FILTER == FILTER_USER
+// A user's technique (hybrid/techniques/user_shader.py): its file defines
+// float user_visibility(vec2 tile, vec2 texel, float depth, vec3 p, vec3 n, vec3 l).
+#include "user_shadow.glsl"
+#endif
+
 uint hash(uint x) {  // PCG output permutation: a fixed, seedable per-pixel random number
     uint state = x * 747796405u + 2891336453u;
     uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
@@ -150,6 +157,8 @@ void main() {
         visibility += compare(tile, texel + rotation * poisson_disk[k] * (0.5 * float(KERNEL)), depth);
     }
     visibility /= float(SAMPLES);
+#elif FILTER == FILTER_USER
+    visibility = clamp(user_visibility(tile, texel, depth, lookup, n, l), 0.0, 1.0);
 #endif
     result = vec4(visibility, texel_of(m, p), float(split));
 }

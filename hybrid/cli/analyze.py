@@ -58,7 +58,7 @@ def analyze(
     scene: SceneArg = "pillars",
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE].")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
-    technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Run only this technique (repeatable); 'truth' runs none, only the truths [default: the scene's, else its effects' techniques].")] = None,
+    technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Run only this technique (repeatable): a name, or a .glsl file of your own (see docs/user-shaders.md); 'truth' runs none, only the truths [default: the scene's, else its effects' techniques].")] = None,
     setting: Annotated[Optional[list[str]], typer.Option("--set", help="A technique option, TECHNIQUE.OPTION=VALUE (repeatable; list below).")] = None,
     shadow_map_size: Annotated[Optional[int], typer.Option(min=1, help="Map size R (R x R texels per map) of every shadow-map technique.")] = None,
     edge_width: Annotated[int, typer.Option(min=0, help="Pixels from a truth shadow boundary that count as edge aliasing.")] = 2,
@@ -74,10 +74,11 @@ def analyze(
     """
     from ..pipeline.analysis import select_techniques
     from ..scene.source import load_scene
+    from ..techniques import resolve
 
     loaded = load_scene(scene, resolution)
     if technique:
-        loaded = replace(loaded, techniques=tuple(technique))
+        loaded = replace(loaded, techniques=tuple(resolve(technique)))
     techniques = select_techniques(loaded, overrides(setting or [], shadow_map_size))
     check_settings_apply(setting or [], techniques)
     settings = analysis_settings(loaded, edge_width=edge_width, seed=seed, truth=truth)

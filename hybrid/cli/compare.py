@@ -59,7 +59,9 @@ def compare(
     producer = ExternalProducer(name, buffers, (ao, read_buffer(ao, shape), definition) if ao else None)
     producers = {}
     if technique:
-        producers = select_techniques(replace(loaded, techniques=tuple(technique)), overrides(setting or [], None))
+        from ..techniques import resolve
+
+        producers = select_techniques(replace(loaded, techniques=tuple(resolve(technique))), overrides(setting or [], None))
     if name in producers:
         raise HybridError(f"--name {name}: a built-in technique has that name; choose another")
     producers[name] = producer

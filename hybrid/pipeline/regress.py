@@ -7,7 +7,7 @@ result it writes, and bounds on its metrics::
     [[check]]
     scene = "sphere-over-plane"          # a built-in scene or a scene file (relative to the baseline)
     resolution = [128, 96]               # optional: the scene's own
-    technique = "shadow_map"             # or: [check.external] name, visibility = {sun = "vis.png"}, ao, ao_definition
+    technique = "shadow_map"             # or a user's file, "my_shadows.glsl"; or [check.external] name, visibility, ao, ao_definition
     options = {size = 1024}              # the technique's options
     result = "shadow_map:sun"            # optional where the producer writes one result
     [check.metrics]
@@ -191,6 +191,10 @@ def _producers(check, scene, base_dir):
 
     if "technique" in check:
         name = str(check["technique"])
+        if name.endswith(".glsl"):  # a user's shader file, relative to the baseline
+            from ..techniques import resolve
+
+            name = resolve([str(Path(base_dir) / name)])[0]
         return select_techniques(replace(scene, techniques=(name,)), {name: dict(check.get("options", {}))})
     return {check["external"].get("name", "external"): _external(dict(check["external"]), scene, base_dir)}
 

@@ -10,19 +10,42 @@ from dataclasses import fields
 
 from .technique import TECHNIQUES, Technique, option, register
 
-__all__ = ["TECHNIQUES", "Technique", "option", "register", "load_all", "registered", "options_help", "parse_setting"]
+__all__ = ["TECHNIQUES", "Technique", "option", "register", "load_all", "registered", "resolve", "options_help", "parse_setting"]
+
+
+ENTRY_POINT_GROUP = "hybrid.techniques"
 
 
 def load_all():
-    """Import every module of every family, so that each technique registers itself."""
+    """Import every module of every family, then every packaged technique, so that each registers itself.
+
+    A package adds techniques by naming a module in the ``hybrid.techniques``
+    entry point group (``[project.entry-points."hybrid.techniques"]`` in its
+    pyproject.toml); importing the module registers them.
+    """
+    from importlib.metadata import entry_points
+
     for module in pkgutil.walk_packages(__path__, prefix=f"{__name__}."):
         importlib.import_module(module.name)
+    for entry in entry_points(group=ENTRY_POINT_GROUP):
+        entry.load()
+
+
+def resolve(names):
+    """Technique names with every path to a ``.glsl`` file registered as its user technique's name."""
+    from .user_shader import register_user_shader
+
+    return [register_user_shader(name) if name.endswith(".glsl") else name for name in names]
 
 
 def registered():
-    """The registered technique classes, in report order (their ``order``, then name)."""
+    """The built-in and packaged technique classes, in report order (their ``order``, then name).
+
+    A user's shader file (:func:`resolve`) is known by name once registered,
+    but is no default: it runs only where it is asked for.
+    """
     load_all()
-    return sorted(TECHNIQUES.values(), key=lambda cls: (cls.order, cls.name))
+    return sorted((cls for cls in TECHNIQUES.values() if getattr(cls, "source", None) is None), key=lambda cls: (cls.order, cls.name))
 
 
 def options_help():

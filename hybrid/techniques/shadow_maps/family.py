@@ -108,6 +108,10 @@ class ShadowMapFamily(HardShadowTechnique):
         """(width, height) in texels of the atlas that holds this technique's maps of one light."""
         return atlas_layout(self.map_count, self.options.size)[0]
 
+    def lookup_program(self, ctx, defines):
+        """The lookup program with ``defines``; a user's shader technique swaps in its own filter."""
+        return load_program(ctx, LOOKUP_SHADER, defines)
+
     def light_passes(self, light):
         return [
             ShadowMapFitPass(self, light),
@@ -220,7 +224,7 @@ class ShadowLookupPass(Pass):
             "MAX_SPLITS": MAX_SPLITS,
             "EMPTY_DEPTH": EMPTY_DEPTH,
         }
-        program = load_program(ctx, LOOKUP_SHADER, defines)
+        program = self.technique.lookup_program(ctx, defines)
         self._set_uniforms(program, maps, frame.seed)
         fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _lookup_framebuffer(ctx, camera))
         fbo.use()
