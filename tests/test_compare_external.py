@@ -107,3 +107,28 @@ def test_a_buffer_of_another_size_is_refused_naming_both_sizes(tmp_path):
     np.save(tmp_path / "small.npy", np.ones((10, 12)))
     result = _invoke("compare", "sphere-over-plane", "--resolution", "48x36", "--visibility", f"sun={tmp_path / 'small.npy'}", "--out", tmp_path / "r")
     assert "12x10" in str(result.exception) and "48x36" in str(result.exception)
+
+
+def test_a_users_texel_coordinates_and_map_frustum_give_the_builtins_d(tmp_path, run_techniques):
+    """The built-in shadow map's own visibility, texels and frustum, handed in as files, get its very d."""
+    import json as json_
+
+    from hybrid.pipeline.analysis import build_graph, select_techniques
+    from hybrid.pipeline.frame import Frame
+    from hybrid.pipeline.graph import execute, plan
+    from hybrid.scene.builtin import builtin_scene
+    from dataclasses import replace
+
+    scene = replace(builtin_scene("sphere-over-plane").with_resolution(*RESOLUTION), techniques=("shadow_map",))
+    graph = build_graph(scene, select_techniques(scene, {"shadow_map": {"size": 512}}))
+    run = execute(plan(list(graph.passes.values()), graph.requested), Frame(scene), repeats=0)
+    frustum = run.resources["shadow_map:sun.map"].frusta[0]
+    np.save(tmp_path / "v.npy", run.resources["shadow_map:sun.visibility"])
+    np.save(tmp_path / "t.npy", run.resources["shadow_map:sun.texel"])
+    (tmp_path / "map.json").write_text(json_.dumps({"view": frustum.view.tolist(), "projection": frustum.projection.tolist(), "size": frustum.size}))
+    result = _invoke("compare", "sphere-over-plane", "--resolution", SIZE, "--visibility", f"sun={tmp_path / 'v.npy'}",
+                     "--texels", f"sun={tmp_path / 't.npy'}", "--shadow-map", f"sun={tmp_path / 'map.json'}", "-q", "--out", tmp_path / "r")  # fmt: skip
+    assert result.exit_code == 0, result.output or repr(result.exception)
+    external = json.loads((tmp_path / "r" / "metrics.json").read_text())["results"]["external:sun"]["metrics"]
+    assert external["d_median"] == run.metrics["shadow_map:sun.sampling_error"]["d_median"]
+    assert external["d_measured_median"] == run.metrics["shadow_map:sun.sampling_error"]["d_measured_median"]

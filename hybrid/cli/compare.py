@@ -14,6 +14,8 @@ from .common import SceneArg, TruthOption, analysis_settings, app, overrides
 def compare(
     scene: SceneArg = "pillars",
     visibility: Annotated[Optional[list[str]], typer.Option("--visibility", help="LIGHT=FILE[:CHANNEL]: your shadow visibility of a light (1 lit, 0 shadowed); .exr, .png or .npy (repeatable).")] = None,
+    texels: Annotated[Optional[list[str]], typer.Option("--texels", help="LIGHT=FILE: your shadow map's texel coordinates (u, v) per pixel, .npy (H, W, 2) or .exr (channels u, v), for d; needs --shadow-map.")] = None,
+    shadow_map: Annotated[Optional[list[str]], typer.Option("--shadow-map", help="LIGHT=FILE.json: your shadow map's view, projection (4x4, camera.json's conventions) and size in texels.")] = None,
     ao: Annotated[Optional[str], typer.Option("--ao", help="FILE[:CHANNEL]: your ambient occlusion (1 open, 0 occluded).")] = None,
     ao_definition: Annotated[str, typer.Option(help="What your AO estimates: WEIGHTING[,FALLOFF[,RADIUS]], weighting uniform|cosine, falloff none|linear|quadratic.")] = "uniform,none,1",
     name: Annotated[str, typer.Option(help="Your renderer's name in the report (letters, digits, _ and -).")] = "external",
@@ -35,7 +37,7 @@ def compare(
     """
     import re
 
-    from ..external.buffers import read_buffer
+    from ..external.buffers import read_buffer, read_shadow_map, read_texels
     from ..external.producer import ExternalProducer
     from ..pipeline.analysis import select_techniques
     from ..scene.source import load_scene
@@ -56,7 +58,13 @@ def compare(
             raise HybridError(f"--visibility {text}: the scene has no light '{light}' (lights: {', '.join(l.name for l in loaded.lights)})")
         buffers[light] = (spec, read_buffer(spec, shape))
     definition = _definition(ao_definition) if ao else None
-    producer = ExternalProducer(name, buffers, (ao, read_buffer(ao, shape), definition) if ao else None)
+    maps = dict(_pairs(shadow_map, "--shadow-map", loaded))
+    texel_buffers = {}
+    for light, spec in _pairs(texels, "--texels", loaded):
+        if light not in maps or light not in buffers:
+            raise HybridError(f"--texels {light}={spec}: also give --shadow-map {light}=FILE.json and --visibility {light}=FILE")
+        texel_buffers[light] = (spec, read_texels(spec, shape), read_shadow_map(maps[light]))
+    producer = ExternalProducer(name, buffers, (ao, read_buffer(ao, shape), definition) if ao else None, texel_buffers)
     producers = {}
     if technique:
         from ..techniques import resolve
@@ -67,6 +75,16 @@ def compare(
     producers[name] = producer
     settings = analysis_settings(loaded, edge_width=2, seed=seed, truth=truth)
     run_and_report(replace(loaded, techniques=tuple(producers)), producers, settings, source=scene, out=out, repeats=0, quiet=quiet, check=None if skip_registration_check else lambda analysis: _check_registration(producer, analysis))
+
+
+def _pairs(texts, option, loaded):
+    """``LIGHT=FILE`` texts as (light, file), the light checked against the scene's."""
+    lights = {light.name for light in loaded.lights}
+    for text in texts or []:
+        light, sep, spec = text.partition("=")
+        if not sep or not spec or light not in lights:
+            raise HybridError(f"{option} {text}: expected LIGHT=FILE with LIGHT one of {', '.join(sorted(lights))}")
+        yield light, spec
 
 
 def _definition(text):

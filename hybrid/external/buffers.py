@@ -53,6 +53,53 @@ def read_buffer(spec, shape):
     return values
 
 
+def read_texels(spec, shape):
+    """Shadow-map texel coordinates (u, v) per pixel, (H, W, 2): a .npy (H, W, 2), or an EXR with channels u, v (or X, Y)."""
+    path = Path(spec)
+    if path.suffix.lower() == ".npy":
+        if not path.is_file():
+            raise HybridError(f"{spec}: no such file")
+        array = np.load(path, allow_pickle=False)
+        if array.ndim != 3 or array.shape[2] != 2:
+            raise HybridError(f"{spec}: texel coordinates must be (H, W, 2), got {array.shape}")
+        planes = [array[..., 0], array[..., 1]]
+    elif path.suffix.lower() == ".exr":
+        for u, v in (("u", "v"), ("X", "Y")):
+            try:
+                planes = [read_buffer(f"{spec}:{u}", shape), read_buffer(f"{spec}:{v}", shape)]
+                break
+            except HybridError:
+                planes = None
+        if planes is None:
+            raise HybridError(f"{spec}: an EXR of texel coordinates needs channels u and v (or X and Y)")
+    else:
+        raise HybridError(f"{spec}: give texel coordinates as .npy (H, W, 2) or .exr (channels u, v)")
+    texels = np.stack(planes, axis=-1).astype(np.float64)
+    if texels.shape[:2] != tuple(shape):
+        raise HybridError(f"{spec}: the texels are {texels.shape[1]}x{texels.shape[0]}, the scene renders {shape[1]}x{shape[0]}")
+    return texels
+
+
+def read_shadow_map(spec):
+    """A shadow map's frustum from JSON ``{"view": 4x4, "projection": 4x4, "size": N}`` (camera.json's conventions)."""
+    import json
+
+    from ..raster.light_space import LightFrustum
+
+    path = Path(spec)
+    try:
+        document = json.loads(path.read_text())
+        view, projection = (np.array(document[key], dtype=np.float64) for key in ("view", "projection"))
+        size = int(document["size"])
+    except FileNotFoundError:
+        raise HybridError(f"{spec}: no such file") from None
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as err:
+        raise HybridError(f"{spec}: expected JSON with view (4x4), projection (4x4) and size: {err}") from None
+    if view.shape != (4, 4) or projection.shape != (4, 4) or size < 1:
+        raise HybridError(f"{spec}: view and projection must be 4x4 and size positive")
+    return LightFrustum(view, projection, size)
+
+
 def _split(spec):
     """``FILE[:CHANNEL]``: a colon after the last path separator starts a channel name."""
     head, colon, tail = spec.rpartition(":")
