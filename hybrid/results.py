@@ -16,6 +16,8 @@ kind                        what the producer writes
                             object whose ``frusta[i].texel_world_size(points,
                             to_light)`` gives map i's texel size in world units
                             (what the sampling-error metric d needs)
+:class:`SoftShadow`         ``<producer>:<light>.visibility`` (H, W) in [0, 1]:
+                            the visible fraction of an area light
 :class:`AmbientOcclusion`   ``<producer>.ao`` (H, W) in [0, 1] under a named
                             :class:`Definition`
 ==========================  ==================================================
@@ -29,8 +31,9 @@ from dataclasses import dataclass
 from . import names
 
 HARD_SHADOWS = "hard_shadows"
+SOFT_SHADOWS = "soft_shadows"
 AMBIENT_OCCLUSION = "ambient_occlusion"
-EFFECTS = (HARD_SHADOWS, AMBIENT_OCCLUSION)
+EFFECTS = (HARD_SHADOWS, SOFT_SHADOWS, AMBIENT_OCCLUSION)
 
 DEFAULT_AO_RADIUS = 1.0
 WEIGHTINGS = ("uniform", "cosine")
@@ -118,3 +121,24 @@ class AmbientOcclusion:
     @property
     def ao(self):
         return self.resource("ao")
+
+
+@dataclass(frozen=True)
+class SoftShadow:
+    """The visible fraction of an area light at every G-buffer pixel."""
+
+    producer: str
+    light: str
+
+    effect = SOFT_SHADOWS
+
+    @property
+    def key(self):
+        return names.result_key(self.producer, self.light)
+
+    def resource(self, what):
+        return names.resource(self.producer, what, self.light)
+
+    @property
+    def visibility(self):
+        return self.resource("visibility")

@@ -16,15 +16,24 @@ primary
     Closest hits of camera rays, to validate the raster G-buffer.
 ambient_occlusion
     Hemisphere-sampled ambient occlusion with per-point standard errors.
+area_light
+    Soft shadows: an area light's visible fraction and shadowed irradiance.
+replicates
+    Randomised QMC with independent replicates: the error bars both share.
 """
 
 from .ambient_occlusion import REPLICATES, AOEstimate, adaptive_ambient_occlusion, ambient_occlusion, ambient_occlusion_rays
+from .area_light import AreaLightEstimate, AreaLightGeometry, adaptive_area_light_visibility, area_light_visibility
 from .embree_scene import TraceScene, embree_rays
 from .primary import primary_hits
 from .ray_offset import offset_ray_origin
 from .visibility import directional_visibility, point_visibility
 
 __all__ = [
+    "AreaLightEstimate",
+    "AreaLightGeometry",
+    "adaptive_area_light_visibility",
+    "area_light_visibility",
     "REPLICATES",
     "AOEstimate",
     "TraceScene",

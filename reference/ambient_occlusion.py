@@ -91,14 +91,27 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.stats import qmc
 
 from .embree_scene import TraceScene
 from .ray_offset import offset_ray_origin
+from .replicates import (
+    PILOT_SAMPLES,
+    REPLICATES,
+    check_choice,
+    check_count,
+    per_replicate_counts,
+    point_set,
+    rays_needed,
+    summarise,
+    surface,
+    wrap,
+)
 
 __all__ = [
     "AOEstimate",
     "FALLOFFS",
+    "PILOT_SAMPLES",
+    "REPLICATES",
     "SEQUENCES",
     "WEIGHTINGS",
     "adaptive_ambient_occlusion",
@@ -113,12 +126,6 @@ SEQUENCES = ("sobol", "stratified")
 #: Rays traced per work item: large enough that numpy's per-call overhead
 #: is small, small enough that a chunk's arrays stay in cache.
 RAYS_PER_CHUNK = 65536
-#: Independent replicates per point: their spread is the standard error.
-#: With 16, a pixel's error over its own error bar is t-distributed with 15
-#: degrees of freedom: 99.1% of pixels lie within 3 of their error bars.
-REPLICATES = 16
-#: Rays per point of the adaptive mode's pilot (2 per replicate).
-PILOT_SAMPLES = 32
 #: Dimensions of a sample: direction (u1), azimuth (u2), ray length (u3).
 SAMPLE_DIMENSIONS = 3
 
@@ -202,7 +209,7 @@ def ambient_occlusion(
     selection : bool
         Also trace the adaptive mode's pilot, for ``AOEstimate.selection``.
     """
-    _check_count("samples", samples)
+    check_count("samples", samples)
     if samples % REPLICATES:
         raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
@@ -241,7 +248,7 @@ def adaptive_ambient_occlusion(
     estimate is the fixed-count one of the same seed.
     """
     for name, value in (("min_samples", min_samples), ("max_samples", max_samples)):
-        _check_count(name, value)
+        check_count(name, value)
     if min_samples > max_samples:
         raise ValueError(f"min_samples ({min_samples}) must not exceed max_samples ({max_samples})")
     if max_samples < REPLICATES:
@@ -252,8 +259,8 @@ def adaptive_ambient_occlusion(
     pilot = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, pilot_seed)
     pilot_per_replicate = PILOT_SAMPLES // REPLICATES
     fractions = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
-    wanted = _rays_needed(fractions, pilot_per_replicate, tolerance)
-    per_replicate = _per_replicate_counts(wanted, min_samples, max_samples)
+    wanted = rays_needed(fractions, pilot_per_replicate, tolerance)
+    per_replicate = per_replicate_counts(wanted, min_samples, max_samples)
     sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, estimate_seed)
     estimate = sampler.estimate(per_replicate, threads)
     return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=fractions.mean(axis=1))
@@ -291,46 +298,9 @@ def ambient_occlusion_rays(
 # -- counts and estimates --------------------------------------------------------
 
 
-def _rays_needed(fractions: np.ndarray, per_replicate: int, tolerance: float) -> np.ndarray:
-    """Rays per point for a standard error of ``tolerance``, from pilot replicate fractions (N, R)."""
-    per_ray_variance = fractions.var(axis=1, ddof=1) * per_replicate
-    agreeing = (fractions == 0.0).all(axis=1) | (fractions == 1.0).all(axis=1)
-    # All pilot rays agreed: the Laplace-smoothed error of n agreeing rays is about 1/n.
-    return np.where(agreeing, 1.0 / tolerance, per_ray_variance / tolerance**2)
-
-
-def _per_replicate_counts(rays: np.ndarray, min_samples: int, max_samples: int) -> np.ndarray:
-    """Rays per replicate: a power of two, REPLICATES times it within [min_samples, max_samples]."""
-    low = max(1, _power_of_two_at_least(math.ceil(min_samples / REPLICATES)))
-    high = max(low, _power_of_two_at_most(max_samples // REPLICATES))
-    wanted = np.maximum(np.ceil(rays / REPLICATES), 1.0)
-    powers = np.exp2(np.ceil(np.log2(wanted))).astype(np.int64)
-    return np.clip(powers, low, high)
-
-
-def _power_of_two_at_least(n: int) -> int:
-    return 1 << max(0, (n - 1).bit_length())
-
-
-def _power_of_two_at_most(n: int) -> int:
-    return 1 << max(0, n.bit_length() - 1)
-
-
 def _estimate(fractions: np.ndarray, per_replicate: np.ndarray) -> AOEstimate:
-    """AO as the mean of the replicates (N, R), its standard error from their spread.
-
-    Where every ray agreed (all escaped, or all hit) the spread is 0 though a
-    small occluder can hide between n rays: there the error is the
-    Laplace-smoothed one, sqrt(p~ (1 - p~) / n) with p~ = (k + 1) / (n + 2),
-    about 1/n (module docstring).
-    """
-    replicates = fractions.shape[1]
-    n = per_replicate * replicates
-    ao = fractions.mean(axis=1)
-    spread = fractions.std(axis=1, ddof=1) / math.sqrt(replicates)
-    agreeing = (fractions == 0.0).all(axis=1) | (fractions == 1.0).all(axis=1)
-    p = (ao * n + 1.0) / (n + 2.0)
-    stderr = np.where(agreeing, np.sqrt(p * (1.0 - p) / n), spread)
+    """AO as the mean of the replicates (N, R), its error bars as :func:`reference.replicates.summarise` gives them."""
+    ao, stderr, spread, n = summarise(fractions, per_replicate)
     return AOEstimate(ao=ao, stderr=stderr, spread=spread, samples=n)
 
 
@@ -347,15 +317,15 @@ class _Sampler:
     """
 
     def __init__(self, scene, points, normals, radius, weighting, falloff, sequence, seed):
-        _check_choice("weighting", weighting, WEIGHTINGS)
-        _check_choice("falloff", falloff, FALLOFFS)
-        _check_choice("sequence", sequence, SEQUENCES)
+        check_choice("weighting", weighting, WEIGHTINGS)
+        check_choice("falloff", falloff, FALLOFFS)
+        check_choice("sequence", sequence, SEQUENCES)
         radius = float(radius)
         if not radius > 0.0:
             raise ValueError(f"radius must be positive, got {radius!r}")
         if falloff != "none" and not math.isfinite(radius):
             raise ValueError(f"falloff {falloff!r} needs a finite radius")
-        p, n = _surface(points, normals)
+        p, n = surface(points, normals)
         self.sequence_seed, shift_seed = seed.spawn(2)
         shifts = np.random.default_rng(shift_seed).random((SAMPLE_DIMENSIONS, len(p) * REPLICATES), dtype=np.float32)
         self.scene, self.weighting, self.falloff, self.radius, self.sequence = scene, weighting, falloff, radius, sequence
@@ -396,7 +366,7 @@ class _Sampler:
     def _base(self, count):
         """The shared point set of ``count`` samples: u1, cos and sin of 2 pi u2, u3 (float32 each)."""
         if count not in self._bases:
-            base = _point_set(self.sequence, count, self.sequence_seed)
+            base = point_set(self.sequence, count, self.sequence_seed)
             angle = 2.0 * np.pi * base[:, 1]
             self._bases[count] = tuple(a.astype(np.float32) for a in (base[:, 0], np.cos(angle), np.sin(angle), base[:, 2]))
         return self._bases[count]
@@ -419,7 +389,7 @@ class _Sampler:
         a row whatever the chunk, so the result is bit-reproducible.
         """
         base_u, base_cos, base_sin, _ = base
-        u = _wrap(base_u[None, :] + self.shift_u[rows][:, None])
+        u = wrap(base_u[None, :] + self.shift_u[rows][:, None])
         if self.weighting == "uniform":  # cos(theta) uniform in [0, 1]
             z, rho = u, np.sqrt(np.maximum(np.float32(1.0) - u * u, np.float32(0.0)))
         else:  # Malley: a uniform disc point lifted to the hemisphere
@@ -441,50 +411,10 @@ class _Sampler:
         shape = (len(rows), len(base_length))
         if self.falloff == "none":
             return np.full(shape, self.radius, dtype=np.float32)
-        u = _wrap(base_length[None, :] + self.shift_length[rows][:, None])
+        u = wrap(base_length[None, :] + self.shift_length[rows][:, None])
         if self.falloff == "quadratic":
             u = np.sqrt(u)
         return np.ascontiguousarray(np.float32(self.radius) * u)
-
-
-def _wrap(u: np.ndarray) -> np.ndarray:
-    """u mod 1, in place, for u in [0, 2): the toroidal shift."""
-    u -= u >= 1.0
-    return u
-
-
-def _point_set(sequence: str, count: int, seed: np.random.SeedSequence) -> np.ndarray:
-    """(count, 3) float64 points in [0, 1)^3: a scrambled Sobol' prefix (a net where ``count`` is a power of two), or a stratified set."""
-    rng = np.random.default_rng(seed)
-    if sequence == "sobol":
-        m = max(0, math.ceil(math.log2(count)))
-        sobol = qmc.Sobol(SAMPLE_DIMENSIONS, scramble=True, **_rng_keyword(rng))
-        return sobol.random_base2(m)[:count]
-    # A stratified set of another size is another set: seeded by its size too.
-    return _stratified_batch(count, np.random.default_rng(np.random.SeedSequence(seed.entropy, spawn_key=(*seed.spawn_key, count))))
-
-
-def _stratified_batch(size: int, rng: np.random.Generator) -> np.ndarray:
-    """A jittered grid of ``size`` cells in (u1, u2), as square as ``size`` allows, and jittered Latin strata in u3."""
-    rows = _nearest_divisor(size)
-    cols = size // rows
-    i, j = np.divmod(np.arange(size), cols)
-    u1 = (i + rng.random(size)) / rows
-    u2 = (j + rng.random(size)) / cols
-    u3 = (rng.permutation(size) + rng.random(size)) / size
-    return np.stack([u1, u2, u3], axis=1)
-
-
-def _nearest_divisor(size: int) -> int:
-    """The divisor of ``size`` closest to (and not above) its square root."""
-    return next(d for d in range(math.isqrt(size), 0, -1) if size % d == 0)
-
-
-def _rng_keyword(rng: np.random.Generator) -> dict:
-    """scipy >= 1.15 takes ``rng``; older versions ``seed``."""
-    import inspect
-
-    return {"rng": rng} if "rng" in inspect.signature(qmc.Sobol).parameters else {"seed": rng}
 
 
 def _rotated_frame(normals: np.ndarray, turns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -502,27 +432,3 @@ def _rotated_frame(normals: np.ndarray, turns: np.ndarray) -> tuple[np.ndarray, 
     return c * tangent + s * bitangent, c * bitangent - s * tangent
 
 
-def _surface(points, normals) -> tuple[np.ndarray, np.ndarray]:
-    """Points as given (float32 or float64) and unit float64 normals, validated."""
-    p = np.asarray(points)
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise ValueError(f"points must have shape (N, 3), got {p.shape}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError("points contain NaN or infinite values")
-    n = np.asarray(normals, dtype=np.float64)
-    if n.shape != p.shape:
-        raise ValueError(f"normals must have the shape of points {p.shape}, got {n.shape}")
-    length = np.linalg.norm(n, axis=1, keepdims=True)
-    if not np.all(np.isfinite(n)) or np.any(length == 0.0):
-        raise ValueError("normals must be finite and non-zero")
-    return p, n / length
-
-
-def _check_choice(name: str, value: str, choices: tuple[str, ...]) -> None:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
-
-
-def _check_count(name: str, value: int) -> None:
-    if int(value) != value or value < 1:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")

@@ -138,6 +138,44 @@ class SpotLight(PointLight):
 
 
 @dataclass(frozen=True)
+class AreaLight:
+    """A light of finite size: a rectangle or disk emitting on the side of ``normal``, or a sphere.
+
+    ``size`` is (width, height) of a rectangle (width along ``tangent``), or
+    (radius,) of a disk or sphere; ``intensity`` is its radiance L. A
+    raster technique sees it from its centre (``position``).
+    """
+
+    name: str
+    shape: str  # rect | disk | sphere
+    position: np.ndarray
+    normal: np.ndarray
+    tangent: np.ndarray
+    size: tuple
+    intensity: float = 1.0
+    kind = "area"
+
+    def to_light(self, points):
+        return normalize(self.position - np.asarray(points, dtype=np.float64))
+
+    def illuminates(self, points):
+        """True where ``points`` lie on the emitting side (everywhere outside a sphere)."""
+        offset = np.asarray(points, dtype=np.float64) - self.position
+        if self.shape == "sphere":
+            return np.einsum("ij,ij->i", offset, offset) > self.size[0] ** 2
+        return offset @ self.normal > 0.0
+
+    @property
+    def extent(self):
+        """The light's largest width (a rectangle's diagonal, a disk's or sphere's diameter): what penumbrae scale with."""
+        return float(np.hypot(*self.size)) if self.shape == "rect" else 2.0 * self.size[0]
+
+    @property
+    def bitangent(self):
+        return np.cross(self.normal, self.tangent)
+
+
+@dataclass(frozen=True)
 class Scene:
     """Everything a run needs to know about the world.
 

@@ -28,8 +28,10 @@ Example::
 
     [[light]]
     name = "sun"
-    type = "directional"                 # directional | spot | point
+    type = "directional"                 # directional | spot | point | area
     direction = [-0.3, -1, -0.2]         # the way the light travels
+    # an area light: type = "area", shape = "rect" | "disk" | "sphere", position (its centre),
+    # normal (rect, disk: the side it emits to), size = [w, h] (rect) or radius, tangent (rect: along w)
 
 Every problem is reported as one line naming the file and the key, e.g.
 ``scene.toml: light[0].direction: must be a non-zero vector``.
@@ -44,8 +46,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from ..errors import HybridError
-from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS
-from .model import Camera, DirectionalLight, Mesh, PointLight, Scene, SpotLight
+from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS
+from .model import AreaLight, Camera, DirectionalLight, Mesh, PointLight, Scene, SpotLight
 
 Vec3 = tuple[float, float, float]
 MAX_RESOLUTION = 16384
@@ -116,15 +118,20 @@ class MeshSpec(_Strict):
 
 class LightSpec(_Strict):
     name: Annotated[str, Field(pattern=LIGHT_NAME_PATTERN)]
-    type: Literal["directional", "spot", "point"]
+    type: Literal["directional", "spot", "point", "area"]
     direction: Vec3 | None = None
     position: Vec3 | None = None
     target: Vec3 | None = None
     fov: float = Field(60.0, gt=0.0, lt=180.0)
     intensity: float = Field(1.0, ge=0.0)
+    shape: Literal["rect", "disk", "sphere"] | None = None  # area lights
+    normal: Vec3 | None = None  # rect, disk: the side they emit to
+    tangent: Vec3 | None = None  # rect: the direction of its width (default: any perpendicular to normal)
+    size: tuple[float, float] | None = None  # rect: width, height
+    radius: float | None = None  # disk, sphere
 
-    _check_finite = field_validator("direction", "position", "target")(lambda v: v if v is None else _finite(v))
-    _check_direction = field_validator("direction")(lambda v: v if v is None else _nonzero(v))
+    _check_finite = field_validator("direction", "position", "target", "normal", "tangent")(lambda v: v if v is None else _finite(v))
+    _check_direction = field_validator("direction", "normal")(lambda v: v if v is None else _nonzero(v))
 
 
 class TruthSpec(_Strict):
@@ -179,10 +186,13 @@ def scene_from_dict(data, *, source, base_dir=None):
 
 
 def _effects(spec):
-    """The effects a scene calls for: as listed, else hard shadows for its lights and AO where it sets an ambient term."""
+    """The effects a scene calls for: as listed, else hard shadows for its point-like lights, soft shadows
+    for its area lights, and AO where it sets an ambient term."""
     if spec.effects is not None:
         return tuple(spec.effects)
-    return (HARD_SHADOWS,) + ((AMBIENT_OCCLUSION,) if spec.ambient else ())
+    kinds = {light.type for light in spec.light}
+    effects = ((HARD_SHADOWS,) if kinds - {"area"} else ()) + ((SOFT_SHADOWS,) if "area" in kinds else ())
+    return effects + ((AMBIENT_OCCLUSION,) if spec.ambient else ())
 
 
 def _message(error):
@@ -250,19 +260,43 @@ def _load_mesh_file(file, key, source, base_dir):
 
 def _build_light(spec, index, source):
     key = f"light[{index}]"
-    needs = {"directional": ("direction",), "point": ("position",), "spot": ("position", "target")}[spec.type]
+    needs = {"directional": ("direction",), "point": ("position",), "spot": ("position", "target"), "area": ("position", "shape")}[spec.type]
     for attribute in needs:
         if getattr(spec, attribute) is None:
             raise SceneError(f"{source}: {key}.{attribute}: required for a {spec.type} light")
     if spec.type == "directional":
         return DirectionalLight(spec.name, np.array(spec.direction, dtype=np.float64), spec.intensity)
     position = np.array(spec.position, dtype=np.float64)
+    if spec.type == "area":
+        return _area_light(spec, position, key, source)
     if spec.type == "point":
         return PointLight(spec.name, position, spec.intensity)
     target = np.array(spec.target, dtype=np.float64)
     if not (target - position).any():
         raise SceneError(f"{source}: {key}.target: must differ from the light's position")
     return SpotLight(spec.name, position, spec.intensity, target=target, fov=spec.fov)
+
+
+def _area_light(spec, position, key, source):
+    """An :class:`AreaLight`; a zero-sized one, or one missing its shape's keys, is one line naming the key."""
+    if spec.shape == "rect":
+        if spec.size is None or not all(math.isfinite(v) and v > 0 for v in spec.size):
+            raise SceneError(f"{source}: {key}.size: a rect light needs size = [width, height], both positive and finite")
+        size = tuple(float(v) for v in spec.size)
+    else:
+        if spec.radius is None or not (math.isfinite(spec.radius) and spec.radius > 0):
+            raise SceneError(f"{source}: {key}.radius: a {spec.shape} light needs a positive, finite radius")
+        size = (float(spec.radius),)
+    if spec.shape != "sphere" and spec.normal is None:
+        raise SceneError(f"{source}: {key}.normal: a {spec.shape} light needs the direction it emits to")
+    normal = np.array(spec.normal if spec.normal is not None else (0.0, -1.0, 0.0), dtype=np.float64)
+    normal /= np.linalg.norm(normal)
+    hint = np.array(spec.tangent, dtype=np.float64) if spec.tangent is not None else np.array([1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 0.0, 1.0])
+    tangent = hint - (hint @ normal) * normal
+    if np.linalg.norm(tangent) < 1e-9:
+        raise SceneError(f"{source}: {key}.tangent: must not be parallel to the normal")
+    tangent /= np.linalg.norm(tangent)
+    return AreaLight(spec.name, spec.shape, position, normal, tangent, size, spec.intensity)
 
 
 def _check_unique_light_names(lights, source):
