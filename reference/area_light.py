@@ -84,14 +84,19 @@ class AreaLightEstimate:
         return int(self.samples.sum()) + self.pilot
 
 
-def area_light_visibility(scene: TraceScene, points, normals, light: AreaLightGeometry, *, samples=64, sequence="sobol", seed=0, threads=None, selection=False):
-    """Visible fraction and irradiance of ``light`` at ``points``, ``samples`` rays each (a multiple of REPLICATES)."""
+def area_light_visibility(scene: TraceScene, points, normals, light: AreaLightGeometry, *, samples=64, sequence="sobol", seed=0, threads=None, selection=False, replicates=REPLICATES):
+    """Visible fraction and irradiance of ``light`` at ``points``, ``samples`` rays each (a multiple of ``replicates``).
+
+    ``replicates=1`` gives an estimate of any ray count without error bars
+    (stderr 0): what a technique that traces a few rays per pixel needs.
+    """
     check_count("samples", samples)
-    if samples % REPLICATES:
-        raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
+    check_count("replicates", replicates)
+    if samples % replicates:
+        raise ValueError(f"samples must be a multiple of {replicates} (the replicates), got {samples}")
     estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
-    sampler = _LightSampler(scene, points, normals, light, sequence, estimate_seed)
-    estimate = sampler.estimate(np.full(sampler.n_points, samples // REPLICATES, dtype=np.int64), threads)
+    sampler = _LightSampler(scene, points, normals, light, sequence, estimate_seed, replicates)
+    estimate = sampler.estimate(np.full(sampler.n_points, samples // replicates, dtype=np.int64), threads)
     if not selection:
         return estimate
     pilot = _LightSampler(scene, points, normals, light, sequence, pilot_seed)
@@ -117,35 +122,40 @@ def adaptive_area_light_visibility(scene, points, normals, light, *, tolerance, 
 class _LightSampler:
     """Rows ``point * REPLICATES + replicate``, each with its own shift of the shared 2D point set on the light."""
 
-    def __init__(self, scene, points, normals, light, sequence, seed):
+    def __init__(self, scene, points, normals, light, sequence, seed, replicates=REPLICATES):
         check_choice("shape", light.shape, SHAPES)
+        self.replicates_per_point = replicates
         check_choice("sequence", sequence, SEQUENCES)
         p, n = surface(points, normals)
         self.scene, self.light, self.sequence = scene, light, sequence
         self.points, self.normals, self.n_points = p.astype(np.float64), n, len(p)
         self.sequence_seed, shift_seed = seed.spawn(2)
-        self.shifts = np.random.default_rng(shift_seed).random((len(p) * REPLICATES, 2))
+        self.shifts = np.random.default_rng(shift_seed).random((len(p) * replicates, 2))
         self._bases = {}
 
     def estimate(self, per_replicate, threads):
         visible, irradiance = self.replicates(per_replicate, threads)
+        if self.replicates_per_point == 1:  # no spread to measure: no error bars
+            zero = np.zeros(self.n_points)
+            return AreaLightEstimate(visible[:, 0], zero, zero, irradiance[:, 0], zero, zero, per_replicate.copy())
         v, v_se, v_spread, n = summarise(visible, per_replicate)
         e, e_se, e_spread, _ = summarise(irradiance, per_replicate)
         return AreaLightEstimate(v, v_se, v_spread, e, e_se, e_spread, n)
 
     def replicates(self, per_replicate, threads):
         """(N, R) visible fractions and (N, R) irradiance estimates of each replicate."""
-        visible = np.zeros(self.n_points * REPLICATES)
-        irradiance = np.zeros(self.n_points * REPLICATES)
+        r = self.replicates_per_point
+        visible = np.zeros(self.n_points * r)
+        irradiance = np.zeros(self.n_points * r)
         for count in np.unique(per_replicate):
             points = np.flatnonzero(per_replicate == count)
-            rows = (points[:, None] * REPLICATES + np.arange(REPLICATES)).reshape(-1)
+            rows = (points[:, None] * r + np.arange(r)).reshape(-1)
             base = self._base(int(count))
             per_chunk = max(1, RAYS_PER_CHUNK // int(count))
             chunks = [rows[i : i + per_chunk] for i in range(0, len(rows), per_chunk)]
             for chunk, (v, e) in zip(chunks, self.scene.map(lambda c: self._trace(c, base), chunks, threads=threads)):
                 visible[chunk], irradiance[chunk] = v, e
-        shape = (self.n_points, REPLICATES)
+        shape = (self.n_points, r)
         return visible.reshape(shape), irradiance.reshape(shape)
 
     def _base(self, count):
@@ -157,11 +167,12 @@ class _LightSampler:
         """Visible fraction and irradiance estimate of each row over its ``len(base)`` samples."""
         count = len(base)
         u = wrap(base[None, :, :] + self.shifts[rows][:, None, :])  # (P, S, 2)
-        p = self.points[rows // REPLICATES][:, None, :]
-        n = self.normals[rows // REPLICATES][:, None, :]
+        point = rows // self.replicates_per_point
+        p = self.points[point][:, None, :]
+        n = self.normals[point][:, None, :]
         direction, distance, weight = self._samples(p, u)
         cos_p = np.maximum(np.einsum("psk,psk->ps", direction, n), 0.0)
-        origins = offset_ray_origin(np.repeat(self.points[rows // REPLICATES], count, axis=0), np.repeat(self.normals[rows // REPLICATES], count, axis=0), direction.reshape(-1, 3))
+        origins = offset_ray_origin(np.repeat(self.points[point], count, axis=0), np.repeat(self.normals[point], count, axis=0), direction.reshape(-1, 3))
         tfar = (distance * (1.0 - SHORT_OF_LIGHT)).reshape(-1).astype(np.float32)
         blocked = self.scene.occluded_prepared(origins, np.ascontiguousarray(direction.reshape(-1, 3), dtype=np.float32), tfar)
         open_ = ~blocked.reshape(len(rows), count)

@@ -26,6 +26,13 @@
 #define FILTER_BILINEAR 2
 #define FILTER_POISSON 3
 #define FILTER_USER 4
+#define FILTER_PCSS 5
+#ifndef BLOCKER_SAMPLES
+#define BLOCKER_SAMPLES 16
+#endif
+#ifndef MAX_FILTER
+#define MAX_FILTER 32.0
+#endif
 #ifndef KERNEL
 #define KERNEL 3
 #endif
@@ -59,6 +66,7 @@ uniform float normal_offset;
 uniform float max_slope;
 uniform vec2 poisson_disk[SAMPLES];  // unit-disk offsets, seeded on the CPU
 uniform uint seed;
+uniform float light_size;            // an area light's extent (world units): PCSS's penumbra scale
 out vec4 result;
 
 vec3 direction_to_light(vec3 p) {
@@ -157,6 +165,41 @@ void main() {
         visibility += compare(tile, texel + rotation * poisson_disk[k] * (0.5 * float(KERNEL)), depth);
     }
     visibility /= float(SAMPLES);
+#elif FILTER == FILTER_PCSS
+    // Percentage-closer soft shadows (Fernando 2005). The light's extent seen
+    // from the receiver, over its texel size, bounds where blockers can be; their
+    // mean linear depth gives the penumbra by similar triangles,
+    // w = light_size (receiver - blocker) / blocker, filtered by a Poisson PCF of that width.
+    // A tap `r` texels away compares against the receiver's own plane there
+    // (depth lowered by r * texel * tan(alpha)), or a tilted receiver would be its own blocker.
+    float angle = 2.0 * PI * float(hash(uint(pixel.x) + 65536u * uint(pixel.y) + hash(seed))) / 4294967296.0;
+    mat2 rotation = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
+    float tilt = texel_size * min(tan_alpha, max_slope);
+    float search = min(0.5 * light_size / texel_size, MAX_FILTER);
+    float blockers = 0.0;
+    float blocker_depth = 0.0;
+    for (int k = 0; k < BLOCKER_SAMPLES; ++k) {
+        vec2 offset = rotation * poisson_disk[k % SAMPLES] * search;
+        vec2 at = texel + offset;
+        ivec2 index = clamp(ivec2(floor(at)), ivec2(0), ivec2(map_size) - 1);
+        float occluder = texelFetch(shadow_atlas, ivec2(tile) + index, 0).r;
+        if (occluder < depth - length(offset) * tilt) {
+            blockers += 1.0;
+            blocker_depth += occluder;
+        }
+    }
+    if (blockers == 0.0) {
+        visibility = 1.0;
+    } else {
+        blocker_depth /= blockers;
+        float penumbra = light_size * (depth - blocker_depth) / max(blocker_depth, 1e-6) / texel_size;
+        float filter_radius = clamp(0.5 * penumbra, 0.5, MAX_FILTER);
+        for (int k = 0; k < SAMPLES; ++k) {
+            vec2 offset = rotation * poisson_disk[k] * filter_radius;
+            visibility += compare(tile, texel + offset, depth - length(offset) * tilt);
+        }
+        visibility /= float(SAMPLES);
+    }
 #elif FILTER == FILTER_USER
     visibility = clamp(user_visibility(tile, texel, depth, lookup, n, l), 0.0, 1.0);
 #endif

@@ -37,3 +37,10 @@ def run_techniques(gl_ctx):
         return analyze(scene, select_techniques(scene, techniques), settings=Settings(seed=seed), repeats=0)
 
     return run
+
+
+def point_lit_scenes():
+    """The built-in scenes whose lights are point-like (directional, spot, point): where hard-shadow techniques run."""
+    from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
+
+    return [name for name in BUILTIN_SCENES if all(light.kind != "area" for light in builtin_scene(name).lights)]

@@ -20,6 +20,7 @@ RUNS = {
     "bias_defaults.py": ["--scenes", "sphere-over-plane", "--size", "64"],
     "cli_startup.py": ["--repeats", "1"],
     "regress_false_alarms.py": ["--seeds", "2", "--resolution", "32x24"],
+    "penumbra_width.py": ["--resolution", "160x120"],
     "ao_truth_calibration.py": ["--resolution", "48x48", "--seeds", "1", "--tolerances", "0.05", "--fixed", "32"],
 }
 

@@ -33,12 +33,18 @@ def _imports(folder):
         ("reference", ("hybrid", "moderngl")),
         ("hybrid/compare", ("hybrid.techniques", "hybrid.raster", "moderngl")),
         ("hybrid/truth", ("hybrid.techniques", "hybrid.raster", "hybrid.compare", "moderngl")),
-        ("hybrid/techniques", ("hybrid.compare", "hybrid.truth", "reference")),
+        ("hybrid/techniques", ("hybrid.compare", "hybrid.truth")),
     ],
 )
 def test_a_folder_imports_nothing_from_the_layers_it_must_not_know(folder, forbidden):
     bad = [(path.relative_to(ROOT), module) for path, module in _imports(folder) if any(module == f or module.startswith(f + ".") for f in forbidden)]
     assert not bad, f"{folder} imports {bad}"
+
+
+def test_only_ray_traced_techniques_trace_rays():
+    """A raster technique never calls the truth's ray tracer; a hybrid technique of techniques/ray_traced/ does, by design."""
+    tracing = {path.relative_to(ROOT).parts[2] for path, module in _imports("hybrid/techniques") if module.split(".")[0] == "reference"}
+    assert tracing <= {"ray_traced"}, tracing
 
 
 def test_the_import_walker_sees_relative_and_late_imports():

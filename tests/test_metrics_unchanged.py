@@ -21,7 +21,7 @@ import pytest
 
 from hybrid.names import AO_TRUTH
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
-from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
+from hybrid.scene.builtin import builtin_scene
 from hybrid.techniques import registered
 from hybrid.truth.ambient_occlusion import TruthSampling
 
@@ -50,7 +50,7 @@ def _same(now, before):
     return now == before
 
 
-@pytest.mark.parametrize("scene_name", list(BUILTIN_SCENES))
+@pytest.mark.parametrize("scene_name", list(BASELINE))  # the scenes that existed then
 def test_every_metric_of_every_builtin_scene_is_unchanged(gl_ctx, scene_name):
     scene = builtin_scene(scene_name).with_resolution(96, 72)
     every = tuple(cls.name for cls in registered() if any(cls.supports(light) for light in scene.lights))

@@ -194,7 +194,7 @@ def test_unknown_key_error_names_its_key_path(tmp_path, crate_obj):
         (lambda d: d["mesh"][0].update(translate=[0, float("nan"), 0]), r"mesh\[0\]\.translate"),
         (lambda d: d["mesh"][0].update(file="a.obj"), r"mesh\[0\]: give exactly one of 'file' or 'shape'"),
         (lambda d: d["mesh"][0].update(shape="teapot"), r"mesh\[0\]\.shape"),
-        (lambda d: d["light"][0].update(type="area"), r"light\[0\]\.type"),
+        (lambda d: d["light"][0].update(type="laser"), r"light\[0\]\.type"),
         (lambda d: d["light"][0].update(intensity=float("inf")), r"light\[0\]\.intensity"),
         (lambda d: d["light"][0].update(name="a/b"), r"light\[0\]\.name"),
         (lambda d: d["light"][0].pop("name"), r"light\[0\]\.name"),

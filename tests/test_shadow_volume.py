@@ -5,6 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import point_lit_scenes
 import trimesh
 
 from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
@@ -55,7 +56,7 @@ def metrics(analysis, light):
 
 
 @pytest.mark.gl
-@pytest.mark.parametrize("name", list(BUILTIN_SCENES))
+@pytest.mark.parametrize("name", point_lit_scenes())
 def test_agrees_with_truth_on_every_builtin_scene_except_at_shadow_boundaries(gl_ctx, name):
     scene = small(builtin_scene(name))
     analysis = analyse(scene)

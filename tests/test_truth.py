@@ -2,13 +2,13 @@
 
 import numpy as np
 import pytest
+from conftest import point_lit_scenes
 
-from hybrid.scene.builtin import BUILTIN_SCENES
 
 pytestmark = pytest.mark.gl
 
 
-@pytest.mark.parametrize("scene_name", list(BUILTIN_SCENES))
+@pytest.mark.parametrize("scene_name", point_lit_scenes())
 def test_gbuffer_agrees_with_embree_primary_hits_on_995_permille(run_scene, scene_name):
     analysis = run_scene(scene_name, (200, 150), shadow_map={"size": 256})
     agreement = analysis.document["results"]["gbuffer"]["metrics"]["primary_agreement"]
@@ -33,3 +33,9 @@ def test_spot_truth_is_zero_outside_the_cone(run_scene):
     outside = np.zeros_like(covered)
     outside[covered] = ~light.illuminates(layers["gbuffer.position"][covered].astype(np.float64))
     assert outside.any() and np.all(layers["truth:spot.visibility"][outside] == 0)
+
+
+@pytest.mark.parametrize("scene_name", ["spheres-under-area-light", "long-light-room"])
+def test_gbuffer_agrees_with_embree_on_the_area_light_scenes_too(run_techniques, scene_name):
+    analysis = run_techniques(scene_name, (200, 150), {"pcss": {"size": 512}})
+    assert analysis.document["results"]["gbuffer"]["metrics"]["primary_agreement"] >= 0.995

@@ -128,6 +128,7 @@ SUMMARY_COLUMNS = (  # (metric, heading, format): one row per result, blank wher
     ("bias_error", "bias", "{:.2%}"),
     ("mae", "MAE", "{:.4f}"),
     ("mae_occluded", "MAE occl.", "{:.4f}"),
+    ("mae_penumbra", "MAE pen.", "{:.4f}"),
     ("d_median", "d med", "{:.3f}"),
 )
 
@@ -140,7 +141,8 @@ def _summary(document, out, written):
     title = f"{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}"
     caption = (
         "wrong/edge/bias: misclassified, edge-aliasing, bias-error share of receivers; MAE (occl.): AO error "
-        "over all (occluded) pixels, the truth's noise taken out; d med: median d; ms: wall per frame"
+        "over all (occluded) pixels, the truth's noise taken out; MAE pen.: soft-shadow error in the penumbra; "
+        "d med: median d; ms: wall per frame"
     )
     table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD)
     table.add_column("result", no_wrap=True, min_width=max(len(key) for key in document["results"]))

@@ -72,3 +72,27 @@ class AOShadePass(Pass):
         image[:] = BACKGROUND
         image[coverage] = (frame.scene.albedo * SKY * ao[coverage])[:, None]
         return {self.outputs[0]: image}
+
+
+def request_preview(producer, graph):
+    """Once per producer: its preview, every light it shadows with its visibility, the others unshadowed."""
+
+    def make():
+        shadowed = {r.light for r in graph.results if r.producer == producer and hasattr(r, "light")}
+        visibilities = [names.resource(producer, "visibility", l.name) if l.name in shadowed else None for l in graph.scene.lights]
+        shade = ShadePass(producer, graph.scene, visibilities)
+        graph.request(*shade.outputs)
+        return [shade]
+
+    graph.once(("shade", producer), make)
+
+
+def request_truth_preview(graph):
+    """Once: the truth's preview, every light with its ray-traced visibility."""
+
+    def make():
+        shade = ShadePass(names.TRUTH, graph.scene, [graph.truth_visibility(light) for light in graph.scene.lights])
+        graph.request(*shade.outputs)
+        return [shade]
+
+    graph.once(("shade", names.TRUTH), make)

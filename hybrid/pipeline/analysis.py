@@ -19,11 +19,12 @@ from ..compare import comparison_for, request_truths
 from ..compare.error_classes import DEFAULT_EDGE_WIDTH
 from ..errors import HybridError
 from ..raster.gbuffer import GBufferPass
-from ..results import AMBIENT_OCCLUSION, HARD_SHADOWS
+from ..results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS
 from ..techniques import TECHNIQUES, registered
 from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
 from ..truth.hard_shadow import HardShadowTruthPass
 from ..truth.primary import PrimaryVisibilityPass
+from ..truth.soft_shadow import SoftShadowTruthPass
 from ..truth.receivers import ReceiversPass
 from .frame import Frame
 from .graph import Accounting, PlanError, execute, plan
@@ -116,9 +117,19 @@ class GraphBuilder:
                 self.add(pass_)
 
     def truth_visibility(self, light):
-        """The resource of ``light``'s ray-traced visibility, its pass added on first use."""
+        """The resource of ``light``'s ray-traced visibility, its pass added on first use.
+
+        Binary for a point-like light; for an area light its visible fraction,
+        with error bars and irradiance beside it (``truth:<light>.stderr``, ...),
+        sampled as the AO truth is.
+        """
         if light.name not in self._truths:
-            self.add(HardShadowTruthPass(light), effect=HARD_SHADOWS)
+            if light.kind == "area":
+                sampling = self.settings.ao_truth
+                seed = sampling.seed if sampling.seed >= 0 else self.settings.seed
+                self.add(SoftShadowTruthPass(light, sampling, seed), effect=SOFT_SHADOWS)
+            else:
+                self.add(HardShadowTruthPass(light), effect=HARD_SHADOWS)
             self._truths[light.name] = names.truth_visibility(light.name)
         return self._truths[light.name]
 

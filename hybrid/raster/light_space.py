@@ -25,6 +25,8 @@ from ..scene.transforms import any_up, look_at, normalize, orthographic, perspec
 FIT_MARGIN = 0.01
 # The spot frustum's near plane, as a fraction of the distance to the farthest geometry.
 SPOT_NEAR_FRACTION = 1e-3
+# The widest frustum an area light's map may take (receivers beyond it are not mapped).
+MAX_AREA_FOV = 160.0
 
 
 @dataclass(frozen=True)
@@ -129,12 +131,33 @@ def fit_spot(position, axis, fov, scene_bounds, size):
     return LightFrustum(view, projection, size)
 
 
+def fit_area(light, receivers, scene_bounds, size):
+    """Perspective frustum from an area light's centre, wide enough for every receiver the camera sees.
+
+    It looks along the light's normal (a sphere: toward the receivers'
+    centroid); its full angle is twice the widest receiver's angle from
+    that axis plus the fitting margin, at most ``MAX_AREA_FOV`` degrees.
+    """
+    centre = light.position
+    points = np.asarray(receivers, dtype=np.float64)
+    axis = light.normal if light.shape != "sphere" or not len(points) else normalize(points.mean(axis=0) - centre)
+    if len(points):
+        cosines = normalize(points - centre) @ axis
+        half = np.degrees(np.arccos(np.clip(cosines.min(), -1.0, 1.0)))
+    else:
+        half = 45.0
+    fov = min(2.0 * half * (1.0 + 2.0 * FIT_MARGIN) + 1.0, MAX_AREA_FOV)
+    return fit_spot(centre, axis, fov, scene_bounds, size)
+
+
 def fit_light(light, receivers, scene_bounds, size):
     """The single shadow-map frustum for ``light``: orthographic for directional, perspective for spot."""
     if light.kind == "directional":
         return fit_directional(light.direction, receivers, scene_bounds, size)
     if light.kind == "spot":
         return fit_spot(light.position, light.axis, light.fov, scene_bounds, size)
+    if light.kind == "area":
+        return fit_area(light, receivers, scene_bounds, size)
     raise ValueError(f"no single shadow-map frustum for a {light.kind} light")
 
 

@@ -111,12 +111,56 @@ def _corner_room():
     }
 
 
+# Sphere centres above the plane in spheres-under-area-light: the blocker-receiver distances.
+BLOCKER_HEIGHTS = (0.6, 1.2, 1.8)
+# The light is high above and the spheres close to its axis, so that each shadow sees the
+# disk nearly face-on (14 degrees off axis at most): the penumbrae differ by height alone.
+AREA_LIGHT_HEIGHT = 8.0
+AREA_LIGHT_RADIUS = 1.0
+
+
+def _spheres_under_area_light():
+    """Three equal spheres at three heights under a disk light: penumbrae that widen with the blocker's height."""
+    meshes = [_ground(14.0)]
+    for i, height in enumerate(BLOCKER_HEIGHTS):
+        meshes.append(_sphere(f"ball{i}", 0.3, [(i - 1) * 1.6, height, 0.0], subdivisions=5))
+    return {
+        "name": "spheres-under-area-light",
+        "effects": ["soft_shadows"],
+        "camera": {"eye": [0, 5.0, 4.0], "target": [0, 0.0, 0.0], "fov": 50, "resolution": [480, 360], "near": 0.1, "far": 50},
+        "mesh": meshes,
+        "light": [{"name": "disk", "type": "area", "shape": "disk", "radius": AREA_LIGHT_RADIUS, "position": [0, AREA_LIGHT_HEIGHT, 0], "normal": [0, -1, 0]}],
+    }
+
+
+def _long_light_room():
+    """A room lit by a long, thin ceiling panel: penumbrae wide across the panel, narrow along it."""
+    wall = 0.2
+    meshes = [
+        _box("floor", [8, wall, 8], [0, -wall / 2, 0]),
+        _box("back-wall", [8, 3.5, wall], [0, 1.75, -4 - wall / 2]),
+        _box("left-wall", [wall, 3.5, 8], [-4 - wall / 2, 1.75, 0]),
+        _box("table", [1.6, 0.1, 1.0], [0.0, 0.9, -0.8]),
+        _box("leg", [0.1, 0.9, 0.1], [0.0, 0.45, -0.8]),
+        _box("block", [0.5, 1.2, 0.5], [-1.8, 0.6, 0.6]),
+    ]
+    return {
+        "name": "long-light-room",
+        "effects": ["soft_shadows"],
+        "camera": {"eye": [3.2, 2.6, 5.0], "target": [-0.5, 0.6, -1.0], "fov": 50, "resolution": [480, 360], "near": 0.1, "far": 40},
+        "mesh": meshes,
+        "light": [{"name": "panel", "type": "area", "shape": "rect", "size": [3.0, 0.2], "position": [0, 3.3, -0.5], "normal": [0, -1, 0], "tangent": [1, 0, 0]}],
+    }
+
+
 BUILTIN_SCENES = {
     "pillars": ("ground, boxes and spheres under a directional sun (the default)", _pillars),
     "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
     "spot-room": ("a spot light in a room with a table, a ball and a column", _spot_room),
     "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
     "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
+    "spheres-under-area-light": ("soft shadows: three spheres at three heights under a disk light; penumbrae widen with height", _spheres_under_area_light),
+    "long-light-room": ("soft shadows: a room under a long thin ceiling panel; penumbrae wide across it, narrow along it", _long_light_room),
 }
 
 

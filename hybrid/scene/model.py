@@ -174,6 +174,11 @@ class AreaLight:
     def bitangent(self):
         return np.cross(self.normal, self.tangent)
 
+    @property
+    def geometry(self):
+        """The light as ``reference.AreaLightGeometry`` takes it (keyword arguments)."""
+        return {"shape": self.shape, "centre": self.position, "normal": self.normal, "tangent": self.tangent, "size": self.size, "radiance": self.intensity}
+
 
 @dataclass(frozen=True)
 class Scene:

@@ -45,7 +45,7 @@ from ..technique import option
 
 DEPTH_SHADER = "shadow_depth"
 LOOKUP_SHADER = "shadow_lookup"
-FILTERS = {"none": 0, "pcf": 1, "bilinear": 2, "poisson": 3}
+FILTERS = {"none": 0, "pcf": 1, "bilinear": 2, "poisson": 3, "pcss": 5}  # 4: a user's shader (user_shader.py)
 MAX_SPLITS = 8
 MAX_POISSON_SAMPLES = 64
 # Cleared value of the map: farther than any geometry, so empty texels never shadow.
@@ -53,6 +53,7 @@ EMPTY_DEPTH = 3.0e38
 DEFAULT_BIAS = {
     "directional": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},
     "spot": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},
+    "area": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},  # a perspective map from its centre, as a spot's
 }
 
 
@@ -63,7 +64,7 @@ class ShadowMapOptions:
     slope_bias: float | None = option(None, "depth bias in texels per unit tan(alpha); None: per light type")
     normal_offset: float | None = option(None, "lookup point moved along the normal, in texels; None: per light type")
     max_slope: float = option(10.0, "tan(alpha) is clamped here in the slope bias (grazing light)")
-    filter: str = option("none", "none | pcf (NxN box) | bilinear (hardware 2x2 compare) | poisson (rotated disk)")
+    filter: str = option("none", "none | pcf (NxN box) | bilinear (hardware 2x2 compare) | poisson (rotated disk) | pcss (area lights)")
     filter_width: int = option(3, "PCF box width / Poisson disk diameter, in texels")
     samples: int = option(16, f"Poisson disk taps (1 to {MAX_POISSON_SAMPLES})")
 
@@ -250,6 +251,7 @@ class ShadowLookupPass(Pass):
             "atlas_size": tuple(float(v) for v in maps.atlas_size),
             "max_slope": options.max_slope,
             "seed": seed % 2**32,
+            "light_size": float(getattr(light, "extent", 0.0)),
             **options.biases(light),
         }
         if light.kind == "directional":

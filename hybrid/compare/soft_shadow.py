@@ -1,0 +1,74 @@
+"""The comparison of a soft-shadow result (:class:`hybrid.results.SoftShadow`) with the area light's truth.
+
+The visible fraction a producer writes against the ray-traced one, over the
+light's receivers that the G-buffer check confirms: MAE, RMSE and mean
+error with the truth's noise taken out and 95% intervals
+(:mod:`hybrid.compare.noisy_truth`), over all and per region, *umbra*
+(truth's pilot below ``UMBRA``), *penumbra* and *lit* (above ``LIT``);
+SSIM of the visibility; the per-pixel signed error. One truth per area
+light, owned by the analysis (:meth:`~hybrid.pipeline.analysis.GraphBuilder.truth_visibility`);
+previews shaded like the hard shadows'.
+"""
+
+import numpy as np
+
+from reference import REPLICATES
+
+from .. import names
+from ..pipeline.graph import METRICS, Pass
+from ..results import SOFT_SHADOWS, SoftShadow
+from . import compares, truths_of
+from .ambient_occlusion import masked_ssim
+from .noisy_truth import error_estimates
+from .shading import request_preview, request_truth_preview
+
+UMBRA, LIT = 0.05, 0.95  # regions by the truth's pilot (independent of the estimate's noise)
+
+
+@compares(SoftShadow)
+def compare_soft_shadow(result, graph):
+    graph.request(graph.truth_visibility(graph.scene.light(result.light)))
+    request_truth_preview(graph)
+    comparison = SoftShadowComparisonPass(result)
+    graph.add(comparison)
+    graph.request(result.visibility, *comparison.outputs, names.resource(names.TRUTH, "irradiance", result.light))
+    request_preview(result.producer, graph)
+
+
+@truths_of(SOFT_SHADOWS)
+def soft_shadow_truths(graph):
+    """Every area light's truth and the truth's preview, with no technique to compare."""
+    for light in graph.scene.lights:
+        if light.kind == "area":
+            graph.request(graph.truth_visibility(light), names.resource(names.TRUTH, "irradiance", light.name))
+    request_truth_preview(graph)
+
+
+class SoftShadowComparisonPass(Pass):
+    """A producer's visible fraction against the area light's truth, per region, with intervals."""
+
+    def __init__(self, result):
+        light = result.light
+        self.name = result.resource("compare")
+        self.result = result.key
+        self.description = f"{result.producer}'s visible fraction of '{light}' against the ray-traced one"
+        truth = [names.resource(names.TRUTH, what, light) for what in ("visibility", "stderr", "spread", "selection")]
+        self.inputs = (result.visibility, *truth, names.receivers(light), names.PRIMARY_AGREEMENT)
+        self.outputs = (result.resource("error"),)
+
+    def options(self):
+        return {"umbra_below": UMBRA, "lit_above": LIT}
+
+    def execute(self, frame, inputs):
+        test, truth, stderr, spread, selection, receivers, agree = (inputs[name] for name in self.inputs)
+        domain = receivers & agree
+        variance = spread.astype(np.float64) ** 2
+        regions = {"": domain, "_umbra": domain & (selection < UMBRA), "_penumbra": domain & (selection >= UMBRA) & (selection <= LIT), "_lit": domain & (selection > LIT)}
+        metrics = {}
+        for suffix, mask in regions.items():
+            metrics.update(error_estimates(test, truth, stderr, variance, mask, replicates=REPLICATES, suffix=suffix))
+            metrics[f"fraction{suffix or '_all'}"] = float(mask.sum() / domain.sum()) if domain.any() else 0.0
+        metrics["ssim"] = masked_ssim(truth, test, domain)
+        metrics["excluded_primary_disagreement"] = int((receivers & ~agree).sum())
+        error = np.where(domain, test.astype(np.float64) - truth, 0.0).astype(np.float32)
+        return {self.outputs[0]: error, METRICS: metrics}
