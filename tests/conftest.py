@@ -44,3 +44,16 @@ def point_lit_scenes():
     from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
 
     return [name for name in BUILTIN_SCENES if all(light.kind != "area" for light in builtin_scene(name).lights)]
+
+
+def run_with(name, resolution, techniques, tolerance=0.03):
+    """The results of built-in scene ``name`` with ``techniques`` (options by name), AO truth at ``tolerance``."""
+    from dataclasses import replace
+
+    from hybrid.pipeline.analysis import Settings, analyze, select_techniques
+    from hybrid.scene.builtin import builtin_scene
+    from hybrid.truth.ambient_occlusion import TruthSampling
+
+    scene = replace(builtin_scene(name).with_resolution(*resolution), techniques=tuple(techniques))
+    settings = Settings(ao_truth=TruthSampling(tolerance=tolerance, max_samples=512))
+    return analyze(scene, select_techniques(scene, techniques), settings=settings, repeats=0).document["results"]

@@ -21,6 +21,7 @@ RUNS = {
     "cli_startup.py": ["--repeats", "1"],
     "regress_false_alarms.py": ["--seeds", "2", "--resolution", "32x24"],
     "penumbra_width.py": ["--resolution", "160x120"],
+    "cone_tracing_resolution.py": ["--grids", "16", "24", "--resolution", "64x48"],
     "ao_truth_calibration.py": ["--resolution", "48x48", "--seeds", "1", "--tolerances", "0.05", "--fixed", "32"],
 }
 

@@ -90,4 +90,5 @@ def test_reusable_pass_runs_once_across_runs_that_share_a_cache():
 def test_accounting_says_what_is_cost_what_repeats_and_what_a_sweep_reuses():
     assert {a for a in Accounting if a.is_cost} == {Accounting.RENDER, Accounting.SCENE_RENDER, Accounting.TRUTH}
     assert {a for a in Accounting if a.repeats} == {Accounting.RENDER, Accounting.SCENE_RENDER}
-    assert {a for a in Accounting if a.reusable} == {Accounting.SCENE_RENDER, Accounting.TRUTH, Accounting.SCENE}
+    assert {a for a in Accounting if a.reusable} == {Accounting.SCENE_RENDER, Accounting.SCENE_SETUP, Accounting.TRUTH, Accounting.SCENE}
+    assert {a for a in Accounting if a.is_setup} == {Accounting.SETUP, Accounting.SCENE_SETUP}

@@ -27,6 +27,8 @@ from hybrid.truth.ambient_occlusion import TruthSampling
 
 BASELINE = json.loads((Path(__file__).parent / "data" / "metrics_before_restructure.json").read_text())
 SETTINGS = Settings(ao_truth=TruthSampling(tolerance=0.03, max_samples=256))
+# The techniques there were when the baseline was recorded (later ones have no recorded figures).
+RECORDED = {"shadow_map", "pssm", "lispsm", "shadow_volume", "ssao", "hbao", "gtao"}
 # Metrics added since the recording (the G-buffer check's exclusions: issue 10).
 ADDED = {"excluded_primary_disagreement"}
 # Options renamed since the baseline was recorded (one name per meaning).
@@ -53,7 +55,7 @@ def _same(now, before):
 @pytest.mark.parametrize("scene_name", list(BASELINE))  # the scenes that existed then
 def test_every_metric_of_every_builtin_scene_is_unchanged(gl_ctx, scene_name):
     scene = builtin_scene(scene_name).with_resolution(96, 72)
-    every = tuple(cls.name for cls in registered() if any(cls.supports(light) for light in scene.lights))
+    every = tuple(cls.name for cls in registered() if cls.name in RECORDED and any(cls.supports(light) for light in scene.lights))
     scene = replace(scene, techniques=every)
     results = analyze(scene, select_techniques(scene), settings=SETTINGS, repeats=0).document["results"]
     expected = {key: entry for key, entry in BASELINE[scene_name].items() if not _uses_ao_truth(key)}

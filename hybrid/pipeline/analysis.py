@@ -101,6 +101,8 @@ class GraphBuilder:
 
     def add(self, pass_, effect=None):
         if pass_.name in self.passes:
+            if pass_.shared and self.passes[pass_.name].shared:
+                return  # one scene approximation, read by several techniques
             raise PlanError(f"two passes are both called '{pass_.name}'")
         self.passes[pass_.name] = pass_
         if effect is not None:
@@ -201,7 +203,7 @@ def _results(the_plan, run, techniques):
         timing = run.timings[pass_.name]
         if pass_.accounting.is_cost:
             entry["time_ms"] = _add_cost(entry["time_ms"], timing)
-        elif pass_.accounting is Accounting.SETUP:
+        elif pass_.accounting.is_setup:
             entry["setup_ms"] = entry.get("setup_ms", 0.0) + timing.wall
     for entry in results.values():
         entry["time_ms"] = entry["time_ms"] or {"wall": 0.0, "cpu": 0.0, "gpu": None, "repeats": 0, "source": "no cost"}

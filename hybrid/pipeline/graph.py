@@ -57,6 +57,9 @@ class Accounting(Enum):
                           G-buffer, a z-fill): timed like ``RENDER``, reused
     ``SETUP``             preparation a real renderer does otherwise (a CPU fit
                           over read-back points): timed once, reported apart
+    ``SCENE_SETUP``       building a scene approximation (a distance field, a
+                          voxel pyramid): timed once, reported as setup,
+                          reused by every sweep setting
     ``TRUTH``             ray tracing that depends on the scene only: timed once
                           as the truth's cost, reused by every sweep setting
     ``SCENE``             other scene-only work (G-buffer checks, receivers,
@@ -68,6 +71,7 @@ class Accounting(Enum):
     RENDER = "render"
     SCENE_RENDER = "scene render"
     SETUP = "setup"
+    SCENE_SETUP = "scene setup"
     TRUTH = "truth"
     SCENE = "scene"
     ANALYSIS = "analysis"
@@ -82,7 +86,11 @@ class Accounting(Enum):
 
     @property
     def reusable(self):
-        return self in (Accounting.SCENE_RENDER, Accounting.TRUTH, Accounting.SCENE)
+        return self in (Accounting.SCENE_RENDER, Accounting.SCENE_SETUP, Accounting.TRUTH, Accounting.SCENE)
+
+    @property
+    def is_setup(self):
+        return self in (Accounting.SETUP, Accounting.SCENE_SETUP)
 
 
 class Pass:
@@ -103,6 +111,9 @@ class Pass:
     # and how its time counts (see Accounting).
     result = None
     accounting = Accounting.ANALYSIS
+    # True for a pass that depends on the scene and its own name alone (a scene
+    # approximation several techniques read): passes of one name are one pass.
+    shared = False
 
     def options(self):
         """The options this pass runs with, as plain data (goes into metrics.json)."""

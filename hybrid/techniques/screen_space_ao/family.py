@@ -36,7 +36,7 @@ BLUR_SHADER = "ao_blur"
 NOISE_SIZE = 4  # the noise tile is NOISE_SIZE x NOISE_SIZE pixels
 COMMON_DEFINES = {"NOISE_SIZE": NOISE_SIZE, "MAX_RADIUS_FRACTION": SCREEN_RADIUS_LIMIT}
 # Texture units of the programs' samplers.
-POSITIONS_UNIT, NORMALS_UNIT, NOISE_UNIT, AO_UNIT = 0, 1, 2, 3
+POSITIONS_UNIT, NORMALS_UNIT, NOISE_UNIT, AO_UNIT, EXTRA_UNIT = 0, 1, 2, 3, 4
 
 
 @dataclass(frozen=True)
@@ -115,7 +115,8 @@ class ScreenSpaceAOPass(Pass):
     def defines(self):
         return {}
 
-    def uniforms(self, frame):
+    def uniforms(self, frame, inputs):
+        """Extra uniforms (and textures a subclass binds itself, from unit ``EXTRA_UNIT`` on)."""
         return {}
 
     def execute(self, frame, inputs):
@@ -123,7 +124,7 @@ class ScreenSpaceAOPass(Pass):
         program = load_program(ctx, self.shader, {**COMMON_DEFINES, **self.defines()}, root=self.root)
         noise = frame.gl_object(self, ("noise", self.seed), lambda: _noise_texture(ctx, self.seed, self.technique.name))
         fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _r32f_framebuffer(ctx, camera))
-        _set(program, {**camera_uniforms(camera), "radius": self.config.radius, **self.uniforms(frame)})
+        _set(program, {**camera_uniforms(camera), "radius": self.config.radius, **self.uniforms(frame, inputs)})
         _set(program, {"positions": POSITIONS_UNIT, "normals": NORMALS_UNIT, "noise": NOISE_UNIT})
         textures = inputs[names.TEXTURES]
         textures.position.use(POSITIONS_UNIT)

@@ -76,7 +76,7 @@ class SSAOPass(ScreenSpaceAOPass):
             "RANGE_CHECK": self.config.range_check,
         }
 
-    def uniforms(self, frame):
+    def uniforms(self, frame, inputs):
         return {"kernel": kernel(self.config, self.seed).tobytes()}
 
 

@@ -1,0 +1,52 @@
+#version 330
+// Voxel cone-traced AO (Crassin et al. 2011): CONES cones over the hemisphere
+// of the normal, each marching through the opacity pyramid with a footprint
+// that widens with distance (diameter 2 t tan(aperture)), accumulating
+// opacity front to back (a += (1 - a) * sample) until the AO radius, each
+// sample lifted off the surface by half its footprint. The
+// cone directions are a fixed cosine-distributed set turned per pixel by the
+// noise tile, so AO = 1 - the mean of the cones' opacities estimates the
+// cosine-weighted AO within the radius.
+#include "common.glsl"
+#include "fullscreen.glsl"
+
+#if defined FRAGMENT_SHADER
+#include "ao_common.glsl"
+#include "scene_volume.glsl"
+#ifndef CONES
+#define CONES 6
+#endif
+uniform vec3 cone_directions[CONES];  // tangent space, z along the normal
+uniform float aperture;              // tan of each cone's half angle
+out float ao;
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    if (!covered(pixel)) {
+        ao = 1.0;
+        return;
+    }
+    vec3 p = texelFetch(positions, pixel, 0).xyz;
+    vec3 n = texelFetch(normals, pixel, 0).xyz;
+    vec3 helper = abs(n.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    float turn = 2.0 * PI * pixel_noise(pixel).x;
+    vec3 t0 = normalize(cross(helper, n));
+    vec3 b0 = cross(n, t0);
+    vec3 t = cos(turn) * t0 + sin(turn) * b0;
+    vec3 b = cross(n, t);
+    float hidden = 0.0;
+    for (int c = 0; c < CONES; ++c) {
+        vec3 d = normalize(t * cone_directions[c].x + b * cone_directions[c].y + n * cone_directions[c].z);
+        float alpha = 0.0;
+        float along = cell_size;  // start a cell out: a surface is not its own occluder
+        while (along < radius && alpha < 0.99) {
+            float diameter = max(2.0 * along * aperture, cell_size);
+            // lifted off the surface by half the footprint: a wide sample must not see the surface it starts on
+            alpha += (1.0 - alpha) * cone_opacity(p + n * (cell_size + 0.5 * diameter) + d * along, diameter);
+            along += 0.5 * diameter;
+        }
+        hidden += alpha;
+    }
+    ao = 1.0 - hidden / float(CONES);
+}
+#endif
