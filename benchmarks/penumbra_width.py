@@ -1,7 +1,7 @@
 """Penumbra width against blocker height: truth, PCSS and fixed-kernel PCF, beside the similar-triangles estimate.
 
 On ``spheres-under-area-light`` (three spheres at heights 0.6, 1.2, 1.8
-under a disk light of radius 0.5 at height 4) the 10%-90% width of each
+under a disk light of radius 1 at height 8) the 10%-90% width of each
 sphere's soft shadow is measured (:func:`hybrid.compare.penumbra.penumbra_width`)
 for the ray-traced truth, ``pcss`` and ``pcf_soft``, and printed with the
 similar-triangles width 2 R h / (H - h) and their ratio: a width that follows

@@ -50,12 +50,13 @@ def test_fractions_are_of_receiver_pixels_and_add_up():
     assert np.isclose(m["mae"], 3 / 300)
 
 
-def test_non_receivers_are_never_counted():
+def test_non_receivers_are_never_counted_and_none_at_all_is_no_perfect_score():
     truth, receivers = half_shadow()
     receivers[:] = False
     classes = ec.classify(1 - truth, truth, receivers)
     assert np.all(classes == ec.NOT_RECEIVER)
-    assert ec.class_fractions(classes, 1 - truth, truth, receivers)["misclassified"] == 0
+    fractions = ec.class_fractions(classes, 1 - truth, truth, receivers)
+    assert fractions["receivers"] == 0 and fractions["misclassified"] == ec.NO_RECEIVERS  # not 0.0: nothing was measured
 
 
 def test_without_a_boundary_every_error_is_bias():

@@ -18,7 +18,7 @@ def _gbuffer(scene):
     return run_pass(GBufferPass(), Frame(scene), {})
 
 
-@pytest.mark.parametrize("scene_name", ["sphere-over-plane", "spot-room"])
+@pytest.mark.parametrize("scene_name", ["sphere-over-plane", "spot-room", "long-light-room"])
 def test_the_exported_scene_rebuilds_the_g_buffer_bit_for_bit(gl_ctx, tmp_path, scene_name):
     scene = builtin_scene(scene_name).with_resolution(80, 60)
     original = _gbuffer(scene)

@@ -68,7 +68,7 @@ def test_grazing_or_back_light_gives_infinite_masked_d_never_nan(gl_ctx, directi
     if direction[1] < 0:  # grazing: the top face is most of the image, a receiver, and masked
         assert metrics["d_masked"] > 0.5
     else:  # from below: no visible face looks at the light, so there is no receiver at all
-        assert metrics["receivers"] == 0 and metrics["misclassified"] == 0
+        assert metrics["receivers"] == 0 and metrics["misclassified"] == "no receivers"  # not a perfect 0.0
 
 
 def test_analytic_d_factors_multiply_and_mask_grazing_points():

@@ -16,9 +16,31 @@ __all__ = ["app", "main"]
 
 
 def main():
-    """Entry point: run the app, turning a HybridError into one line and exit status 2."""
+    """Entry point: every expected problem ends with one line on stderr.
+
+    A HybridError (bad input, no GL) and every usage error the option parser
+    finds (an unknown option, a value out of range, a missing argument) exit
+    with status 2; Ctrl-C exits with 130; a command's own status (recommend's
+    1) passes through. Only bugs show a traceback.
+    """
+    import typer
+
     try:
-        app()
+        code = app(standalone_mode=False)
     except HybridError as err:
-        print(f"hybrid: error: {err}", file=sys.stderr)
-        sys.exit(2)
+        _fail(err, 2)
+    except (KeyboardInterrupt, typer.Abort):
+        _fail("interrupted", 130)
+    except typer.TyperException as err:  # the option parser's errors (click's, as typer carries them)
+        if type(err).__name__ == "NoArgsIsHelpError":  # bare `hybrid`: the help, as usage
+            print(err.format_message())
+            sys.exit(2)
+        context = getattr(err, "ctx", None)
+        hint = f" (see '{context.command_path} --help')" if context is not None else ""
+        _fail(err.format_message() + hint, getattr(err, "exit_code", 2))
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+def _fail(message, status):
+    print(f"hybrid: error: {message}", file=sys.stderr)
+    sys.exit(status)

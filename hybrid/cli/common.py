@@ -15,6 +15,19 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+
+def _version(value: bool):
+    if value:
+        from .. import __version__
+
+        print(f"hybrid {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True, help="Print hybrid's version and exit.")] = False):
+    """Measure real-time shadow and ambient-occlusion techniques against ray-traced (Embree) truth, pixel by pixel."""
+
 SceneArg = Annotated[
     str,
     typer.Argument(help="A built-in scene name (see 'hybrid scenes') or a .toml scene file."),

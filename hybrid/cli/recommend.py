@@ -30,6 +30,10 @@ def recommend(
     from ..report.recommend import recommend as choose
     from ..scene.source import load_scene
 
+    import math
+
+    if not math.isfinite(max_error):
+        raise HybridError(f"--max-error {max_error}: give a finite number")
     loaded = load_scene(scene, resolution)
     out = out or Path("reports") / loaded.name
     settings = analysis_settings(loaded, edge_width=DEFAULT_EDGE_WIDTH, seed=seed, truth=truth)

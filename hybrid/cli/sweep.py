@@ -55,6 +55,8 @@ def sweep(
         raise HybridError(f"--param {err}") from None
     loaded = load_scene(scene, resolution)
     out = out or Path("reports") / loaded.name
+    if out.exists() and not out.is_dir():
+        raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
     size = [loaded.camera.width, loaded.camera.height]
     settings = analysis_settings(loaded, edge_width=DEFAULT_EDGE_WIDTH, seed=seed, truth=truth)
     store = SweepStore(out, sweep_identity(loaded, scene, size, settings))
@@ -67,6 +69,10 @@ def sweep(
             run_sweep(store, pending, run, client=client, on_done=progress)
     records = store.records()
     metrics = list(metric or DEFAULT_SWEEP_METRICS)
+    measured = {name for record in records for name in record["metrics"]}
+    unknown = [m for m in metric or [] if m not in measured]
+    if unknown:
+        raise HybridError(f"--metric {unknown[0]}: no configuration measured it (measured: {', '.join(sorted(measured))}); the records are kept")
     write_front_files(out, records, metrics)
     renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
     title = f"({loaded.name}, {size[0]}x{size[1]})"

@@ -69,9 +69,19 @@ def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH):
     return classes
 
 
+NO_RECEIVERS = "no receivers"
+
+
 def class_fractions(classes, raster, truth, receivers):
-    """Summary metrics as fractions of receiver pixels, plus MAE and RMSE of the visibility."""
-    count = max(int(receivers.sum()), 1)
+    """Summary metrics as fractions of receiver pixels, plus MAE and RMSE of the visibility.
+
+    With no receiver at all (a light below the ground, an empty view) every
+    fraction is ``"no receivers"``: 0.0 would read as a perfect technique.
+    """
+    count = int(receivers.sum())
+    if count == 0:
+        keys = ("false_shadow", "false_light", "edge_aliasing", "bias_error", "misclassified", "mae", "rmse")
+        return {"receivers": 0, **{key: NO_RECEIVERS for key in keys}}
 
     def share(*members):
         return float(np.isin(classes, members).sum()) / count

@@ -63,11 +63,13 @@ def camera_document(scene):
 
 def _light(light):
     entry = {"name": light.name, "type": light.kind, "intensity": light.intensity}
-    for key in ("direction", "position", "target"):
+    for key in ("direction", "position", "target", "normal", "tangent"):
         if hasattr(light, key):
             entry[key] = list(map(float, getattr(light, key)))
     if hasattr(light, "fov"):
         entry["fov_degrees"] = light.fov
+    if light.kind == "area":
+        entry.update(shape=light.shape, size=list(light.size))
     return entry
 
 
@@ -131,9 +133,12 @@ def scene_toml(scene):
     ]
     for light in scene.lights:
         lines += ["", "[[light]]", f'name = "{light.name}"', f'type = "{light.kind}"', f"intensity = {light.intensity!r}"]
-        for key in ("direction", "position", "target"):
+        for key in ("direction", "position", "target", "normal", "tangent"):
             if hasattr(light, key):
                 lines.append(f"{key} = {vector(getattr(light, key))}")
         if hasattr(light, "fov"):
             lines.append(f"fov = {light.fov!r}")
+        if light.kind == "area":
+            lines.append(f'shape = "{light.shape}"')
+            lines.append(f"size = {vector(light.size)}" if light.shape == "rect" else f"radius = {light.size[0]!r}")
     return "\n".join(lines) + "\n"

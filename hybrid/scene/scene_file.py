@@ -146,7 +146,8 @@ class TruthSpec(_Strict):
 
 
 class SceneSpec(_Strict):
-    name: str = "scene"
+    # A scene's name names its report folder (reports/NAME): no path separators, no "..".
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$")] = "scene"
     techniques: tuple[str, ...] = ()
     effects: tuple[Literal[EFFECTS], ...] | None = None
     ambient: float | None = Field(None, ge=0.0)

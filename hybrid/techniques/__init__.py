@@ -5,6 +5,7 @@ folder) plus its shader and tests; see docs/adding-a-technique.md.
 """
 
 import importlib
+import math
 import pkgutil
 from dataclasses import fields
 
@@ -81,6 +82,9 @@ def typed_value(raw, f, text):
             raise ValueError(f"{text}: '{raw}' is not true or false")
         return words[raw.lower()]
     try:
-        return kind(raw)
+        value = kind(raw)
     except ValueError:
         raise ValueError(f"{text}: '{raw}' is not a valid {kind.__name__}") from None
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{text}: '{raw}' is not a finite number")
+    return value

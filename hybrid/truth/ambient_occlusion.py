@@ -6,6 +6,7 @@ until each pixel's standard error is at most a tolerance. The sampling is
 set once for the whole analysis (``--truth``, a scene's ``[truth]`` table).
 """
 
+import math
 from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
@@ -64,6 +65,8 @@ def parse_sampling(settings, *, base=None):
             values[key] = kind(raw.strip())
         except ValueError:
             raise ValueError(f"{text}: '{raw.strip()}' is not a valid {kind.__name__}") from None
+        if kind is float and not math.isfinite(values[key]):
+            raise ValueError(f"{text}: '{raw.strip()}' is not a finite number")
     return replace(TruthSampling(), **values)
 
 
