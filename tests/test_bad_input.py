@@ -60,17 +60,120 @@ CASES = {
     "compare bad definition": ["compare", "pillars", "--ao", "x.npy", "--ao-definition", "cos"],
     "user shader without header": ["analyze", "box.toml", "-t", "plain.glsl"],
     "scene name escaping": ["analyze", "escape.toml"],
+    # scene files
+    "scene not toml": ["analyze", "broken.toml"],
+    "scene unknown key": ["analyze", "colour.toml"],
+    "scene no mesh": ["analyze", "nomesh.toml"],
+    "scene no light": ["analyze", "nolight.toml"],
+    "scene missing mesh file": ["analyze", "missingmesh.toml"],
+    "scene nan vertex": ["analyze", "nanmesh.toml"],
+    "scene light type": ["analyze", "lasertype.toml"],
+    "scene zero direction": ["analyze", "zerodir.toml"],
+    "scene duplicate light names": ["analyze", "twosuns.toml"],
+    "scene camera target at eye": ["analyze", "eyetarget.toml"],
+    "scene far before near": ["analyze", "farnear.toml"],
+    "scene fov 180": ["analyze", "fov.toml"],
+    "scene inf translate": ["analyze", "inftranslate.toml"],
+    "scene area light zero size": ["analyze", "zeroarea.toml"],
+    "scene area light without normal": ["analyze", "nonormal.toml"],
+    "scene effects unknown": ["analyze", "effects.toml"],
+    "scene truth tolerance zero": ["analyze", "truthzero.toml"],
+    "scene not utf8": ["analyze", "latin1.toml"],
+    "scene is a folder": ["analyze", "folder.toml"],
+    "scene camera inside a box": ["analyze", "inside.toml"],
+    "scene resolution huge": ["analyze", "box.toml", "--resolution", "100000x100000"],
+    # sweep files
+    "sweep file missing": ["sweep", "box.toml", "--file", "nosweep.toml"],
+    "sweep file not toml": ["sweep", "box.toml", "--file", "broken.toml"],
+    "sweep file unknown key": ["sweep", "box.toml", "--file", "sweepkey.toml"],
+    "sweep value not a list": ["sweep", "box.toml", "--file", "sweepcolour.toml"],
+    "sweep param not a table": ["sweep", "box.toml", "--file", "sweepscalar.toml"],
+    "sweep empty value list": ["sweep", "box.toml", "--file", "sweepempty.toml"],
+    "sweep resolution wrong": ["sweep", "box.toml", "--file", "sweepres.toml"],
+    "sweep truth not a table": ["sweep", "box.toml", "--file", "sweeptruth.toml"],
+    "sweep file is a folder": ["sweep", "box.toml", "--file", "folder.toml"],
+    "sweep file not utf8": ["sweep", "box.toml", "--file", "latin1.toml"],
+    "sweep param unknown technique": ["sweep", "box.toml", "--param", "raytrace.size=64"],
+    "sweep param unknown option": ["sweep", "box.toml", "--param", "shadow_map.colour=1"],
+    "sweep param no values": ["sweep", "box.toml", "--param", "shadow_map.size"],
+    "sweep workers negative": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--workers", "-1"],
+    "sweep truth nan": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--truth", "tolerance=nan"],
+    # other commands
+    "plan unknown technique": ["plan", "pillars", "-t", "raytrace"],
+    "plan bad setting": ["plan", "pillars", "--set", "pssm.splits=many"],
+    "plan setting for a technique not run": ["plan", "pillars", "-t", "shadow_map", "--set", "pssm.splits=2"],
+    "recommend without a sweep": ["recommend", "box.toml"],
+    "recommend unknown scene": ["recommend", "nowhere"],
+    "export unknown scene": ["export", "nowhere"],
+    "export bad resolution": ["export", "pillars", "--resolution", "x"],
+    "compare bad name": ["compare", "box.toml", "--visibility", "sun=x.npy", "--name", "a b"],
+    "compare wrong size": ["compare", "box.toml", "--visibility", "sun=x.npy"],
+    "compare not npy": ["compare", "box.toml", "--visibility", "sun=plain.glsl"],
+    "compare bad channel": ["compare", "box.toml", "--visibility", "sun=rgb.npy:7"],
+    "compare texels without map": ["compare", "box.toml", "--visibility", "sun=fit.npy", "--texels", "sun=texels.npy"],
+    "compare nan buffer": ["compare", "box.toml", "--visibility", "sun=nan.npy"],
+    "regress missing file": ["regress", "nobaseline.toml"],
+    "regress not toml": ["regress", "broken.toml"],
+    "analyze pssm splits 0": ["analyze", "box.toml", "-t", "pssm", "--set", "pssm.splits=0"],
+    "analyze pssm scheme": ["analyze", "box.toml", "-t", "pssm", "--set", "pssm.scheme=cubic"],
+    "analyze filter unknown": ["analyze", "box.toml", "-t", "shadow_map", "--set", "shadow_map.filter=gauss"],
+    "analyze poisson samples 0": ["analyze", "box.toml", "-t", "shadow_map", "--set", "shadow_map.samples=0"],
+    "analyze ssao samples 100": ["analyze", "box.toml", "-t", "ssao", "--set", "ssao.samples=100"],
+    "analyze volume mode": ["analyze", "box.toml", "-t", "shadow_volume", "--set", "shadow_volume.mode=sideways"],
+    "analyze rt rays 0": ["analyze", "spheres-under-area-light", "-t", "rt_soft", "--set", "rt_soft.rays=0"],
+    "analyze df grid 2": ["analyze", "box.toml", "-t", "df_shadow", "--set", "df_shadow.grid=2"],
+    "analyze boolean word": ["analyze", "box.toml", "-t", "ssao", "--set", "ssao.blur=maybe"],
+    "analyze truth min above max": ["analyze", "box.toml", "--truth", "min_samples=512", "--truth", "max_samples=64"],
+    "analyze truth sequence": ["analyze", "box.toml", "--truth", "sequence=halton"],
+    "analyze edge width negative": ["analyze", "box.toml", "--edge-width", "-1"],
 }
+
+SCENE_VARIANTS = {
+    "broken.toml": "name = [\n",
+    "colour.toml": GOOD_SCENE + "colour = 1\n",
+    "nomesh.toml": GOOD_SCENE.split("[[mesh]]")[0] + GOOD_SCENE.split('shape = "box"')[1],
+    "nolight.toml": GOOD_SCENE.split("[[light]]")[0],
+    "missingmesh.toml": GOOD_SCENE.replace('shape = "box"', 'file = "nowhere.obj"'),
+    "nanmesh.toml": GOOD_SCENE.replace('shape = "box"', 'file = "nan.obj"'),
+    "lasertype.toml": GOOD_SCENE.replace('type = "directional"', 'type = "laser"'),
+    "zerodir.toml": GOOD_SCENE.replace("direction = [0, -1, 0]", "direction = [0, 0, 0]"),
+    "twosuns.toml": GOOD_SCENE + '[[light]]\nname = "sun"\ntype = "directional"\ndirection = [0, -1, 1]\n',
+    "eyetarget.toml": GOOD_SCENE.replace("target = [0, 0, 0]", "target = [0, 2, 5]"),
+    "farnear.toml": GOOD_SCENE.replace("resolution = [32, 24]", "resolution = [32, 24]\nnear = 10\nfar = 1"),
+    "fov.toml": GOOD_SCENE.replace("resolution = [32, 24]", "resolution = [32, 24]\nfov = 180"),
+    "inftranslate.toml": GOOD_SCENE.replace('shape = "box"', 'shape = "box"\ntranslate = [inf, 0, 0]'),
+    "zeroarea.toml": GOOD_SCENE.replace('type = "directional"\ndirection = [0, -1, 0]', 'type = "area"\nshape = "rect"\nsize = [0, 1]\nposition = [0, 3, 0]\nnormal = [0, -1, 0]'),
+    "nonormal.toml": GOOD_SCENE.replace('type = "directional"\ndirection = [0, -1, 0]', 'type = "area"\nshape = "disk"\nradius = 0.5\nposition = [0, 3, 0]'),
+    "effects.toml": GOOD_SCENE.replace('name = "box"', 'name = "box"\neffects = ["caustics"]'),
+    "truthzero.toml": GOOD_SCENE + "[truth]\ntolerance = 0\n",
+    "inside.toml": GOOD_SCENE.replace("eye = [0, 2, 5]", "eye = [0, 0, 0.1]"),
+    "sweepcolour.toml": '[param]\n"shadow_map.size" = [64]\ncolour = 1\n',
+    "sweepkey.toml": 'colour = 1\n[param]\n"shadow_map.size" = [64]\n',
+    "sweepscalar.toml": "param = 3\n",
+    "sweepempty.toml": '[param]\n"shadow_map.size" = []\n',
+    "sweepres.toml": 'resolution = [64]\n[param]\n"shadow_map.size" = [64]\n',
+    "sweeptruth.toml": 'truth = 0.02\n[param]\n"shadow_map.size" = [64]\n',
+}
+
 
 
 def _folder(tmp_path):
     (tmp_path / "box.toml").write_text(GOOD_SCENE)
+    for name, text in SCENE_VARIANTS.items():
+        (tmp_path / name).write_text(text)
+    (tmp_path / "latin1.toml").write_bytes(GOOD_SCENE.replace("box", "b\xf6x").encode("latin-1"))
+    (tmp_path / "folder.toml").mkdir()
+    (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
     (tmp_path / "escape.toml").write_text(GOOD_SCENE.replace('name = "box"', 'name = "../../x"'))
     (tmp_path / "a-file").write_text("not a folder")
     (tmp_path / "plain.glsl").write_text("float f() { return 1.0; }\n")
     import numpy as np
 
     np.save(tmp_path / "x.npy", np.ones((4, 4)))
+    np.save(tmp_path / "fit.npy", np.ones((24, 32)))
+    np.save(tmp_path / "rgb.npy", np.ones((24, 32, 3)))
+    np.save(tmp_path / "texels.npy", np.ones((24, 32, 2)))
+    np.save(tmp_path / "nan.npy", np.full((24, 32), np.nan))
     return tmp_path
 
 

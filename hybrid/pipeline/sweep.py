@@ -55,17 +55,36 @@ def parse_params(params):
 def load_sweep_file(path):
     """A TOML sweep file: ``[param]`` with ``"technique.option" = [values]``; optional ``scene``, ``resolution``, ``[truth]``."""
     path = Path(path)
+    if not path.is_file():
+        raise HybridError(f"{path}: no such sweep file" + (" (it is a folder)" if path.is_dir() else ""))
     try:
         data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise HybridError(f"{path}: no such sweep file") from None
     except tomllib.TOMLDecodeError as err:
         raise HybridError(f"{path}: not valid TOML: {err}") from None
+    except UnicodeDecodeError:
+        raise HybridError(f"{path}: not UTF-8 text (TOML files are UTF-8)") from None
     unknown = set(data) - {"param", "scene", "resolution", "truth"}
     if unknown:
         raise HybridError(f"{path}: unknown key '{sorted(unknown)[0]}' (known: param, scene, resolution, truth)")
+    _check_types(path, data)
     params = [f"{key}={','.join(str(v) for v in values)}" for key, values in data.get("param", {}).items()]
     return data, params
+
+
+def _check_types(path, data):
+    """Each key of a sweep file of its own type, named in one line where it is not."""
+    if not isinstance(data.get("param", {}), dict):
+        raise HybridError(f"{path}: param: must be a table of \"technique.option\" = [values]")
+    for key, values in data.get("param", {}).items():
+        if not isinstance(values, list) or not values or not all(isinstance(v, (int, float, str, bool)) for v in values):
+            raise HybridError(f"{path}: param.\"{key}\": must be a non-empty list of values, e.g. [256, 512]")
+    if not isinstance(data.get("truth", {}), dict):
+        raise HybridError(f"{path}: truth: must be a table, e.g. [truth] tolerance = 0.02")
+    if "scene" in data and not isinstance(data["scene"], str):
+        raise HybridError(f"{path}: scene: must be a built-in scene's name or a scene file")
+    resolution = data.get("resolution", [1, 1])
+    if not (isinstance(resolution, list) and len(resolution) == 2 and all(isinstance(v, int) and v > 0 for v in resolution)):
+        raise HybridError(f"{path}: resolution: must be [width, height], two positive integers")
 
 
 def configurations(grid):
