@@ -89,10 +89,12 @@ def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, 
     """Check limits, analyse ``loaded`` with ``producers``, ``check(analysis)`` if given, write the report, summarise.
 
     Shared by ``analyze`` and ``compare``: the report is written only when
-    the analysis (and the check) succeeded, so a refused run leaves no report.
+    the analysis (and the check) succeeded, as one set that replaces the
+    folder's previous report whole (:mod:`hybrid.report.report_set`).
     """
     from ..pipeline.analysis import analyze as run_analysis
     from ..raster.gl import create_context
+    from ..report.report_set import hold, publish
     from ..report.write import write_report
     from ..scene.preflight import check_gl_limits, preflight
 
@@ -102,10 +104,6 @@ def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, 
     if out.exists() and not out.is_dir():
         raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
     check_gl_limits(loaded, map_sizes, create_context())
-    with _Progress(quiet) as progress:
-        analysis = run_analysis(loaded, producers, settings=settings, repeats=repeats, on_step=progress)
-    if check is not None:
-        check(analysis)
     options = {
         "edge_width": settings.edge_width,
         "seed": settings.seed,
@@ -113,10 +111,15 @@ def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, 
         "truth": asdict(settings.ao_truth),
         **{name: producer.options_dict() for name, producer in producers.items()},
     }
-    try:
-        written = write_report(analysis, out, source=source, options=options)
-    except OSError as err:
-        raise HybridError(f"--out {out}: cannot write the report: {err.strerror or err}") from None
+    with hold(out):
+        with _Progress(quiet) as progress:
+            analysis = run_analysis(loaded, producers, settings=settings, repeats=repeats, on_step=progress)
+        if check is not None:
+            check(analysis)
+        try:
+            written = publish(out, lambda folder: write_report(analysis, folder, source=source, options=options))
+        except OSError as err:
+            raise HybridError(f"--out {out}: cannot write the report: {err.strerror or err}") from None
     if not quiet:
         _summary(analysis.document, out, written)
     return analysis

@@ -1,0 +1,86 @@
+"""A report folder is a set: it holds one run's complete report or the previous one, never a mix.
+
+:func:`hold` takes an advisory lock beside the folder for the whole run (a
+second run into it is refused with one line; the kernel drops the lock when a
+process ends, however it ends) and repairs what a killed run may have left:
+a staged folder is removed, a swapped-out report whose new one never landed
+is put back. :func:`publish` writes a report into a fresh staged folder,
+carries over what belongs to the folder but not to a run (a sweep's records
+and charts, hard-linked), records the report's files in ``manifest.json``,
+and swaps the staged folder in: two renames, with the repair above covering
+a kill between them.
+"""
+
+import json
+import os
+import secrets
+import shutil
+from contextlib import contextmanager
+from pathlib import Path
+
+from ..errors import HybridError
+from .atomic import atomic_write_text
+
+MANIFEST = "manifest.json"
+# What a sweep leaves in a report folder: kept when an analysis replaces the report.
+SWEEP_PRODUCTS = ("sweep", "pareto.csv", "pareto.json", "pareto_*.png", "pareto_*.svg")
+
+
+def _sibling(out, kind, token="*"):
+    return out.parent / f".{out.name}.{kind}-{token}"
+
+
+@contextmanager
+def hold(out):
+    """Hold the report folder ``out`` for one run (see the module docstring)."""
+    import fcntl
+
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out.parent / f".{out.name}.lock", "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise HybridError(f"--out {out}: another hybrid run is writing this report; wait for it or give another --out") from None
+        _repair(out)
+        yield out
+
+
+def _repair(out):
+    for staged in out.parent.glob(_sibling(out, "new").name):
+        shutil.rmtree(staged, ignore_errors=True)
+    old = sorted(out.parent.glob(_sibling(out, "old").name))
+    if old and not out.exists():
+        old[-1].rename(out)  # killed between the two renames: the previous report comes back
+        old = old[:-1]
+    for stale in old:
+        shutil.rmtree(stale, ignore_errors=True)
+
+
+def publish(out, write):
+    """``write(staged_folder)`` the report (returns its files), then swap it in for ``out``; the files, in ``out``."""
+    out = Path(out)
+    token = secrets.token_hex(4)
+    staged = _sibling(out, "new", token)
+    staged.mkdir()
+    written = [Path(path).name for path in write(staged)]
+    atomic_write_text(staged / MANIFEST, json.dumps({"files": sorted(written)}, indent=2) + "\n")
+    if out.exists():
+        _carry_over(out, staged)
+        old = _sibling(out, "old", token)
+        out.rename(old)
+        staged.rename(out)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        staged.rename(out)
+    return [out / name for name in written]
+
+
+def _carry_over(out, staged):
+    for pattern in SWEEP_PRODUCTS:
+        for path in out.glob(pattern):
+            target = staged / path.name
+            if path.is_dir():
+                shutil.copytree(path, target, copy_function=os.link)
+            elif not target.exists():
+                os.link(path, target)

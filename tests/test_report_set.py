@@ -1,0 +1,82 @@
+"""A report folder holds one run's complete report or the previous one: never a mix, never stale files."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from hybrid.report.exr import read_exr
+from hybrid.report.report_set import hold
+
+HYBRID = Path(sys.executable).with_name("hybrid")
+TINY = ["--resolution", "64x48", "-q"]
+
+
+def _analyze(out, *args, wait=True):
+    command = [str(HYBRID), "analyze", "sphere-over-plane", *TINY, "--out", str(out), *args]
+    return subprocess.run(command, capture_output=True, text=True, timeout=300) if wait else subprocess.Popen(command, stderr=subprocess.DEVNULL)
+
+
+def _consistent(out):
+    """The folder's manifest lists files that all exist, and report.exr and metrics.json come from one run."""
+    files = json.loads((out / "manifest.json").read_text())["files"]
+    assert all((out / name).is_file() for name in files), files
+    seed = json.loads((out / "metrics.json").read_text())["seed"]
+    _, metadata = read_exr(out / "report.exr")
+    assert json.loads(metadata["options"])["seed"] == seed
+    return seed
+
+
+@pytest.mark.gl
+def test_a_rerun_with_fewer_techniques_leaves_no_file_of_the_earlier_run(tmp_path):
+    out = tmp_path / "r"
+    assert _analyze(out, "-t", "shadow_map", "-t", "pssm").returncode == 0
+    assert (out / "pssm.png").is_file()
+    assert _analyze(out, "-t", "shadow_map").returncode == 0
+    assert not (out / "pssm.png").exists() and (out / "shadow_map.png").is_file()
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_a_run_killed_at_any_moment_leaves_the_previous_complete_report_or_the_new_one(tmp_path):
+    out = tmp_path / "r"
+    assert _analyze(out, "-t", "shadow_map", "--seed", "0").returncode == 0
+    seen = set()
+    for delay in (0.2, 0.5, 0.8, 1.1, 1.4, 1.7, 2.0, 2.5, 3.0):
+        process = _analyze(out, "-t", "shadow_map", "--seed", str(int(delay * 10)), wait=False)
+        time.sleep(delay)
+        os.kill(process.pid, signal.SIGKILL)
+        process.wait()
+        if out.exists():
+            seen.add(_consistent(out))
+        else:  # killed between the two renames: the next run puts the previous report back
+            assert list(tmp_path.glob(".r.old-*"))
+    assert _analyze(out, "-t", "shadow_map", "--seed", "0").returncode == 0  # repairs, then replaces whole
+    _consistent(out)
+    assert not list(tmp_path.glob(".r.new-*")) and not list(tmp_path.glob(".r.old-*"))
+
+
+@pytest.mark.gl
+def test_the_same_seed_gives_the_same_metrics_apart_from_timing(tmp_path):
+    def metrics(out):
+        assert _analyze(out, "-t", "shadow_map", "-t", "ssao", "--truth", "max_samples=64").returncode == 0
+        document = json.loads((out / "metrics.json").read_text())
+        for result in document["results"].values():
+            result.pop("time_ms")
+            result["metrics"].pop("rays_per_s", None)
+        return document
+
+    assert metrics(tmp_path / "a") == metrics(tmp_path / "b")
+
+
+def test_a_second_run_into_a_folder_a_live_run_holds_is_refused(tmp_path):
+    out = tmp_path / "r"
+    with hold(out):
+        done = _analyze(out, "-t", "shadow_map")
+    assert done.returncode == 2 and "another hybrid run is writing this report" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
