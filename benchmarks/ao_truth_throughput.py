@@ -2,8 +2,8 @@
 
 The rays are those of ``reference.ambient_occlusion`` for every G-buffer
 point of the built-in scene ``corner-room``: ``--samples`` per point, over
-the hemisphere of the point's normal, each an occlusion query of length r
-(``--falloff none``) or of a random length (``linear``, ``quadratic``).
+the hemisphere of the point's normal, each a distance query up to r (the
+truth's one query serves every falloff and weighting).
 Three ways of tracing them are timed side by side, interleaved (so machine
 noise hits all of them), after one warm-up each:
 
@@ -11,7 +11,7 @@ noise hits all of them), after one warm-up each:
   the full truth: the Waechter & Binder offset, the shifted point set, the
   directions and lengths built per chunk, the threaded Embree queries and
   the per-point counts and standard errors;
-- ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
+- ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='DISTANCE')`` call on
   the same rays prepared up front (``reference.ambient_occlusion_rays``):
   Embree alone, on one thread;
 - ``raw run, threaded (baseline)``: the prepared rays in chunks on a
@@ -38,7 +38,6 @@ from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
 from hybrid.pipeline.graph import run_pass
 from hybrid.scene.source import parse_resolution
 from reference import REPLICATES, TraceScene, ambient_occlusion, ambient_occlusion_rays
-from reference.ambient_occlusion import FALLOFFS
 
 from throughput_table import RAW_THREADED, print_throughput_table, time_side_by_side  # benchmarks/, beside this script
 
@@ -52,7 +51,6 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--resolution", type=parse_resolution, default=(512, 384), help="WxH of the G-buffer (default 512x384)")
     parser.add_argument("--samples", type=int, default=64, help="rays per point (default 64)")
-    parser.add_argument("--falloff", choices=FALLOFFS, default="none", help="falloff of the definition (default none)")
     parser.add_argument("--repeats", type=int, default=5, help="timed runs of each method; the median is reported (default 5)")
     parser.add_argument("--threads", type=int, default=None, help="worker threads (default os.cpu_count())")
     args = parser.parse_args(argv)
@@ -64,7 +62,7 @@ def main(argv=None):
     gbuf = run_pass(GBufferPass(), Frame(scene), {})
     points, normals = gbuf[POSITION][gbuf[COVERAGE]], gbuf[NORMAL][gbuf[COVERAGE]]
     seed = 0
-    origins, directions, tfar = ambient_occlusion_rays(trace, points, normals, radius=RADIUS, samples=args.samples, falloff=args.falloff, seed=seed)
+    origins, directions, tfar = ambient_occlusion_rays(trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed)
     n_rays = len(origins)
     embree = trace._scene
 
@@ -73,29 +71,32 @@ def main(argv=None):
     def raw_threaded():
         bounds = np.linspace(0, n_rays, 4 * trace.threads + 1).astype(int)
         slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-        return np.concatenate(list(pool.map(lambda s: embree.run(origins[s], directions[s], dists=tfar[s], query="OCCLUDED"), slices)))
+        return np.concatenate(list(pool.map(lambda s: embree.run(origins[s], directions[s], dists=tfar[s], query="DISTANCE"), slices)))
 
     methods = {
         "truth (ambient_occlusion)": lambda: ambient_occlusion(
-            trace, points, normals, radius=RADIUS, samples=args.samples, falloff=args.falloff, seed=seed
+            trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed
         ),
-        "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=tfar, query="OCCLUDED"),
+        "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=tfar, query="DISTANCE"),
         RAW_THREADED: raw_threaded,
     }
     results, times, cpu = time_side_by_side(methods, args.repeats)
 
-    open_rays = (results["raw run (1 call, 1 thread)"] != 0).reshape(len(points), REPLICATES, -1)
-    raw_ao = (open_rays.sum(axis=2) / open_rays.shape[2]).mean(axis=1)
-    same = np.array_equal(results["truth (ambient_occlusion)"].ao, raw_ao)
+    # The truth's estimator on the raw hits: a hit within r occludes by the uniform weight 1 / (1/2 + cos theta).
+    hit = results["raw run (1 call, 1 thread)"] < RADIUS
+    cos_theta = np.einsum("ij,ij->i", directions, np.repeat(normals / np.linalg.norm(normals, axis=1, keepdims=True), args.samples, axis=0))
+    occlusion = (hit / (0.5 + cos_theta)).reshape(len(points), REPLICATES, -1)
+    raw_ao = (1.0 - occlusion.mean(axis=2)).mean(axis=1)
+    same = np.allclose(results["truth (ambient_occlusion)"].ao, raw_ao, atol=1e-5)
     same = same and np.array_equal(results[RAW_THREADED], results["raw run (1 call, 1 thread)"])
 
     print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {len(points)} points x {args.samples} "
-          f"AO rays (uniform, falloff {args.falloff}, r = {RADIUS:g}) = {n_rays} rays")
+          f"AO rays (uniform, no falloff, r = {RADIUS:g}) = {n_rays} rays")
     print(f"os.cpu_count() = {os.cpu_count()}, threads used = {trace.threads}, repeats = {args.repeats} (median)")
     base = print_throughput_table(times, cpu, n_rays, trace.threads)
     truth_ms = statistics.median(times["truth (ambient_occlusion)"])
     print(f"ratio truth / raw run threaded on {trace.threads} threads = {base / truth_ms:.2f} (goal >= 0.9)")
-    print(f"AO identical (truth == raw run): {'yes' if same else 'NO'} (mean AO {raw_ao.mean():.4f})")
+    print(f"AO the same (truth == the estimator on raw hits, to 1e-5): {'yes' if same else 'NO'} (mean AO {raw_ao.mean():.4f})")
     return 0 if same else 1
 
 

@@ -22,7 +22,7 @@ replicates
     Randomised QMC with independent replicates: the error bars both share.
 """
 
-from .ambient_occlusion import REPLICATES, AOEstimate, adaptive_ambient_occlusion, ambient_occlusion, ambient_occlusion_rays
+from .ambient_occlusion import REPLICATES, AOEstimate, adaptive_ambient_occlusion, ambient_occlusion, ambient_occlusion_rays, ambient_occlusion_set
 from .area_light import AreaLightEstimate, AreaLightGeometry, adaptive_area_light_visibility, area_light_visibility
 from .embree_scene import TraceScene, embree_rays
 from .primary import primary_hits
@@ -39,6 +39,7 @@ __all__ = [
     "TraceScene",
     "adaptive_ambient_occlusion",
     "ambient_occlusion_rays",
+    "ambient_occlusion_set",
     "ambient_occlusion",
     "directional_visibility",
     "embree_rays",

@@ -20,16 +20,21 @@ is the step ``w = [t < r]`` of the classic definition; ``linear``
 (``1 - t/r``) and ``quadratic`` (``1 - (t/r)^2``, the attenuation of HBAO:
 Bavoil, Sainz & Dimitrov 2008) fade distant occluders out.
 
-Estimator
----------
-Each sample is a direction drawn from the weighting's density (so the
-weight cancels) and a ray *length* ``s`` drawn so that ``P(s > t) = w(t)``:
-``s = r`` for ``none``, ``s = r u`` for ``linear``, ``s = r sqrt(u)`` for
-``quadratic``. One Embree occlusion query on ``[0, s]`` then is a Bernoulli
-variable with mean ``1 - AO`` for every definition, so the estimate is the
-fraction of unoccluded rays. (It is also what an SSAO kernel of points at
-distances ``s`` estimates, up to its screen-space approximations; see Loos
-& Sloan 2010 for the volumetric view.)
+Estimator: one trace for every definition
+------------------------------------------
+Each sample is a direction whose cos(theta) = z has the density 1/2 + z
+(the even mix of the uniform density 1 and the cosine density 2z, sampled
+by inverting its CDF, so a point set stays stratified) and uniform
+azimuth. One Embree distance query finds its first hit t up to the largest
+radius in use, and a sample occludes, under each definition, by
+
+    o = q(z) / (1/2 + z) * w(t),    q = 1 (uniform) or 2z (cosine),
+
+with the falloff evaluated at the hit, ``w(t) = [t < r]``, ``1 - t/r`` or
+``1 - (t/r)^2`` (0 beyond r and for a miss). AO = 1 - mean(o) is unbiased
+for every definition at once (the weights are the two densities' ratios,
+both within [0, 2]), so the AO of every definition an analysis compares with
+comes from one set of rays (:func:`ambient_occlusion_set`).
 
 Error bars: randomised QMC with independent replicates
 ------------------------------------------------------
@@ -117,6 +122,7 @@ __all__ = [
     "adaptive_ambient_occlusion",
     "ambient_occlusion",
     "ambient_occlusion_rays",
+    "ambient_occlusion_set",
 ]
 
 WEIGHTINGS = ("uniform", "cosine")
@@ -126,8 +132,8 @@ SEQUENCES = ("sobol", "stratified")
 #: Rays traced per work item: large enough that numpy's per-call overhead
 #: is small, small enough that a chunk's arrays stay in cache.
 RAYS_PER_CHUNK = 65536
-#: Dimensions of a sample: direction (u1), azimuth (u2), ray length (u3).
-SAMPLE_DIMENSIONS = 3
+#: Dimensions of a sample's shift: direction (u1), azimuth (u2).
+SAMPLE_DIMENSIONS = 2
 
 
 @dataclass(frozen=True)
@@ -195,7 +201,7 @@ def ambient_occlusion(
     normals : (N, 3) float
         Normals on the side the hemisphere lies (any length but zero).
     radius : float
-        Maximum ray length ``r`` (``inf`` allowed only without falloff).
+        AO radius ``r`` (``inf`` allowed only without falloff).
     samples : int
         Rays per point, a multiple of ``REPLICATES``; ``REPLICATES`` times a
         power of two keeps each replicate a Sobol' net.
@@ -210,17 +216,8 @@ def ambient_occlusion(
         Also trace the adaptive mode's pilot, for ``AOEstimate.selection``.
     """
     check_count("samples", samples)
-    if samples % REPLICATES:
-        raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
-    estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
-    sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, estimate_seed)
-    per_replicate = np.full(sampler.n_points, samples // REPLICATES, dtype=np.int64)
-    estimate = sampler.estimate(per_replicate, threads)
-    if not selection:
-        return estimate
-    pilot = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, pilot_seed)
-    fractions = pilot.replicates(np.full(pilot.n_points, PILOT_SAMPLES // REPLICATES, dtype=np.int64), threads)
-    return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=fractions.mean(axis=1))
+    definition = (weighting, falloff, radius)
+    return ambient_occlusion_set(scene, points, normals, [definition], samples=samples, sequence=sequence, seed=seed, threads=threads, selection=selection)[0]
 
 
 def adaptive_ambient_occlusion(
@@ -247,23 +244,80 @@ def adaptive_ambient_occlusion(
     :func:`ambient_occlusion`; where a point is given ``max_samples`` the
     estimate is the fixed-count one of the same seed.
     """
-    for name, value in (("min_samples", min_samples), ("max_samples", max_samples)):
-        check_count(name, value)
-    if min_samples > max_samples:
-        raise ValueError(f"min_samples ({min_samples}) must not exceed max_samples ({max_samples})")
-    if max_samples < REPLICATES:
-        raise ValueError(f"max_samples must be at least {REPLICATES} (one ray per replicate), got {max_samples}")
-    if not tolerance > 0.0:
-        raise ValueError(f"tolerance must be positive, got {tolerance!r}")
+    definition = (weighting, falloff, radius)
+    return ambient_occlusion_set(
+        scene, points, normals, [definition], tolerance=tolerance, max_samples=max_samples, min_samples=min_samples, sequence=sequence, seed=seed, threads=threads
+    )[0]
+
+
+def ambient_occlusion_set(
+    scene: TraceScene,
+    points,
+    normals,
+    definitions,
+    *,
+    samples: int = 0,
+    tolerance: float | None = None,
+    max_samples: int = 2048,
+    min_samples: int = PILOT_SAMPLES,
+    sequence: str = "sobol",
+    seed: int = 0,
+    threads: int | None = None,
+    selection: bool = False,
+) -> list[AOEstimate]:
+    """AO under every ``(weighting, falloff, radius)`` of ``definitions`` from one set of rays: an estimate each.
+
+    The rays leave uniformly over the hemisphere and find their first hit up
+    to the largest radius (one Embree distance query each); every
+    definition's occlusion follows from the hit distance and the direction
+    (module docstring). ``samples`` > 0 traces that many rays per point;
+    otherwise the counts are adaptive: the pilot's estimate of the rays each
+    definition needs for a standard error of ``tolerance``, the most of them.
+    The pilot's own AO is each estimate's ``selection`` (always in the
+    adaptive mode, on request with ``selection=True`` otherwise).
+    """
+    definitions = [_checked(*definition) for definition in definitions]
+    adaptive = not samples
+    if adaptive:
+        for name, value in (("min_samples", min_samples), ("max_samples", max_samples)):
+            check_count(name, value)
+        if min_samples > max_samples:
+            raise ValueError(f"min_samples ({min_samples}) must not exceed max_samples ({max_samples})")
+        if max_samples < REPLICATES:
+            raise ValueError(f"max_samples must be at least {REPLICATES} (one ray per replicate), got {max_samples}")
+        if tolerance is None or not tolerance > 0.0:
+            raise ValueError(f"tolerance must be positive, got {tolerance!r}")
+    else:
+        check_count("samples", samples)
+        if samples % REPLICATES:
+            raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
-    pilot = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, pilot_seed)
-    pilot_per_replicate = PILOT_SAMPLES // REPLICATES
-    fractions = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
-    wanted = rays_needed(fractions, pilot_per_replicate, tolerance)
-    per_replicate = per_replicate_counts(wanted, min_samples, max_samples)
-    sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, estimate_seed)
-    estimate = sampler.estimate(per_replicate, threads)
-    return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=fractions.mean(axis=1))
+    sampler = _Sampler(scene, points, normals, definitions, sequence, estimate_seed)
+    pilot_fractions = None
+    if adaptive or selection:
+        pilot = _Sampler(scene, points, normals, definitions, sequence, pilot_seed)
+        pilot_per_replicate = PILOT_SAMPLES // REPLICATES
+        pilot_fractions = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
+    if adaptive:
+        wanted = np.max([rays_needed(f, pilot_per_replicate, tolerance) for f in pilot_fractions], axis=0)
+        per_replicate = per_replicate_counts(wanted, min_samples, max_samples)
+    else:
+        per_replicate = np.full(sampler.n_points, samples // REPLICATES, dtype=np.int64)
+    estimates = [_estimate(fractions, per_replicate) for fractions in sampler.replicates(per_replicate, threads)]
+    if pilot_fractions is None:
+        return estimates
+    return [replace(e, pilot=PILOT_SAMPLES * sampler.n_points, selection=f.mean(axis=1)) for e, f in zip(estimates, pilot_fractions)]
+
+
+def _checked(weighting, falloff, radius):
+    check_choice("weighting", weighting, WEIGHTINGS)
+    check_choice("falloff", falloff, FALLOFFS)
+    radius = float(radius)
+    if not radius > 0.0:
+        raise ValueError(f"radius must be positive, got {radius!r}")
+    if falloff != "none" and not math.isfinite(radius):
+        raise ValueError(f"falloff {falloff!r} needs a finite radius")
+    return weighting, falloff, radius
 
 
 def ambient_occlusion_rays(
@@ -273,26 +327,23 @@ def ambient_occlusion_rays(
     *,
     radius: float = math.inf,
     samples: int = 64,
-    weighting: str = "uniform",
-    falloff: str = "none",
     sequence: str = "sobol",
     seed: int = 0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The rays :func:`ambient_occlusion` traces, as Embree takes them: float32 origins, directions, tfar.
+    """The rays :func:`ambient_occlusion` traces, as Embree takes them: float32 origins, directions, tfar (the radius).
 
     Point-major, replicate next, sample last: ray ``(i * REPLICATES + j) * m + k``
-    is sample k of replicate j of point i (``m = samples / REPLICATES``), so
-    the unoccluded rays reshaped to (N, REPLICATES, m) give the estimate. For
-    benchmarks that time Embree alone on the very same rays.
+    is sample k of replicate j of point i (``m = samples / REPLICATES``). For
+    benchmarks that time Embree alone on the very same rays (a DISTANCE query each).
     """
     if samples % REPLICATES:
         raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
-    sampler = _Sampler(scene, points, normals, radius, weighting, falloff, sequence, np.random.SeedSequence(seed).spawn(2)[0])
+    sampler = _Sampler(scene, points, normals, [_checked("uniform", "none", radius)], sequence, np.random.SeedSequence(seed).spawn(2)[0])
     rows, base = np.arange(sampler.n_points * REPLICATES), sampler._base(samples // REPLICATES)
-    directions = np.ascontiguousarray(sampler._directions(rows, base).reshape(-1, 3))
-    lengths = np.ascontiguousarray(sampler._lengths(rows, base).reshape(-1))
+    directions = np.ascontiguousarray(sampler._directions(rows, base)[0].reshape(-1, 3))
+    tfar = np.full(len(directions), np.float32(radius), dtype=np.float32)
     origins = np.repeat(sampler.origins, samples, axis=0)
-    return origins, directions, lengths
+    return origins, directions, tfar
 
 
 # -- counts and estimates --------------------------------------------------------
@@ -311,110 +362,108 @@ class _Sampler:
     """The rays of one estimate: offset origins, and per point ``REPLICATES`` independently shifted copies of one point set.
 
     A (point, replicate) pair is a *row*, ``row = point * REPLICATES + replicate``:
-    each row has its own toroidal shift of the shared point set (u1 and u3
-    added, the azimuth u2 applied by rotating the row's frame, so cos and
-    sin are taken once per sample, not once per ray).
+    each row has its own toroidal shift of the shared point set (u1 added,
+    the azimuth u2 applied by turning the base angle, so cos and sin are
+    taken once per sample and row, not once per ray). Directions mix the
+    uniform and cosine densities evenly; each ray finds its first hit up to the
+    largest radius of the ``definitions``, and every definition's occlusion
+    follows from it.
     """
 
-    def __init__(self, scene, points, normals, radius, weighting, falloff, sequence, seed):
-        check_choice("weighting", weighting, WEIGHTINGS)
-        check_choice("falloff", falloff, FALLOFFS)
+    def __init__(self, scene, points, normals, definitions, sequence, seed):
         check_choice("sequence", sequence, SEQUENCES)
-        radius = float(radius)
-        if not radius > 0.0:
-            raise ValueError(f"radius must be positive, got {radius!r}")
-        if falloff != "none" and not math.isfinite(radius):
-            raise ValueError(f"falloff {falloff!r} needs a finite radius")
         p, n = surface(points, normals)
         self.sequence_seed, shift_seed = seed.spawn(2)
         shifts = np.random.default_rng(shift_seed).random((SAMPLE_DIMENSIONS, len(p) * REPLICATES), dtype=np.float32)
-        self.scene, self.weighting, self.falloff, self.radius, self.sequence = scene, weighting, falloff, radius, sequence
+        self.scene, self.definitions, self.sequence = scene, definitions, sequence
+        self.reach = np.float32(max(radius for _, _, radius in definitions))
         self.n_points = len(p)
         self.origins = offset_ray_origin(p, n, n) if len(p) else np.zeros((0, 3), np.float32)
         tangent, bitangent = _rotated_frame(n, np.zeros(len(n)))
         self.tangent, self.bitangent, self.normal32 = (v.astype(np.float32) for v in (tangent, bitangent, n))
         turn = np.float32(2.0 * np.pi) * shifts[1]
         self.turn_cos, self.turn_sin = np.cos(turn), np.sin(turn)
-        self.shift_u, self.shift_length = shifts[0], shifts[2]
+        self.shift_u = shifts[0]
         self._bases = {}
 
-    def estimate(self, per_replicate: np.ndarray, threads: int | None) -> AOEstimate:
-        """The estimate with ``per_replicate[i]`` rays in each replicate of point i."""
-        return _estimate(self.replicates(per_replicate, threads), per_replicate)
-
-    def replicates(self, per_replicate: np.ndarray, threads: int | None) -> np.ndarray:
-        """(N, REPLICATES) float64: each replicate's unoccluded fraction."""
-        unoccluded = np.zeros(self.n_points * REPLICATES, dtype=np.int64)
+    def replicates(self, per_replicate: np.ndarray, threads: int | None) -> list:
+        """Per definition, (N, REPLICATES) float64: each replicate's estimate of AO (1 - its mean occlusion)."""
+        occlusion = np.zeros((len(self.definitions), self.n_points * REPLICATES))
         for count in np.unique(per_replicate):
             points = np.flatnonzero(per_replicate == count)
             rows = (points[:, None] * REPLICATES + np.arange(REPLICATES)).reshape(-1)
-            unoccluded[rows] = self.trace(rows, int(count), threads)
-        return unoccluded.reshape(self.n_points, REPLICATES) / per_replicate[:, None]
+            occlusion[:, rows] = self.trace(rows, int(count), threads)
+        return [1.0 - o.reshape(self.n_points, REPLICATES) / per_replicate[:, None] for o in occlusion]
 
     def trace(self, rows: np.ndarray, count: int, threads: int | None) -> np.ndarray:
-        """Unoccluded rays among the first ``count`` samples of each row, (len(rows),) int64."""
+        """Summed occlusion of the first ``count`` samples of each row, per definition: (D, len(rows))."""
         per_chunk = max(1, RAYS_PER_CHUNK // count)
         chunks = [rows[i : i + per_chunk] for i in range(0, len(rows), per_chunk)]
         base = self._base(count)
-
-        def work(chunk):
-            return self._trace_chunk(chunk, base)
-
-        parts = self.scene.map(work, chunks, threads=threads)
-        return np.concatenate(parts) if parts else np.zeros(0, np.int64)
+        parts = self.scene.map(lambda chunk: self._trace_chunk(chunk, base), chunks, threads=threads)
+        return np.concatenate(parts, axis=1) if parts else np.zeros((len(self.definitions), 0))
 
     def _base(self, count):
-        """The shared point set of ``count`` samples: u1, cos and sin of 2 pi u2, u3 (float32 each)."""
+        """The shared point set of ``count`` samples: u1, cos and sin of 2 pi u2 (float32 each)."""
         if count not in self._bases:
-            base = point_set(self.sequence, count, self.sequence_seed)
+            base = point_set(self.sequence, count, self.sequence_seed, dimensions=2)
             angle = 2.0 * np.pi * base[:, 1]
-            self._bases[count] = tuple(a.astype(np.float32) for a in (base[:, 0], np.cos(angle), np.sin(angle), base[:, 2]))
+            self._bases[count] = tuple(a.astype(np.float32) for a in (base[:, 0], np.cos(angle), np.sin(angle)))
         return self._bases[count]
 
     def _trace_chunk(self, rows: np.ndarray, base) -> np.ndarray:
-        directions = self._directions(rows, base)
-        lengths = self._lengths(rows, base)
-        count = lengths.shape[1]
+        directions, cos_theta = self._directions(rows, base)
+        count = cos_theta.shape[1]
         origins = np.repeat(self.origins[rows // REPLICATES], count, axis=0)
+        tfar = np.full(len(origins), self.reach, dtype=np.float32)
         # Valid by construction (finite float32, unit directions), so the
-        # rays go to Embree without TraceScene.occluded's per-ray checks.
-        hit = self.scene.occluded_prepared(origins, directions.reshape(-1, 3), lengths.reshape(-1))
-        return count - hit.reshape(len(rows), count).sum(axis=1, dtype=np.int64)
+        # rays go to Embree without TraceScene's per-ray checks.
+        t = self.scene.distance_prepared(origins, directions.reshape(-1, 3), tfar).reshape(len(rows), count)
+        return np.stack([(_weight(weighting, cos_theta) * _falloff(falloff, radius, t)).sum(axis=1) for weighting, falloff, radius in self.definitions])
 
-    def _directions(self, rows, base) -> np.ndarray:
-        """(P, S, 3) float32 unit directions in the weighting's density around each row's normal.
+    def _directions(self, rows, base):
+        """(P, S, 3) float32 unit directions over each row's hemisphere (cos(theta) of density 1/2 + z), and cos(theta) (P, S).
 
         Elementwise over (P, S) arrays, one component at a time: no batched
         product of tiny matrices (slow in numpy), and the same arithmetic for
         a row whatever the chunk, so the result is bit-reproducible.
         """
-        base_u, base_cos, base_sin, _ = base
+        base_u, base_cos, base_sin = base
         u = wrap(base_u[None, :] + self.shift_u[rows][:, None])
-        if self.weighting == "uniform":  # cos(theta) uniform in [0, 1]
-            z, rho = u, np.sqrt(np.maximum(np.float32(1.0) - u * u, np.float32(0.0)))
-        else:  # Malley: a uniform disc point lifted to the hemisphere
-            z, rho = np.sqrt(np.float32(1.0) - u), np.sqrt(u)
+        # cos(theta) with density 1/2 + z, the even mix of the uniform (1) and cosine (2z)
+        # densities: the inverse of its CDF (z + z^2) / 2, so the point set stays stratified.
+        z = np.sqrt(np.float32(0.25) + np.float32(2.0) * u) - np.float32(0.5)
+        rho = np.sqrt(np.maximum(np.float32(1.0) - z * z, np.float32(0.0)))
         # The row's azimuth shift turns the base angle: cos(a + b), sin(a + b).
         c, s = self.turn_cos[rows][:, None], self.turn_sin[rows][:, None]
         x = rho * (base_cos[None, :] * c - base_sin[None, :] * s)
         y = rho * (base_sin[None, :] * c + base_cos[None, :] * s)
         point = rows // REPLICATES
-        out = np.empty((*u.shape, 3), dtype=np.float32)
+        out = np.empty((*z.shape, 3), dtype=np.float32)
         for axis in range(3):
             t, b, n = (frame[point, axis][:, None] for frame in (self.tangent, self.bitangent, self.normal32))
             out[..., axis] = x * t + y * b + z * n
-        return out
+        return out, z
 
-    def _lengths(self, rows, base) -> np.ndarray:
-        """(P, S) float32 ray lengths s with P(s > t) = falloff weight w(t)."""
-        base_length = base[3]
-        shape = (len(rows), len(base_length))
-        if self.falloff == "none":
-            return np.full(shape, self.radius, dtype=np.float32)
-        u = wrap(base_length[None, :] + self.shift_length[rows][:, None])
-        if self.falloff == "quadratic":
-            u = np.sqrt(u)
-        return np.ascontiguousarray(np.float32(self.radius) * u)
+
+def _weight(weighting, cos_theta):
+    """A direction's weight under the weighting, for directions of the mixed density (1/2 + z): 1 / (1/2 + z), or 2z / (1/2 + z).
+
+    Both stay within [0, 2], so neither weighting's estimate pays for the
+    other's directions with unbounded weights.
+    """
+    z = cos_theta.astype(np.float64)
+    return (1.0 if weighting == "uniform" else 2.0 * z) / (0.5 + z)
+
+
+def _falloff(falloff, radius, t):
+    """How much a first hit at distance ``t`` occludes within ``radius`` (0 beyond it, and for a miss)."""
+    t = t.astype(np.float64)
+    inside = t < radius
+    if falloff == "none":
+        return inside.astype(np.float64)
+    q = t / radius
+    return np.where(inside, 1.0 - q if falloff == "linear" else 1.0 - q * q, 0.0)
 
 
 def _rotated_frame(normals: np.ndarray, turns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -247,6 +247,12 @@ class TraceScene:
             return np.zeros(0, bool)
         return self._scene.run(o, d, dists=t, query="OCCLUDED") == 0
 
+    def distance_prepared(self, o, d, t) -> np.ndarray:
+        """One Embree DISTANCE call, on this thread, of prepared rays: the first hit's distance, or ``t`` on a miss (float32)."""
+        if len(o) == 0:
+            return np.zeros(0, np.float32)
+        return self._scene.run(o, d, dists=t, query="DISTANCE")
+
     # -- internals -------------------------------------------------------------
 
     def _occluded_map(self, rays: Callable[[slice], tuple], n: int, threads: int | None) -> np.ndarray:

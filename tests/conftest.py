@@ -57,3 +57,10 @@ def run_with(name, resolution, techniques, tolerance=0.03):
     scene = replace(builtin_scene(name).with_resolution(*resolution), techniques=tuple(techniques))
     settings = Settings(ao_truth=TruthSampling(tolerance=tolerance, max_samples=512))
     return analyze(scene, select_techniques(scene, techniques), settings=settings, repeats=0).document["results"]
+
+
+def traced_ao_definitions(graph):
+    """The AO definitions (their truth subjects) the analysis's one AO truth pass traces."""
+    from hybrid.truth.ambient_occlusion import AOTruthPass
+
+    return {d.truth for p in graph.passes.values() if isinstance(p, AOTruthPass) for d in p.definitions}

@@ -3,6 +3,7 @@
 from dataclasses import replace
 
 import numpy as np
+from conftest import traced_ao_definitions
 import pytest
 import trimesh
 
@@ -38,7 +39,7 @@ def test_techniques_of_one_grid_share_one_volume_whose_build_is_setup():
     volumes = [name for name in graph.passes if name.startswith("volume.")]
     assert volumes == ["volume.r96.grid"]
     assert graph.passes[volumes[0]].accounting.is_setup and graph.passes[volumes[0]].accounting.reusable
-    assert "truth.ao.cosine" in graph.passes  # df_ao and voxel_ao declare the cosine AO
+    assert "truth.ao.cosine" in traced_ao_definitions(graph)  # df_ao and voxel_ao declare the cosine AO
 
 
 @pytest.fixture(scope="module")

@@ -3,6 +3,7 @@
 from dataclasses import replace
 
 import numpy as np
+from conftest import traced_ao_definitions
 
 from hybrid import names
 from hybrid.pipeline.analysis import analyze, build_graph
@@ -59,5 +60,5 @@ def test_an_ao_producer_is_compared_with_the_truth_of_the_definition_it_declares
     coverage = names.COVERAGE
     white = Producer([CopyPass("white", coverage, "white.ao", lambda c: np.ones(c.shape, np.float32))], [AmbientOcclusion("white", Definition("cosine"))])
     graph = build_graph(_scene(), {"white": white})
-    assert "truth.ao.cosine" in graph.passes and "truth.ao" in graph.passes  # its own definition and the classic one
+    assert traced_ao_definitions(graph) == {"truth.ao.cosine", "truth.ao"}  # its own definition and the classic one
     assert "white.compare" in graph.passes and "white.error" in graph.requested

@@ -111,11 +111,12 @@ def test_report_layers_are_named_as_in_the_design_finite_and_at_the_resolution(c
 
 
 @pytest.mark.gl
-def test_truth_of_a_definition_is_traced_once_for_the_techniques_sharing_it(corner_room):
-    results = corner_room.document["results"]
+def test_every_definition_is_traced_once_from_one_set_of_rays(corner_room):
+    results, layers = corner_room.document["results"], corner_room.layers
+    assert results[CLASSIC_TRUTH]["metrics"]["rays"] > 0
     for name in (CLASSIC_TRUTH, "truth.ao.uniform-quadratic", "truth.ao.cosine"):
-        assert results[name]["metrics"]["rays"] > 0, name
-    assert "truth.ao.uniform-linear" not in results
+        assert f"{name}.stderr_rms" in results[CLASSIC_TRUTH]["metrics"] and f"{name}.ao" in layers, name
+    assert "truth.ao.uniform-linear.ao" not in layers
 
 
 @pytest.mark.gl
@@ -158,8 +159,9 @@ def test_ao_techniques_need_no_light_and_share_truth_passes():
     scene = replace(builtin_scene("corner-room"), lights=())
     assert all(TECHNIQUES[name].supports(None) for name in AO_TECHNIQUES)
     graph = build_graph(scene, {n: TECHNIQUES[n]() for n in AO_TECHNIQUES}, Settings())
-    truth_passes = [p.name for p in graph.passes.values() if isinstance(p, AOTruthPass)]
-    assert sorted(truth_passes) == [CLASSIC_TRUTH, "truth.ao.cosine", "truth.ao.uniform-quadratic"]
+    truth_passes = [p for p in graph.passes.values() if isinstance(p, AOTruthPass)]
+    assert len(truth_passes) == 1  # one trace for every definition
+    assert sorted(d.truth for d in truth_passes[0].definitions) == [CLASSIC_TRUTH, "truth.ao.cosine", "truth.ao.uniform-quadratic"]
     assert "ssao.ao" in graph.requested and "truth.ao.stderr" in graph.requested
 
 

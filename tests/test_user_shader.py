@@ -4,6 +4,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from conftest import traced_ao_definitions
 import pytest
 
 from hybrid.errors import HybridError
@@ -33,7 +34,7 @@ def test_a_user_ao_is_compared_with_the_truth_of_the_definition_it_declares():
     name = resolve([str(CONE)])[0]
     scene = replace(builtin_scene("corner-room").with_resolution(32, 24), techniques=(name,))
     graph = build_graph(scene, select_techniques(scene))
-    assert "truth.ao.cosine" in graph.passes and f"{name}.compare" in graph.passes
+    assert "truth.ao.cosine" in traced_ao_definitions(graph) and f"{name}.compare" in graph.passes
 
 
 def test_a_compile_error_names_the_users_file_and_line(run_techniques, tmp_path):

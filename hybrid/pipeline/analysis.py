@@ -108,6 +108,12 @@ class GraphBuilder:
         if effect is not None:
             self.effects[pass_.name] = effect
 
+    def close(self):
+        """Add the AO truth pass, now that every definition it traces is known (its name names them)."""
+        truth = self._truths.get("ao")
+        if truth is not None and truth.name not in self.passes:
+            self.add(truth, effect=AMBIENT_OCCLUSION)
+
     def request(self, *resources):
         self.requested += [name for name in resources if name not in self.requested]
 
@@ -136,13 +142,15 @@ class GraphBuilder:
         return self._truths[light.name]
 
     def ao_truth(self, definition):
-        """The resources (ao, stderr, spread, samples) of the AO truth of ``definition``, its pass added on first use."""
-        if definition not in self._truths:
+        """The resources (ao, stderr, spread, samples, selection) of the AO truth of ``definition``.
+
+        Every definition is traced by the one AO truth pass, from one set of
+        rays; it is added on the first definition asked for.
+        """
+        if "ao" not in self._truths:
             sampling = self.settings.ao_truth
-            truth = AOTruthPass(definition, sampling, sampling.seed if sampling.seed >= 0 else self.settings.seed)
-            self.add(truth, effect=AMBIENT_OCCLUSION)
-            self._truths[definition] = truth.outputs
-        return self._truths[definition]
+            self._truths["ao"] = AOTruthPass(sampling, sampling.seed if sampling.seed >= 0 else self.settings.seed)
+        return self._truths["ao"].add(definition)
 
 
 def build_graph(scene, techniques, settings=Settings()):
@@ -164,6 +172,7 @@ def build_graph(scene, techniques, settings=Settings()):
             request_truths(effect, graph)
             for name in set(graph.passes) - before:
                 graph.effects.setdefault(name, effect)
+    graph.close()
     return graph
 
 

@@ -1,9 +1,11 @@
 """Ray-traced ambient occlusion at the G-buffer's own points (:mod:`reference.ambient_occlusion`).
 
-One :class:`AOTruthPass` per AO definition (weighting, falloff, radius) the
-analysis compares with, sampled as :class:`TruthSampling` says: adaptively,
-until each pixel's standard error is at most a tolerance. The sampling is
-set once for the whole analysis (``--truth``, a scene's ``[truth]`` table).
+One :class:`AOTruthPass` traces every AO definition (weighting, falloff,
+radius) the analysis compares with from one set of rays, sampled as
+:class:`TruthSampling` says: by default adaptively, each pixel's count
+chosen by a pilot for a standard error of about the tolerance under every
+definition. The sampling is set once for the whole analysis (``--truth``, a
+scene's ``[truth]`` table).
 """
 
 import math
@@ -11,7 +13,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
-from reference import REPLICATES, adaptive_ambient_occlusion, ambient_occlusion
+from reference import REPLICATES, ambient_occlusion_set
 
 from .. import names
 from ..pipeline.graph import METRICS, Accounting, Pass
@@ -71,42 +73,66 @@ def parse_sampling(settings, *, base=None):
 
 
 class AOTruthPass(Pass):
-    """Ray-traced AO of one definition at every covered G-buffer point, with its standard error."""
+    """Ray-traced AO of every definition the analysis compares with, from one set of rays, with standard errors.
+
+    The analysis adds each definition as a comparison asks for it
+    (:meth:`add`); the pass traces once for all of them
+    (:func:`reference.ambient_occlusion_set`) and writes each definition's
+    layers under its own subject (``truth.ao.cosine.ao``, ...). Its name
+    names the set, so a sweep reuses it only for the same definitions.
+    """
 
     WHAT = ("ao", "stderr", "spread", "samples", "selection")
     accounting = Accounting.TRUTH  # depends on the scene and seed only: a sweep traces it once
+    inputs = (names.POSITION, names.NORMAL, names.COVERAGE)
 
-    def __init__(self, definition, sampling, seed):
-        self.definition, self.sampling, self.seed = definition, sampling, seed
-        self.name = self.result = definition.truth
-        d = definition
+    def __init__(self, sampling, seed):
+        self.definitions, self.sampling, self.seed = [], sampling, seed
+        self.result = names.AO_TRUTH
+
+    def add(self, definition):
+        """Trace ``definition`` too; its resources (ao, stderr, spread, samples, selection)."""
+        if definition not in self.definitions:
+            self.definitions.append(definition)
+        return tuple(names.resource(definition.truth, what) for what in self.WHAT)
+
+    @property
+    def name(self):
+        return f"{names.AO_TRUTH}.trace[" + ",".join(sorted(d.truth for d in self.definitions)) + "]"
+
+    @property
+    def outputs(self):
+        return tuple(names.resource(d.truth, what) for d in self.definitions for what in self.WHAT)
+
+    @property
+    def description(self):
+        sampling = self.sampling
         count = f"{sampling.samples} rays" if sampling.samples else f"a pilot's count for stderr {sampling.tolerance:g}, at most {sampling.max_samples} rays"
-        self.description = f"trace {d.weighting}-weighted AO rays, falloff {d.falloff}, radius {d.radius:g}: {count} (Embree)"
-        self.inputs = (names.POSITION, names.NORMAL, names.COVERAGE)
-        self.outputs = tuple(names.resource(self.name, what) for what in self.WHAT)
+        listed = ", ".join(f"{d.weighting}/{d.falloff}/r {d.radius:g}" for d in self.definitions)
+        return f"trace AO rays once for {listed}: {count} (Embree)"
 
     def options(self):
-        return {**asdict(self.definition), **asdict(self.sampling), "seed": self.seed}
+        return {**asdict(self.sampling), "seed": self.seed, "definitions": [asdict(d) for d in self.definitions]}
 
     def execute(self, frame, inputs):
         coverage = inputs[names.COVERAGE]
         points, normals = inputs[names.POSITION][coverage], inputs[names.NORMAL][coverage]
-        d, sampling = self.definition, self.sampling
-        common = dict(radius=d.radius, weighting=d.weighting, falloff=d.falloff, sequence=sampling.sequence, seed=self.seed)
-        if sampling.samples:
-            estimate = ambient_occlusion(frame.trace_scene, points, normals, samples=sampling.samples, selection=True, **common)
-        else:
-            estimate = adaptive_ambient_occlusion(
-                frame.trace_scene, points, normals, tolerance=sampling.tolerance,
-                min_samples=sampling.min_samples, max_samples=sampling.max_samples, **common,
-            )
-        layers = {}
-        values_of = (estimate.ao, estimate.stderr, estimate.spread, estimate.samples, estimate.selection)
-        for what, values, sky in zip(self.WHAT, values_of, (1.0, 0.0, 0.0, 0.0, 1.0)):
-            layer = np.full(coverage.shape, sky, dtype=np.float32)
-            layer[coverage] = values
-            layers[names.resource(self.name, what)] = layer
-        return {**layers, METRICS: _truth_metrics(estimate)}
+        sampling = self.sampling
+        estimates = ambient_occlusion_set(
+            frame.trace_scene, points, normals, [(d.weighting, d.falloff, d.radius) for d in self.definitions],
+            samples=sampling.samples, tolerance=sampling.tolerance, min_samples=sampling.min_samples,
+            max_samples=sampling.max_samples, sequence=sampling.sequence, seed=self.seed, selection=True,
+        )  # fmt: skip
+        layers, metrics = {}, {}
+        for definition, estimate in zip(self.definitions, estimates):
+            values_of = (estimate.ao, estimate.stderr, estimate.spread, estimate.samples, estimate.selection)
+            for what, values, sky in zip(self.WHAT, values_of, (1.0, 0.0, 0.0, 0.0, 1.0)):
+                layer = np.full(coverage.shape, sky, dtype=np.float32)
+                layer[coverage] = values
+                layers[names.resource(definition.truth, what)] = layer
+            if estimate.samples.size:
+                metrics[f"{definition.truth}.stderr_rms"] = float(np.sqrt(np.mean(estimate.stderr**2)))
+        return {**layers, METRICS: {**_truth_metrics(estimates[0]), **metrics}}
 
 
 def _truth_metrics(estimate):
