@@ -23,10 +23,11 @@ the number of such tests in the file (Bonferroni: a one-sided level of
 "within the truth's noise", and the line says how many times more truth
 rays would decide it. The family-wise false-alarm rate is then at most 5%
 for metrics over a fixed set of pixels (``benchmarks/regress_false_alarms.py``
-measured 1 alarm in 100 truth seeds for ``rmse`` at a bound equal to its
+measured 2 alarms in 100 truth seeds for ``rmse`` at a bound equal to its
 value). The ``_occluded`` metrics also vary with which pixels the truth's
-pilot calls occluded, which the interval leaves out (10 in 100 at such a
-bound): give them a margin, as tests/regression/builtins.toml does.
+pilot calls occluded, which the interval leaves out (17 in 100 for
+``rmse_occluded`` at such a bound, 0 for ``mae_occluded``): give them a
+margin, as tests/regression/builtins.toml does.
 """
 
 import math
