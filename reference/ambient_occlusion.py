@@ -39,14 +39,13 @@ comes from one set of rays (:func:`ambient_occlusion_set`).
 Error bars: randomised QMC with independent replicates
 ------------------------------------------------------
 The samples of a point are ``R`` *replicates* (``REPLICATES`` = 16) of one
-low-discrepancy or stratified point set of ``m`` points in ``[0, 1)^3``
-(direction u1, azimuth u2, length u3), each replicate moved by its own
-independent random toroidal shift (Cranley & Patterson 1976):
+low-discrepancy or stratified point set of ``m`` points in ``[0, 1)^2``
+(direction u1, azimuth u2), each replicate moved by its own independent
+random toroidal shift (Cranley & Patterson 1976):
 
 - ``sobol``: the first ``m`` points (a power of two: a net) of an
   Owen-scrambled Sobol' sequence (``scipy.stats.qmc``);
-- ``stratified``: a jittered grid of ``m`` cells in (u1, u2) and jittered
-  Latin strata in u3.
+- ``stratified``: a jittered grid of ``m`` cells in (u1, u2).
 
 A shifted point set is uniformly distributed point by point, so every
 replicate's unoccluded fraction ``x_j`` is an unbiased estimate of AO, and
