@@ -80,15 +80,8 @@ class Definition:
         return ".".join([names.AO_TRUTH, "-".join(parts)]) if parts else names.AO_TRUTH
 
 
-@dataclass(frozen=True)
-class HardShadow:
-    """Binary visibility of one light at every G-buffer pixel."""
-
-    producer: str
-    light: str
-    texels: bool = False  # the producer also writes texel, split and map (see the module docstring)
-
-    effect = HARD_SHADOWS
+class PerLight:
+    """What a result of one light has: its key ``producer:light`` and resources ``producer:light.what``."""
 
     @property
     def key(self):
@@ -100,6 +93,17 @@ class HardShadow:
     @property
     def visibility(self):
         return self.resource("visibility")
+
+
+@dataclass(frozen=True)
+class HardShadow(PerLight):
+    """Binary visibility of one light at every G-buffer pixel."""
+
+    producer: str
+    light: str
+    texels: bool = False  # the producer also writes texel, split and map (see the module docstring)
+
+    effect = HARD_SHADOWS
 
 
 @dataclass(frozen=True)
@@ -124,21 +128,10 @@ class AmbientOcclusion:
 
 
 @dataclass(frozen=True)
-class SoftShadow:
+class SoftShadow(PerLight):
     """The visible fraction of an area light at every G-buffer pixel."""
 
     producer: str
     light: str
 
     effect = SOFT_SHADOWS
-
-    @property
-    def key(self):
-        return names.result_key(self.producer, self.light)
-
-    def resource(self, what):
-        return names.resource(self.producer, what, self.light)
-
-    @property
-    def visibility(self):
-        return self.resource("visibility")
