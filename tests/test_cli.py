@@ -377,3 +377,15 @@ def test_truth_only_run_traces_the_scenes_truths_and_renders_no_technique(tmp_pa
     results = json.loads((tmp_path / "metrics.json").read_text())["results"]
     assert set(results) == {"gbuffer", "truth:sun", "truth.ao"}  # pillars calls for hard shadows and AO
     assert results["truth.ao"]["options"]["max_samples"] == 64
+
+
+def test_results_go_to_stdout_as_a_table_or_as_json_and_progress_to_stderr(tmp_path):
+    done = run_hybrid("analyze", "sphere-over-plane", "--resolution", "48x36", "-t", "shadow_map", "--json", "--out", tmp_path / "r", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    document = json.loads(done.stdout)
+    assert document["scene"] == "sphere-over-plane" and "misclassified" in document["results"]["shadow_map:sun"]["metrics"]
+    table = run_hybrid("analyze", "sphere-over-plane", "--resolution", "48x36", "-t", "shadow_map", "--out", tmp_path / "t", cwd=tmp_path)
+    def rows(text):  # the table's row of the result: its name, then shares in percent
+        return [line for line in text.splitlines() if re.match(r"\s*shadow_map:sun\s+[\d.]+%", line)]
+
+    assert rows(table.stdout) and not rows(table.stderr) and "wrote" in table.stderr

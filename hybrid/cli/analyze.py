@@ -65,6 +65,7 @@ def analyze(
     seed: Annotated[int, typer.Option(help="Seed of every stochastic estimate (recorded in metrics.json).")] = 0,
     repeats: Annotated[int, typer.Option(min=0, help="Timed repeats after a warm-up run; times are their median.")] = 3,
     truth: Annotated[Optional[list[str]], TruthOption] = None,
+    json: Annotated[bool, typer.Option("--json", help="Print the results as JSON on stdout (each result's metrics and times) instead of the table.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
 ):
     """Render every technique the scene calls for, trace the truth, and write the report.
@@ -82,7 +83,12 @@ def analyze(
     techniques = select_techniques(loaded, overrides(setting or [], shadow_map_size))
     check_settings_apply(setting or [], techniques)
     settings = analysis_settings(loaded, edge_width=edge_width, seed=seed, truth=truth)
-    run_and_report(loaded, techniques, settings, source=scene, out=out, repeats=repeats, quiet=quiet)
+    analysis = run_and_report(loaded, techniques, settings, source=scene, out=out, repeats=repeats, quiet=quiet or json)
+    if json:
+        from ..report.metrics_json import dumps
+
+        document = analysis.document
+        print(dumps({key: document[key] for key in ("scene", "resolution", "seed", "results")}))
 
 
 def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, check=None):
@@ -156,11 +162,11 @@ def _summary(document, out, written):
         metrics = result["metrics"]
         cells = [_cell(metrics.get(name), fmt) for name, _, fmt in SUMMARY_COLUMNS]
         table.add_row(key, *cells, f"{result['time_ms']['wall']:.1f}")
-    console = Console(stderr=True)
+    console = Console()  # results on stdout; progress and messages on stderr
     if not console.is_terminal:
         console.width = max(console.width, 110)  # a log or pipe does not wrap: keep the table whole
     console.print(table)
-    console.print(f"wrote {len(written)} files to {out}/ — open {out / 'index.html'}")
+    Console(stderr=True).print(f"wrote {len(written)} files to {out}/ — open {out / 'index.html'}")
 
 
 def _cell(value, fmt):

@@ -37,8 +37,12 @@ RESULT_KEYS = ("options", "metrics", "time_ms")
 def write_metrics_json(path: str | os.PathLike, document: dict) -> None:
     """Validate ``document``, convert it to plain JSON and write it to ``path``."""
     _check_schema(document)
-    plain = _plain(document, "")
-    atomic_write_text(path, json.dumps(plain, sort_keys=True, indent=2, allow_nan=False) + "\n")
+    atomic_write_text(path, dumps(document) + "\n")
+
+
+def dumps(value) -> str:
+    """``value`` as the JSON text metrics.json uses: plain types, sorted keys, "inf" for infinity, NaN refused."""
+    return json.dumps(_plain(value, ""), sort_keys=True, indent=2, allow_nan=False)
 
 
 def _check_schema(document: Mapping) -> None:

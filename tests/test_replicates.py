@@ -1,0 +1,37 @@
+"""Properties of the replicate machinery every sampled truth shares (reference.replicates), for any input."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from reference.replicates import REPLICATES, per_replicate_counts, rays_needed, summarise
+
+FRACTIONS = arrays(np.float64, st.tuples(st.integers(1, 20), st.just(REPLICATES)), elements=st.floats(0.0, 1.0))
+
+
+@settings(max_examples=200, deadline=None)
+@given(FRACTIONS, st.sampled_from([1, 2, 4, 16]), st.floats(1e-4, 0.5))
+def test_the_rays_a_pilot_asks_for_are_finite_and_positive_whatever_it_saw(fractions, per_replicate, tolerance):
+    rays = rays_needed(fractions, per_replicate, tolerance)
+    assert np.all(np.isfinite(rays)) and np.all(rays >= 0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(arrays(np.float64, st.integers(1, 30), elements=st.floats(0.0, 1e9)), st.sampled_from([16, 32, 48, 64]), st.sampled_from([64, 256, 1000, 2048]))
+def test_counts_are_powers_of_two_per_replicate_within_the_bounds(rays, min_samples, max_samples):
+    counts = per_replicate_counts(rays, min(min_samples, max_samples), max_samples)
+    assert np.all(counts >= 1) and np.all(counts & (counts - 1) == 0)  # powers of two: each replicate a Sobol' net
+    assert np.all(counts * REPLICATES <= max(max_samples, REPLICATES))
+
+
+@settings(max_examples=200, deadline=None)
+@given(FRACTIONS, st.sampled_from([1, 2, 8, 64]))
+def test_an_estimate_is_the_replicates_mean_with_a_finite_nonnegative_error_bar(fractions, per_replicate):
+    counts = np.full(len(fractions), per_replicate)
+    mean, stderr, spread, rays = summarise(fractions, counts)
+    np.testing.assert_allclose(mean, fractions.mean(axis=1))
+    assert np.all(np.isfinite(stderr)) and np.all(stderr >= 0) and np.all(spread >= 0)
+    agreeing = (fractions == 0).all(axis=1) | (fractions == 1).all(axis=1)
+    assert np.all(stderr[agreeing] > 0)  # all rays agreeing is no certainty: the Laplace bound
+    np.testing.assert_array_equal(rays, counts * REPLICATES)
