@@ -62,3 +62,16 @@ def test_an_ao_producer_is_compared_with_the_truth_of_the_definition_it_declares
     graph = build_graph(_scene(), {"white": white})
     assert traced_ao_definitions(graph) == {"truth.ao.cosine", "truth.ao"}  # its own definition and the classic one
     assert "white.compare" in graph.passes and "white.error" in graph.requested
+
+
+def test_a_light_called_ao_keeps_its_own_truth_beside_the_ao_truth():
+    from hybrid.pipeline.analysis import select_techniques
+
+    data = {"camera": {"eye": [0, 2, 5], "target": [0, 0, 0], "resolution": [16, 12]}, "mesh": [{"shape": "box"}],
+            "light": [{"name": "ao", "type": "directional", "direction": [0, -1, 0]}], "effects": ["hard_shadows", "ambient_occlusion"]}  # fmt: skip
+    from hybrid.scene.scene_file import scene_from_dict
+
+    scene = replace(scene_from_dict(data, source="test"), techniques=("ssao", "shadow_map"))
+    graph = build_graph(scene, select_techniques(scene))
+    assert "truth:ao" in graph.passes and "truth:ao.visibility" in graph.requested
+    assert traced_ao_definitions(graph) >= {"truth.ao"}

@@ -200,9 +200,9 @@ class AOComparisonPass(Pass):
             {
                 "ssim": masked_ssim(own, ao, domain),
                 "flip": masked_flip(own_image, image, domain),
-                "halo_fraction": _fraction(halo & domain, domain),
-                "occluded_fraction": _fraction(occluded, domain),
-                "unresolved_fraction": _fraction(unresolved, domain),
+                "halo_fraction": fraction(halo & domain, domain),
+                "occluded_fraction": fraction(occluded, domain),
+                "unresolved_fraction": fraction(unresolved, domain),
                 "truth_stderr_rms": _rms(own_se[domain]),
                 "excluded_primary_disagreement": int((coverage & ~agree).sum()),
             }
@@ -244,5 +244,6 @@ def _rms(values):
     return float(np.sqrt(np.mean(np.square(values, dtype=np.float64)))) if values.size else 0.0
 
 
-def _fraction(part, whole):
+def fraction(part, whole):
+    """The share of ``whole``'s pixels that are in ``part``; 0 where ``whole`` is empty."""
     return float(part.sum() / whole.sum()) if whole.any() else 0.0

@@ -18,7 +18,7 @@ from .. import names
 from ..pipeline.graph import METRICS, Pass
 from ..results import SOFT_SHADOWS, SoftShadow
 from . import compares, truths_of
-from .ambient_occlusion import masked_ssim
+from .ambient_occlusion import fraction, masked_ssim
 from .noisy_truth import error_estimates
 from .shading import request_preview, request_truth_preview
 
@@ -67,7 +67,7 @@ class SoftShadowComparisonPass(Pass):
         metrics = {}
         for suffix, mask in regions.items():
             metrics.update(error_estimates(test, truth, stderr, variance, mask, replicates=REPLICATES, suffix=suffix))
-            metrics[f"fraction{suffix or '_all'}"] = float(mask.sum() / domain.sum()) if domain.any() else 0.0
+            metrics[f"fraction{suffix or '_all'}"] = fraction(mask, domain)
         metrics["ssim"] = masked_ssim(truth, test, domain)
         metrics["excluded_primary_disagreement"] = int((receivers & ~agree).sum())
         error = np.where(domain, test.astype(np.float64) - truth, 0.0).astype(np.float32)

@@ -41,6 +41,11 @@ class Settings:
     seed: int = 0
     ao_truth: TruthSampling = field(default_factory=TruthSampling)
 
+    @property
+    def truth_seed(self):
+        """The seed of the sampled truths: the truth sampling's own, else the analysis seed."""
+        return self.ao_truth.seed if self.ao_truth.seed >= 0 else self.seed
+
 
 @dataclass
 class Analysis:
@@ -95,7 +100,8 @@ class GraphBuilder:
         self.requested = list(SCENE_OUTPUTS)
         self.effects = {}  # pass name -> the effect it serves (shown by `hybrid plan`)
         self._once = set()
-        self._truths = {}
+        self._truths = {}  # light name -> its truth's visibility resource
+        self._ao_truth = None  # the one AO truth pass, once a definition is asked for
         for pass_ in (GBufferPass(), PrimaryVisibilityPass(), *(ReceiversPass(light) for light in scene.lights)):
             self.add(pass_, effect="scene")
 
@@ -110,7 +116,7 @@ class GraphBuilder:
 
     def close(self):
         """Add the AO truth pass, now that every definition it traces is known (its name names them)."""
-        truth = self._truths.get("ao")
+        truth = self._ao_truth
         if truth is not None and truth.name not in self.passes:
             self.add(truth, effect=AMBIENT_OCCLUSION)
 
@@ -133,9 +139,7 @@ class GraphBuilder:
         """
         if light.name not in self._truths:
             if light.kind == "area":
-                sampling = self.settings.ao_truth
-                seed = sampling.seed if sampling.seed >= 0 else self.settings.seed
-                self.add(SoftShadowTruthPass(light, sampling, seed), effect=SOFT_SHADOWS)
+                self.add(SoftShadowTruthPass(light, self.settings.ao_truth, self.settings.truth_seed), effect=SOFT_SHADOWS)
             else:
                 self.add(HardShadowTruthPass(light), effect=HARD_SHADOWS)
             self._truths[light.name] = names.truth_visibility(light.name)
@@ -147,10 +151,9 @@ class GraphBuilder:
         Every definition is traced by the one AO truth pass, from one set of
         rays; it is added on the first definition asked for.
         """
-        if "ao" not in self._truths:
-            sampling = self.settings.ao_truth
-            self._truths["ao"] = AOTruthPass(sampling, sampling.seed if sampling.seed >= 0 else self.settings.seed)
-        return self._truths["ao"].add(definition)
+        if self._ao_truth is None:
+            self._ao_truth = AOTruthPass(self.settings.ao_truth, self.settings.truth_seed)
+        return self._ao_truth.add(definition)
 
 
 def build_graph(scene, techniques, settings=Settings()):

@@ -50,9 +50,6 @@ class TruthSampling:
             raise ValueError(f"sequence must be sobol or stratified, got '{self.sequence}'")
 
 
-DEFAULT_TRUTH = TruthSampling()
-
-
 def parse_sampling(settings, *, base=None):
     """A :class:`TruthSampling` from ``base`` (a dict, e.g. a scene's ``[truth]``) updated by ``OPTION=VALUE`` texts."""
     known = {f.name: f for f in fields(TruthSampling)}
