@@ -92,9 +92,11 @@ integrals of smooth functions", Ann. Statist. 25(4), 1997. T. Duff et al.,
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numba import njit
 
 from .embree_scene import TraceScene
 from .ray_offset import offset_ray_origin
@@ -339,9 +341,8 @@ def ambient_occlusion_rays(
         raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     sampler = _Sampler(scene, points, normals, [_checked("uniform", "none", radius)], sequence, np.random.SeedSequence(seed).spawn(2)[0])
     rows, base = np.arange(sampler.n_points * REPLICATES), sampler._base(samples // REPLICATES)
-    directions = np.ascontiguousarray(sampler._directions(rows, base)[0].reshape(-1, 3))
-    tfar = np.full(len(directions), np.float32(radius), dtype=np.float32)
-    origins = np.repeat(sampler.origins, samples, axis=0)
+    rays = len(rows) * (samples // REPLICATES)
+    origins, directions, _, tfar = sampler._rays(rows, base, (np.empty((3, rays), np.float32), np.empty((3, rays), np.float32), np.empty(rays, np.float32), np.full(rays, np.float32(radius))))
     return origins, directions, tfar
 
 
@@ -378,11 +379,10 @@ class _Sampler:
         self.reach = np.float32(max(radius for _, _, radius in definitions))
         self.n_points = len(p)
         self.origins = offset_ray_origin(p, n, n) if len(p) else np.zeros((0, 3), np.float32)
-        tangent, bitangent = _rotated_frame(n, np.zeros(len(n)))
-        self.tangent, self.bitangent, self.normal32 = (v.astype(np.float32) for v in (tangent, bitangent, n))
-        turn = np.float32(2.0 * np.pi) * shifts[1]
-        self.turn_cos, self.turn_sin = np.cos(turn), np.sin(turn)
-        self.shift_u = shifts[0]
+        self.tangent, self.bitangent, self.normal32 = (v.astype(np.float32) for v in (*_tangent_frame(n), n))
+        self.shift_u, self.shift_turn = shifts
+        self._codes = np.array([[_WEIGHTING_CODES[w], _FALLOFF_CODES[f]] for w, f, _ in definitions], dtype=np.int64).reshape(-1, 2)
+        self._radii = np.array([radius for _, _, radius in definitions], dtype=np.float64)
         self._bases = {}
 
     def replicates(self, per_replicate: np.ndarray, threads: int | None) -> list:
@@ -411,72 +411,116 @@ class _Sampler:
         return self._bases[count]
 
     def _trace_chunk(self, rows: np.ndarray, base) -> np.ndarray:
-        directions, cos_theta = self._directions(rows, base)
-        count = cos_theta.shape[1]
-        origins = np.repeat(self.origins[rows // REPLICATES], count, axis=0)
-        tfar = np.full(len(origins), self.reach, dtype=np.float32)
+        origins, directions, cos_theta, tfar = self._rays(rows, base, _scratch(len(rows) * len(base[0])))
+        tfar[:] = self.reach
         # Valid by construction (finite float32, unit directions), so the
         # rays go to Embree without TraceScene's per-ray checks.
-        t = self.scene.distance_prepared(origins, directions.reshape(-1, 3), tfar).reshape(len(rows), count)
-        return np.stack([(_weight(weighting, cos_theta) * _falloff(falloff, radius, t)).sum(axis=1) for weighting, falloff, radius in self.definitions])
+        t = self.scene.distance_prepared(origins, directions, tfar)
+        sums = np.zeros((len(self.definitions), len(rows)))
+        _occlusion_sums(t, cos_theta, len(base[0]), self._codes, self._radii, sums)
+        return sums
 
-    def _directions(self, rows, base):
-        """(P, S, 3) float32 unit directions over each row's hemisphere (cos(theta) of density 1/2 + z), and cos(theta) (P, S).
+    def _rays(self, rows, base, buffers):
+        """Origins, unit directions (cos(theta) of density 1/2 + z) and cos(theta) of the first ``len(base[0])`` samples of each row, in ``buffers``.
 
-        Elementwise over (P, S) arrays, one component at a time: no batched
-        product of tiny matrices (slow in numpy), and the same arithmetic for
-        a row whatever the chunk, so the result is bit-reproducible.
+        ``buffers`` are (3, P * S), (3, P * S), (P * S,) and (P * S,)
+        float32 (the last, tfar, untouched): one contiguous array per
+        coordinate is what the compiled loop vectorises, and Embree reads
+        the (P * S, 3) transposed views as fast as packed rays.
         """
-        base_u, base_cos, base_sin = base
-        u = wrap(base_u[None, :] + self.shift_u[rows][:, None])
-        # cos(theta) with density 1/2 + z, the even mix of the uniform (1) and cosine (2z)
-        # densities: the inverse of its CDF (z + z^2) / 2, so the point set stays stratified.
-        z = np.sqrt(np.float32(0.25) + np.float32(2.0) * u) - np.float32(0.5)
-        rho = np.sqrt(np.maximum(np.float32(1.0) - z * z, np.float32(0.0)))
-        # The row's azimuth shift turns the base angle: cos(a + b), sin(a + b).
-        c, s = self.turn_cos[rows][:, None], self.turn_sin[rows][:, None]
-        x = rho * (base_cos[None, :] * c - base_sin[None, :] * s)
-        y = rho * (base_sin[None, :] * c + base_cos[None, :] * s)
-        point = rows // REPLICATES
-        out = np.empty((*z.shape, 3), dtype=np.float32)
-        for axis in range(3):
-            t, b, n = (frame[point, axis][:, None] for frame in (self.tangent, self.bitangent, self.normal32))
-            out[..., axis] = x * t + y * b + z * n
-        return out, z
+        origins, directions, cos_theta, tfar = buffers
+        frame = (self.origins, self.tangent, self.bitangent, self.normal32)
+        shifts = (self.shift_u, self.shift_turn)
+        _hemisphere_rays(rows.astype(np.int64), *base, *shifts, *frame, origins, directions, cos_theta)
+        return origins.T, directions.T, cos_theta, tfar
 
 
-def _weight(weighting, cos_theta):
-    """A direction's weight under the weighting, for directions of the mixed density (1/2 + z): 1 / (1/2 + z), or 2z / (1/2 + z).
+_thread_scratch = threading.local()
 
-    Both stay within [0, 2], so neither weighting's estimate pays for the
-    other's directions with unbounded weights.
+
+def _scratch(rays: int):
+    """This thread's float32 buffers for ``rays`` rays (origins (3, n), directions (3, n), cos(theta), tfar), reused chunk after chunk.
+
+    Fresh pages for every chunk cost as much as building its rays; a
+    thread traces one chunk at a time, so its buffers are free again when
+    it takes the next.
     """
-    z = cos_theta.astype(np.float64)
-    return (1.0 if weighting == "uniform" else 2.0 * z) / (0.5 + z)
+    buffer = getattr(_thread_scratch, "rays", None)
+    if buffer is None or buffer.shape[1] < rays:
+        buffer = _thread_scratch.rays = np.empty((8, max(rays, RAYS_PER_CHUNK)), np.float32)
+    return buffer[0:3, :rays], buffer[3:6, :rays], buffer[6, :rays], buffer[7, :rays]
 
 
-def _falloff(falloff, radius, t):
-    """How much a first hit at distance ``t`` occludes within ``radius`` (0 beyond it, and for a miss)."""
-    t = t.astype(np.float64)
-    inside = t < radius
-    if falloff == "none":
-        return inside.astype(np.float64)
-    q = t / radius
-    return np.where(inside, 1.0 - q if falloff == "linear" else 1.0 - q * q, 0.0)
+#: Falloffs and weightings as the compiled loops number them.
+_FALLOFF_CODES = {name: code for code, name in enumerate(FALLOFFS)}
+_WEIGHTING_CODES = {name: code for code, name in enumerate(WEIGHTINGS)}
 
 
-def _rotated_frame(normals: np.ndarray, turns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Tangent and bitangent (N, 3) float64 of each normal, rotated about it by ``turns`` * 2 pi.
+@njit(nogil=True, cache=True)
+def _hemisphere_rays(rows, base_u, base_cos, base_sin, shift_u, shift_turn, origin, tangent, bitangent, normal, out_o, out_d, out_z):  # pragma: no cover - compiled
+    """Sample k of row r (point r // REPLICATES), the row's toroidal shift applied, into column ``row_index * S + k`` of ``out_o``, ``out_d`` (3, P * S) and ``out_z``.
 
-    The frame is the branchless orthonormal basis of Duff et al. (2017).
+    float32 throughout, operation for operation the same whatever the chunk,
+    so the rays are bit-reproducible.
     """
+    count = base_u.shape[0]
+    for i in range(rows.shape[0]):
+        row = rows[i]
+        point = row // REPLICATES
+        turn = np.float32(2.0 * np.pi) * shift_turn[row]
+        c, s, shift = np.cos(turn), np.sin(turn), shift_u[row]
+        tx, ty, tz = tangent[point, 0], tangent[point, 1], tangent[point, 2]
+        bx, by, bz = bitangent[point, 0], bitangent[point, 1], bitangent[point, 2]
+        nx, ny, nz = normal[point, 0], normal[point, 1], normal[point, 2]
+        ox, oy, oz = origin[point, 0], origin[point, 1], origin[point, 2]
+        for k in range(count):
+            u = base_u[k] + shift
+            u = u - np.float32(1.0) if u >= np.float32(1.0) else u
+            # cos(theta) with density 1/2 + z, the even mix of the uniform (1) and cosine (2z)
+            # densities: the inverse of its CDF (z + z^2) / 2, so the point set stays stratified.
+            z = np.sqrt(np.float32(0.25) + np.float32(2.0) * u) - np.float32(0.5)
+            rho = np.sqrt(max(np.float32(1.0) - z * z, np.float32(0.0)))
+            # The row's azimuth shift turns the base angle: cos(a + b), sin(a + b).
+            x = rho * (base_cos[k] * c - base_sin[k] * s)
+            y = rho * (base_sin[k] * c + base_cos[k] * s)
+            ray = i * count + k
+            out_o[0, ray], out_o[1, ray], out_o[2, ray] = ox, oy, oz
+            out_d[0, ray] = x * tx + y * bx + z * nx
+            out_d[1, ray] = x * ty + y * by + z * ny
+            out_d[2, ray] = x * tz + y * bz + z * nz
+            out_z[ray] = z
+
+
+@njit(nogil=True, cache=True)
+def _occlusion_sums(t, cos_theta, count, codes, radii, out):  # pragma: no cover - compiled
+    """Per definition d and row i, the summed occlusion of the row's ``count`` samples into ``out[d, i]`` (float64).
+
+    A sample of the mixed density (1/2 + z) occludes by its weight, 1 /
+    (1/2 + z) uniform or 2z / (1/2 + z) cosine (both within [0, 2], so
+    neither weighting pays for the other's directions with unbounded
+    weights), times the falloff at its first hit t: [t < r], 1 - t/r or
+    1 - (t/r)^2 (0 beyond r, and for a miss).
+    """
+    for d in range(codes.shape[0]):
+        weighting, falloff, radius = codes[d, 0], codes[d, 1], radii[d]
+        for i in range(out.shape[1]):
+            total = 0.0
+            for ray in range(i * count, (i + 1) * count):
+                hit = np.float64(t[ray])
+                if hit < radius:
+                    z = np.float64(cos_theta[ray])
+                    weight = (1.0 if weighting == 0 else 2.0 * z) / (0.5 + z)
+                    q = hit / radius
+                    total += weight * (1.0 if falloff == 0 else 1.0 - q if falloff == 1 else 1.0 - q * q)
+            out[d, i] = total
+
+
+def _tangent_frame(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Tangent and bitangent (N, 3) float64 of each unit normal: the branchless orthonormal basis of Duff et al. (2017)."""
     x, y, z = normals.T
     sign = np.where(z >= 0.0, 1.0, -1.0)
     a = -1.0 / (sign + z)
     b = x * y * a
     tangent = np.stack([1.0 + sign * x * x * a, sign * b, -sign * x], axis=1)
     bitangent = np.stack([b, sign + y * y * a, -y], axis=1)
-    c, s = np.cos(2.0 * np.pi * turns)[:, None], np.sin(2.0 * np.pi * turns)[:, None]
-    return c * tangent + s * bitangent, c * bitangent - s * tangent
-
-
+    return tangent, bitangent

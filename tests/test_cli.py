@@ -354,7 +354,7 @@ def test_a_setting_for_a_technique_that_does_not_run_is_an_error(tmp_path):
     assert result.returncode == 2 and "not run here" in result.stderr and not (tmp_path / "out").exists()
 
 
-HEAVY_MODULES = ("moderngl", "embreex", "scipy", "trimesh", "matplotlib", "OpenEXR")
+HEAVY_MODULES = ("moderngl", "embreex", "scipy", "trimesh", "matplotlib", "OpenEXR", "numba")
 
 
 @pytest.mark.parametrize("command", ["--help", "scenes", "analyze --help"])
