@@ -79,6 +79,7 @@ COVERAGE = resource(GBUFFER, "coverage")
 TRIANGLE = resource(GBUFFER, "triangle")
 TEXTURES = resource(GBUFFER, "textures")  # the G-buffer left on the GPU, for screen-space passes
 PRIMARY_AGREEMENT = resource(GBUFFER, "primary_agreement")
+SAME_PLANE = resource(GBUFFER, "same_plane")  # (4, H, W) bool: screen neighbours on the pixel's plane (measured d)
 
 
 def receivers(light):

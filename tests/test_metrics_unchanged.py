@@ -45,10 +45,18 @@ def _uses_ao_truth(key):
     return key.startswith(AO_TRUTH) or key in {"ssao", "hbao", "gtao"}
 
 
-def _same(now, before):
-    """Equal; numbers to 1e-12 relative (the computation is the same, only its wiring moved)."""
+def _same(now, before, name):
+    """Equal; numbers to 1e-12 relative (the computation is the same, only its wiring moved).
+
+    A relative error ``|x - 1|`` (``*_rel_error_*``) is compared to 1e-12
+    absolute instead: it carries the rounding of the ratio x (about 1e-16)
+    as an absolute error, so the texel size summed in another order (d's
+    scene-only part hoisted out of the sweep) moves a value of 1e-5 by 3e-11
+    of itself.
+    """
     if isinstance(before, float) and isinstance(now, (int, float)):
-        return now == pytest.approx(before, rel=1e-12, abs=0) or (math.isinf(before) and now == before)
+        tolerance = {"rel": 0, "abs": 1e-12} if "_rel_error_" in name else {"rel": 1e-12, "abs": 0}
+        return now == pytest.approx(before, **tolerance) or (math.isinf(before) and now == before)
     return now == before
 
 
@@ -64,5 +72,5 @@ def test_every_metric_of_every_builtin_scene_is_unchanged(gl_ctx, scene_name):
         metrics = {k: v for k, v in results[key]["metrics"].items() if k != "rays_per_s"}
         assert set(entry["metrics"]) <= set(metrics) and set(metrics) - set(entry["metrics"]) <= ADDED, key
         for name, value in entry["metrics"].items():
-            assert _same(metrics[name], value), f"{key}: {name} was {value}, now {metrics[name]}"
+            assert _same(metrics[name], value, name), f"{key}: {name} was {value}, now {metrics[name]}"
         assert results[key]["options"] == _renamed(key, entry["options"]), key

@@ -11,7 +11,7 @@ with its visibility of every light, beside the truth's (:mod:`hybrid.compare.sha
 from ..results import HARD_SHADOWS, HardShadow
 from . import compares, truths_of
 from .error_classes import ErrorClassPass
-from .sampling_error import SamplingErrorPass
+from .sampling_error import ReceiverGeometryPass, SamePlanePass, SamplingErrorPass
 from .shading import request_preview, request_truth_preview
 
 
@@ -25,6 +25,8 @@ def compare_hard_shadow(result, graph):
     graph.request(result.visibility, *error_classes.outputs)
     if result.texels:
         d = SamplingErrorPass(result, light)
+        graph.once(SamePlanePass.name, lambda: [SamePlanePass()])
+        graph.once(d.geometry, lambda: [ReceiverGeometryPass(light)])
         graph.add(d)
         graph.request(*d.outputs)
     request_preview(result.producer, graph)

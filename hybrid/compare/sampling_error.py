@@ -30,10 +30,13 @@ checks the map's real projection, fitting and texel size against the
 analytic d without assuming them.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .. import names
-from ..pipeline.graph import METRICS, Pass
+from ..scene.transforms import perpendicular_basis
+from ..pipeline.graph import METRICS, Accounting, Pass
 from .error_classes import FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE
 
 # Where cos(alpha) is at most this, the light grazes or is behind the surface:
@@ -62,6 +65,18 @@ def analytic_d(points, normals, eye, pixel_angle, to_light, texel_world):
     the boolean ``valid`` (cos(alpha) > GRAZING_COS); d and projective are
     +inf where not valid, never NaN.
     """
+    eye_footprint, projective, valid = receiver_factors(points, normals, eye, pixel_angle, to_light)
+    perspective = texel_world / eye_footprint
+    return {"d": perspective * projective, "perspective": perspective, "projective": projective, "valid": valid}
+
+
+def receiver_factors(points, normals, eye, pixel_angle, to_light):
+    """What d takes from the receivers and not from the map: ``r_i * theta_i``, the projective factor and ``valid``, (N,) each.
+
+    ``r_i * theta_i`` is the world size of the receiver's pixel at its
+    distance; the projective factor cos(beta)/cos(alpha) is +inf where the
+    light grazes (``valid`` False).
+    """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
     to_eye = eye - points
@@ -69,13 +84,39 @@ def analytic_d(points, normals, eye, pixel_angle, to_light, texel_world):
     cos_beta = np.einsum("ij,ij->i", normals, to_eye) / r_i
     cos_alpha = np.einsum("ij,ij->i", normals, to_light)
     valid = cos_alpha > GRAZING_COS
-    perspective = texel_world / (r_i * pixel_angle)
     projective = np.full(len(points), np.inf)
     projective[valid] = cos_beta[valid] / cos_alpha[valid]
-    return {"d": perspective * projective, "perspective": perspective, "projective": projective, "valid": valid}
+    return r_i * pixel_angle, projective, valid
 
 
-def measured_d(texel, positions, normals, receivers, perspective, *, labels=None):
+#: A pixel's four screen neighbours as (axis, step): along x forward and back, then along y.
+NEIGHBOURS = ((1, +1), (1, -1), (0, +1), (0, -1))
+
+
+def same_plane_neighbours(positions, normals, coverage):
+    """(4, H, W) bool: whether each of a pixel's :data:`NEIGHBOURS` is covered and lies on the pixel's plane.
+
+    Depends on the G-buffer alone, so an analysis computes it once for every
+    shadow map it measures (:class:`SamePlanePass`).
+    """
+    return np.stack([_same_plane(positions, normals, coverage, axis, step) for axis, step in NEIGHBOURS])
+
+
+def _same_plane(positions, normals, coverage, axis, step):
+    """Whether the neighbour one pixel along ``axis`` is covered and on this pixel's plane: same normal, offset in the plane."""
+    n_positions, n_normals, n_coverage = (np.roll(a, -step, axis=axis) for a in (positions, normals, coverage))
+    offset = n_positions.astype(np.float64) - positions
+    same_normal = np.einsum("...i,...i", n_normals, normals) > SAME_PLANE_COS
+    off_plane = np.abs(np.einsum("...i,...i", offset, normals))
+    in_plane = off_plane <= SAME_PLANE_TOLERANCE * np.linalg.norm(offset, axis=-1)
+    ok = coverage & n_coverage & same_normal & in_plane
+    edge = [slice(None)] * coverage.ndim
+    edge[axis] = -1 if step > 0 else 0
+    ok[tuple(edge)] = False  # np.roll wraps around the border
+    return ok
+
+
+def measured_d(texel, positions, normals, receivers, perspective, *, labels=None, same_plane=None):
     """d from the screen-space Jacobian of the texel coordinates, (H, W).
 
     Parameters
@@ -86,25 +127,50 @@ def measured_d(texel, positions, normals, receivers, perspective, *, labels=None
     perspective : (H, W) the analytic perspective factor (any value off receivers).
     labels : (H, W), optional: which map each pixel used (parallel splits);
         neighbours in another map are not differenced.
+    same_plane : (4, H, W) bool, optional: :func:`same_plane_neighbours` of
+        the G-buffer, computed here if not given.
 
     Returns
     -------
     (d_measured, valid): d_measured is +inf where a pixel lacks a same-plane
-    neighbour on either side along a screen axis (and there valid is False).
+    receiver neighbour on either side along a screen axis (and there valid
+    is False). The work after ``same_plane`` is on the receivers only.
     """
-    texel = np.asarray(texel, dtype=np.float64)
-    labels = np.zeros(receivers.shape) if labels is None else labels
-    du_dx, ok_x = _derivative(texel, positions, normals, receivers, labels, axis=1)
-    du_dy, ok_y = _derivative(texel, positions, normals, receivers, labels, axis=0)
-    det = np.abs(du_dx[..., 0] * du_dy[..., 1] - du_dx[..., 1] * du_dy[..., 0])
-    valid = receivers & ok_x & ok_y & (det > 0) & np.isfinite(perspective) & (perspective > 0)
-    d = np.full(receivers.shape, np.inf)
-    d[valid] = 1.0 / (det[valid] * perspective[valid])
-    return d, valid
+    if same_plane is None:
+        same_plane = same_plane_neighbours(positions, normals, receivers)
+    height, width = receivers.shape
+    pixels = np.flatnonzero(receivers)
+    flat = _Flat(np.asarray(texel).reshape(-1, 2), receivers.reshape(-1), None if labels is None else np.asarray(labels).reshape(-1), pixels)
+    du_dx, ok_x = _derivative(flat, same_plane[0:2].reshape(2, -1), stride=1)
+    du_dy, ok_y = _derivative(flat, same_plane[2:4].reshape(2, -1), stride=width)
+    det = np.abs(du_dx[:, 0] * du_dy[:, 1] - du_dx[:, 1] * du_dy[:, 0])
+    p = np.asarray(perspective).reshape(-1)[pixels]
+    valid = ok_x & ok_y & (det > 0) & np.isfinite(p) & (p > 0)
+    d, valid_image = np.full(height * width, np.inf), np.zeros(height * width, dtype=bool)
+    d[pixels[valid]] = 1.0 / (det[valid] * p[valid])
+    valid_image[pixels[valid]] = True
+    return d.reshape(height, width), valid_image.reshape(height, width)
 
 
-def _derivative(values, positions, normals, receivers, labels, axis):
-    """Derivative of ``values`` along a screen axis from the pixel and its same-plane neighbours.
+class _Flat:
+    """The flattened images :func:`measured_d` gathers from, and the receiver pixels it measures."""
+
+    def __init__(self, texel, receivers, labels, pixels):
+        self.texel, self.receivers, self.labels, self.pixels = texel, receivers, labels, pixels
+        self.values = texel[pixels].astype(np.float64)
+
+    def neighbour(self, same_plane, offset):
+        """The texel coordinates of each receiver's neighbour ``offset`` pixels on, and whether it can be differenced."""
+        ok = same_plane[self.pixels]
+        index = np.where(ok, self.pixels + offset, self.pixels)  # off the image only where ok is False
+        ok &= self.receivers[index]
+        if self.labels is not None:
+            ok &= self.labels[index] == self.labels[self.pixels]
+        return self.texel[index].astype(np.float64), ok
+
+
+def _derivative(flat, same_plane, stride):
+    """Derivative of the texel coordinates along a screen axis from each receiver and its same-plane neighbours.
 
     On a plane, texel coordinates are a projective function of the pixel
     position, and along one pixel row each is a Moebius map x -> (ax+b)/(cx+d).
@@ -115,27 +181,71 @@ def _derivative(values, positions, normals, receivers, labels, axis):
     used. A pixel without a same-plane neighbour on both sides is not
     measured: a one-sided difference can be off by 100% where the view grazes.
     """
-    forward, ok_forward = _neighbour(values, positions, normals, receivers, labels, axis, +1)
-    backward, ok_backward = _neighbour(values, positions, normals, receivers, labels, axis, -1)
-    f, b = forward - values, values - backward
+    forward, ok_forward = flat.neighbour(same_plane[0], +stride)
+    backward, ok_backward = flat.neighbour(same_plane[1], -stride)
+    f, b = forward - flat.values, flat.values - backward
     with np.errstate(divide="ignore", invalid="ignore"):
         derivative = np.where(f * b > 0, 2.0 * f * b / (f + b), (f + b) / 2.0)
     return derivative, ok_forward & ok_backward
 
 
-def _neighbour(values, positions, normals, receivers, labels, axis, step):
-    """The neighbour's values one pixel along ``axis``, and whether it lies on this pixel's plane and map."""
-    shifted = [np.roll(a, -step, axis=axis) for a in (values, positions, normals, receivers, labels)]
-    n_values, n_positions, n_normals, n_receivers, n_labels = shifted
-    offset = n_positions.astype(np.float64) - positions
-    same_normal = np.einsum("...i,...i", n_normals, normals) > SAME_PLANE_COS
-    off_plane = np.abs(np.einsum("...i,...i", offset, normals))
-    in_plane = off_plane <= SAME_PLANE_TOLERANCE * np.linalg.norm(offset, axis=-1)
-    ok = receivers & n_receivers & same_normal & in_plane & (n_labels == labels)
-    edge = [slice(None)] * receivers.ndim
-    edge[axis] = -1 if step > 0 else 0
-    ok[tuple(edge)] = False  # np.roll wraps around the border
-    return n_values, ok
+class SamePlanePass(Pass):
+    """``gbuffer.same_plane``: which screen neighbours of each pixel lie on its plane (for measured d), once per analysis."""
+
+    name = names.resource(names.GBUFFER, "same_plane")
+    description = "the same-plane screen neighbours of each pixel, for measured d"
+    inputs = (names.POSITION, names.NORMAL, names.COVERAGE)
+    outputs = (names.SAME_PLANE,)
+    accounting = Accounting.SCENE
+
+    def execute(self, frame, inputs):
+        return {names.SAME_PLANE: same_plane_neighbours(*(inputs[name] for name in self.inputs))}
+
+
+@dataclass(frozen=True)
+class ReceiverGeometry:
+    """What d needs of one light's receivers apart from the map, scene-only: computed once, reused by every map and sweep setting.
+
+    ``mask`` (H, W) holds the receivers confirmed by primary visibility;
+    the rest are (N,) or (N, 3) arrays over ``mask``'s pixels: ``points``,
+    ``basis`` (two unit vectors perpendicular to the light's ray), and
+    :func:`receiver_factors`' ``eye_footprint``, ``projective``, ``valid``.
+    """
+
+    mask: np.ndarray
+    points: np.ndarray
+    basis: tuple
+    eye_footprint: np.ndarray
+    projective: np.ndarray
+    valid: np.ndarray
+
+    def image(self, values, fill=np.inf):
+        """(N,) values over the receivers as an (H, W) float64 image, ``fill`` elsewhere."""
+        layer = np.full(self.mask.shape, fill)
+        layer[self.mask] = values
+        return layer
+
+
+class ReceiverGeometryPass(Pass):
+    """``light:<name>.sampling_geometry``: the :class:`ReceiverGeometry` of a light, once per analysis."""
+
+    accounting = Accounting.SCENE
+
+    def __init__(self, light):
+        self.light = light
+        self.name = names.resource(names.LIGHT, "sampling_geometry", light.name)
+        self.description = f"what d needs of {light.name}'s receivers apart from the map"
+        self.inputs = (names.POSITION, names.NORMAL, names.receivers(light.name), names.PRIMARY_AGREEMENT)
+        self.outputs = (self.name,)
+
+    def execute(self, frame, inputs):
+        positions, normals, receivers, agreement = (inputs[name] for name in self.inputs)
+        mask = receivers & agreement  # as the error classes: where the G-buffer is confirmed
+        points = positions[mask].astype(np.float64)
+        to_light = self.light.to_light(points)
+        camera = frame.scene.camera
+        factors = receiver_factors(points, normals[mask], camera.eye, camera.pixel_angle()[mask], to_light)
+        return {self.name: ReceiverGeometry(mask, points, perpendicular_basis(to_light), *factors)}
 
 
 class SamplingErrorPass(Pass):
@@ -144,55 +254,44 @@ class SamplingErrorPass(Pass):
     Attached to every :class:`~hybrid.results.HardShadow` result written with
     ``texels=True``: its ``map`` resource gives each split's texel size in the
     world, ``texel`` and ``split`` the lookup's texel coordinates and map.
+    What depends on the receivers alone comes from :class:`ReceiverGeometryPass`
+    and :class:`SamePlanePass`, so a sweep setting costs only its map's part.
     """
 
     # d_valid: the receivers counted in d's statistics (light not grazing).
     WHAT = ("d", "d_perspective", "d_projective", "d_measured", "d_valid")
 
     def __init__(self, result, light):
-        self.light = light
         self.name = result.resource("sampling_error")
         self.result = result.key
         self.description = "the sampling-error metric d (Stamminger & Drettakis), analytic and measured"
-        self.inputs = (names.POSITION, names.NORMAL, names.receivers(light.name)) + tuple(
-            result.resource(what) for what in ("map", "texel", "split", "error_class")
-        ) + (names.PRIMARY_AGREEMENT,)
+        self.geometry = names.resource(names.LIGHT, "sampling_geometry", light.name)
+        self.inputs = (self.geometry, names.SAME_PLANE) + tuple(result.resource(what) for what in ("map", "texel", "split", "error_class"))
         self.outputs = tuple(result.resource(what) for what in self.WHAT)
 
     def execute(self, frame, inputs):
-        positions, normals, receivers = (inputs[name] for name in self.inputs[:3])
-        mask = receivers & inputs[names.PRIMARY_AGREEMENT]  # as the error classes: where the G-buffer is confirmed
-        maps, texel, split = (inputs[name] for name in self.inputs[3:6])
-        d, perspective, projective, valid = self._analytic(frame.scene.camera, positions, normals, mask, maps, split)
-        d_meas, _ = measured_d(texel, positions, normals, mask, perspective, labels=split)
+        geometry, same_plane, maps, texel, split, classes = (inputs[name] for name in self.inputs)
+        labels = split[geometry.mask].astype(np.int64)
+        texel_world = np.empty(len(geometry.points))
+        for index, frustum in enumerate(maps.frusta):
+            chosen = labels == index
+            basis = tuple(e[chosen] for e in geometry.basis)
+            texel_world[chosen] = frustum.texel_world_size(geometry.points[chosen], None, basis=basis)
+        perspective = geometry.image(texel_world / geometry.eye_footprint)
+        projective = geometry.image(geometry.projective)
+        d = perspective * projective
+        valid = geometry.image(geometry.valid, fill=False).astype(bool)
+        d_meas, _ = measured_d(texel, None, None, geometry.mask, perspective, labels=split, same_plane=same_plane)
         layers = dict(zip(self.outputs, (d, perspective, projective, d_meas)))
         layers = {key: value.astype(np.float32) for key, value in layers.items()}
         metrics = {
             **_d_statistics("d", d[valid]),
             **_d_statistics("d_measured", d_meas[valid & np.isfinite(d_meas)]),
             **_agreement(d, d_meas, valid),
-            "d_masked": float(1 - valid[mask].mean()) if mask.any() else 0.0,
-            **explained_by_d(inputs[self.inputs[6]], d, perspective, projective, valid),
+            "d_masked": float(1 - valid[geometry.mask].mean()) if geometry.mask.any() else 0.0,
+            **explained_by_d(*(a[geometry.mask] for a in (classes, d, perspective, projective, valid))),
         }
         return {**layers, self.outputs[4]: valid, METRICS: metrics}
-
-    def _analytic(self, camera, positions, normals, mask, maps, split):
-        points = positions[mask].astype(np.float64)
-        to_light = self.light.to_light(points)
-        texel_world = np.empty(len(points))
-        labels = split[mask].astype(np.int64)
-        for index, frustum in enumerate(maps.frusta):
-            chosen = labels == index
-            texel_world[chosen] = frustum.texel_world_size(points[chosen], to_light[chosen])
-        analytic = analytic_d(points, normals[mask], camera.eye, camera.pixel_angle()[mask], to_light, texel_world)
-        layers = []
-        for what in ("d", "perspective", "projective"):
-            layer = np.full(mask.shape, np.inf)
-            layer[mask] = analytic[what]
-            layers.append(layer)
-        valid = np.zeros(mask.shape, dtype=bool)
-        valid[mask] = analytic["valid"]
-        return (*layers, valid)
 
 
 def _d_statistics(prefix, values):

@@ -8,7 +8,7 @@ an AO image.
 import numpy as np
 
 from .. import names
-from ..pipeline.graph import Pass
+from ..pipeline.graph import Accounting, Pass
 
 BACKGROUND = (0.05, 0.06, 0.08)
 # The ambient light AO-shaded images are lit by: a uniform white sky.
@@ -34,12 +34,18 @@ def shade(scene, positions, normals, coverage, visibilities):
     return image
 
 
+def _scene_only(source):
+    """The truth's preview depends on the scene alone: a sweep shades it once (``Accounting.SCENE``), a technique's every time."""
+    return Accounting.SCENE if source.split(".")[0] == names.TRUTH else Accounting.ANALYSIS
+
+
 class ShadePass(Pass):
     """Shade the G-buffer with the visibility a source (a technique, or ``truth``) gives each light."""
 
     def __init__(self, source, scene, visibility_resources):
         """``visibility_resources``: per scene light, the resource with its visibility, or None."""
         self.scene = scene
+        self.accounting = _scene_only(source)
         self.visibility_resources = tuple(visibility_resources)
         self.name = names.resource(source, "shade")
         self.description = f"shade the G-buffer with {source}'s visibility"
@@ -61,6 +67,7 @@ class AOShadePass(Pass):
     """
 
     def __init__(self, source, ao_resource):
+        self.accounting = _scene_only(source)
         self.name = names.resource(source, "shade")
         self.description = f"shade the G-buffer with {ao_resource} under a uniform sky"
         self.inputs = (ao_resource, names.COVERAGE)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..scene.transforms import any_up, look_at, normalize, orthographic, perspective, transform_points
+from ..scene.transforms import any_up, look_at, normalize, orthographic, perpendicular_basis, perspective, transform_points
 
 # Widen the fitted box by this fraction of its width on each side, so that
 # receivers on the border still have texel neighbours for filtering.
@@ -51,17 +51,23 @@ class LightFrustum:
         clip = _homogeneous(points) @ self.matrix.T
         return (clip[:, :2] / clip[:, 3:4] * 0.5 + 0.5) * self.size
 
-    def texel_world_size(self, points, to_light):
+    def texel_world_size(self, points, to_light, *, basis=None):
         """World size of one texel at ``points`` (N, 3), on the plane perpendicular to the light's ray.
 
         The square root of the world area one texel covers there, from the
         Jacobian of the texel coordinates: d_s * r_s of Stamminger & Drettakis,
-        exact for orthographic, perspective and warped maps.
+        exact for orthographic, perspective and warped maps. ``basis``, the
+        :func:`perpendicular_basis` of ``to_light`` if already known, saves
+        computing it again for every map of the same receivers.
         """
-        jacobian = self.texel_jacobian(points)  # (N, 2, 3)
-        e1, e2 = _perpendicular_basis(np.broadcast_to(to_light, np.shape(points)))
-        a = np.stack([np.einsum("nij,nj->ni", jacobian, e) for e in (e1, e2)], axis=-1)  # (N, 2, 2)
-        det = np.abs(a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0])
+        e1, e2 = perpendicular_basis(np.broadcast_to(to_light, np.shape(points))) if basis is None else basis
+        m = self.matrix
+        clip = _homogeneous(points) @ m.T
+        w = clip[:, 3]
+        # The texel Jacobian (texel_jacobian) times e_j, one (N,) column at a
+        # time: (w (M_i . e_j) - clip_i (M_3 . e_j)) / w^2 * size / 2.
+        a = [[(w * (e @ m[i, :3]) - clip[:, i] * (e @ m[3, :3])) for e in (e1, e2)] for i in (0, 1)]
+        det = np.abs(a[0][0] * a[1][1] - a[0][1] * a[1][0]) * (0.5 * self.size / w**2) ** 2
         with np.errstate(divide="ignore"):
             return 1.0 / np.sqrt(det)
 
@@ -77,14 +83,6 @@ class LightFrustum:
 def _homogeneous(points):
     points = np.asarray(points, dtype=np.float64)
     return np.concatenate([points, np.ones((len(points), 1))], axis=1)
-
-
-def _perpendicular_basis(directions):
-    """Two unit vectors (N, 3) each, perpendicular to ``directions`` and to each other."""
-    d = normalize(directions)
-    helper = np.where(np.abs(d[:, 1:2]) > 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    e1 = normalize(np.cross(d, helper))
-    return e1, np.cross(d, e1)
 
 
 def box_corners(bounds):

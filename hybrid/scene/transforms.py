@@ -13,6 +13,14 @@ def normalize(v):
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
+def perpendicular_basis(directions):
+    """Two unit vectors (N, 3) each, perpendicular to ``directions`` and to each other."""
+    d = normalize(directions)
+    helper = np.where(np.abs(d[:, 1:2]) > 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    e1 = normalize(np.cross(d, helper))
+    return e1, np.cross(d, e1)
+
+
 def look_at(eye, target, up):
     """Right-handed view matrix: the eye at the origin looking down -z, +y up."""
     eye = np.asarray(eye, dtype=np.float64)
