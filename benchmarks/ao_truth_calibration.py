@@ -8,8 +8,12 @@ traced at several tolerances (and fixed counts) and seeds; printed per row:
 
 - bias: mean error over every plane pixel and seed, with its standard error
   (pixels of one seed are independent draws: every pixel has its own shifts);
-- calibration: RMS actual error over RMS reported standard error (1 is right);
-- within 3 sigma: share of pixels whose error is at most 3 reported errors;
+- calibration: RMS actual error over RMS reported standard error (1 is right),
+  for the pixel's own error bar (``reference``) and for the one the truth
+  pass reports, pooled over same-surface neighbours
+  (``hybrid.truth.pooled_error``);
+- within 3 sigma: share of pixels whose error is at most 3 reported errors,
+  own and pooled;
 - rays per pixel, the pilot's included.
 
 The tessellation of the icosphere (subdivisions 5) alone biases AO by about
@@ -31,19 +35,20 @@ from hybrid.pipeline.graph import run_pass  # noqa: E402
 from hybrid.raster.gbuffer import GBufferPass  # noqa: E402
 from hybrid.scene.builtin import builtin_scene  # noqa: E402
 from hybrid.scene.source import parse_resolution  # noqa: E402
+from hybrid.truth.pooled_error import pooled_stderr  # noqa: E402
 from reference import adaptive_ambient_occlusion, ambient_occlusion  # noqa: E402
 
 CENTRE, RADIUS = np.array([0.0, 2.0, 0.0]), 1.0
 
 
 def plane_pixels(resolution):
-    """G-buffer points and normals of the plane pixels of sphere-over-plane, and the scene's frame."""
+    """The plane pixels of sphere-over-plane: a mask (H, W), their points and normals, the G-buffer, and the frame."""
     scene = builtin_scene("sphere-over-plane").with_resolution(*resolution)
     frame = Frame(scene)
     g = run_pass(GBufferPass(), frame, {})
-    points, normals = g[names.POSITION][g[names.COVERAGE]], g[names.NORMAL][g[names.COVERAGE]]
-    plane = (np.abs(points[:, 1]) < 1e-4) & (normals[:, 1] > 0.999) & (np.abs(points[:, [0, 2]]) < 4.99).all(axis=1)
-    return points[plane], normals[plane], frame.trace_scene
+    positions, normals = g[names.POSITION], g[names.NORMAL]
+    plane = g[names.COVERAGE] & (np.abs(positions[..., 1]) < 1e-4) & (normals[..., 1] > 0.999) & (np.abs(positions[..., [0, 2]]) < 4.99).all(axis=-1)
+    return plane, positions[plane], normals[plane], g, frame
 
 
 def closed_form(points):
@@ -51,14 +56,16 @@ def closed_form(points):
     return 1.0 - RADIUS**2 * offset[:, 1] / np.linalg.norm(offset, axis=1) ** 3
 
 
-def row(label, runs, expected):
+def row(label, runs, expected, pooled):
+    """One printed row: bias, then calibration and share within 3 sigma of the own and of the ``pooled(run)`` error bars."""
     errors = np.concatenate([run.ao - expected for run in runs])
-    stderr = np.concatenate([run.stderr for run in runs])
     bias, bias_se = errors.mean(), errors.std(ddof=1) / np.sqrt(errors.size)
-    calibration = np.sqrt(np.mean(errors**2)) / np.sqrt(np.mean(stderr**2))
-    within = np.mean(np.abs(errors) <= 3 * stderr)
+    columns = []
+    for stderr in (np.concatenate([run.stderr for run in runs]), np.concatenate([pooled(run) for run in runs])):
+        columns += [np.sqrt(np.mean(errors**2)) / np.sqrt(np.mean(stderr**2)), np.mean(np.abs(errors) <= 3 * stderr)]
     rays = np.mean([run.rays / len(expected) for run in runs])
-    print(f"  {label:<22} {bias:+.2e} +- {bias_se:.1e}   {calibration:6.3f}   {within:7.4f}   {rays:7.1f}")
+    own_cal, own_in, pooled_cal, pooled_in = columns
+    print(f"  {label:<22} {bias:+.2e} +- {bias_se:.1e}   {own_cal:6.3f} {own_in:7.4f}   {pooled_cal:6.3f} {pooled_in:7.4f}   {rays:7.1f}")
 
 
 def main():
@@ -68,17 +75,23 @@ def main():
     parser.add_argument("--tolerances", type=float, nargs="+", default=[0.01, 0.02, 0.03])
     parser.add_argument("--fixed", type=int, nargs="*", default=[256])
     args = parser.parse_args()
-    points, normals, scene = plane_pixels(args.resolution)
+    plane, points, normals, gbuffer, frame = plane_pixels(args.resolution)
+    scene = frame.trace_scene
     expected = closed_form(points)
+
+    def pooled(run):
+        return pooled_stderr(run.stderr, run.samples, plane, gbuffer[names.POSITION], gbuffer[names.NORMAL], frame.scene.camera.eye)
+
     print(f"sphere-over-plane {args.resolution[0]}x{args.resolution[1]}: {len(points)} plane pixels, cosine AO, r = inf, {args.seeds} seeds")
-    print(f"  {'sampling':<22} {'bias (mean error)':<20} {'calib.':>6}   {'in 3 sd':>7}   {'rays/px':>7}")
+    print(f"  {'':<22} {'':<20}   {'own error bar':>14}   {'pooled (reported)':>17}")
+    print(f"  {'sampling':<22} {'bias (mean error)':<20} {'calib.':>6} {'in 3 sd':>7}   {'calib.':>6} {'in 3 sd':>7}   {'rays/px':>7}")
     common = dict(weighting="cosine")
     for tolerance in args.tolerances:
         runs = [adaptive_ambient_occlusion(scene, points, normals, tolerance=tolerance, max_samples=2048, seed=s, **common) for s in range(args.seeds)]
-        row(f"adaptive, tol {tolerance:g}", runs, expected)
+        row(f"adaptive, tol {tolerance:g}", runs, expected, pooled)
     for samples in args.fixed:
         runs = [ambient_occlusion(scene, points, normals, samples=samples, seed=s, **common) for s in range(args.seeds)]
-        row(f"fixed {samples}", runs, expected)
+        row(f"fixed {samples}", runs, expected, pooled)
 
 
 if __name__ == "__main__":

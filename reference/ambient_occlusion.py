@@ -431,7 +431,7 @@ class _Sampler:
         origins, directions, cos_theta, tfar = buffers
         frame = (self.origins, self.tangent, self.bitangent, self.normal32)
         shifts = (self.shift_u, self.shift_turn)
-        _hemisphere_rays(rows.astype(np.int64), *base, *shifts, *frame, origins, directions, cos_theta)
+        _hemisphere_rays(rows.astype(np.int64), REPLICATES, *base, *shifts, *frame, origins, directions, cos_theta)
         return origins.T, directions.T, cos_theta, tfar
 
 
@@ -457,8 +457,8 @@ _WEIGHTING_CODES = {name: code for code, name in enumerate(WEIGHTINGS)}
 
 
 @njit(nogil=True, cache=True)
-def _hemisphere_rays(rows, base_u, base_cos, base_sin, shift_u, shift_turn, origin, tangent, bitangent, normal, out_o, out_d, out_z):  # pragma: no cover - compiled
-    """Sample k of row r (point r // REPLICATES), the row's toroidal shift applied, into column ``row_index * S + k`` of ``out_o``, ``out_d`` (3, P * S) and ``out_z``.
+def _hemisphere_rays(rows, replicates, base_u, base_cos, base_sin, shift_u, shift_turn, origin, tangent, bitangent, normal, out_o, out_d, out_z):  # pragma: no cover - compiled
+    """Sample k of row r (point r // replicates), the row's toroidal shift applied, into column ``row_index * S + k`` of ``out_o``, ``out_d`` (3, P * S) and ``out_z``.
 
     float32 throughout, operation for operation the same whatever the chunk,
     so the rays are bit-reproducible.
@@ -466,7 +466,7 @@ def _hemisphere_rays(rows, base_u, base_cos, base_sin, shift_u, shift_turn, orig
     count = base_u.shape[0]
     for i in range(rows.shape[0]):
         row = rows[i]
-        point = row // REPLICATES
+        point = row // replicates
         turn = np.float32(2.0 * np.pi) * shift_turn[row]
         c, s, shift = np.cos(turn), np.sin(turn), shift_u[row]
         tx, ty, tz = tangent[point, 0], tangent[point, 1], tangent[point, 2]

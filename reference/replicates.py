@@ -19,7 +19,8 @@ from scipy.stats import qmc
 
 #: Independent replicates per point: their spread is the standard error.
 #: With 16, a pixel's error over its own error bar is t-distributed with 15
-#: degrees of freedom: 99.1% of pixels lie within 3 of their error bars.
+#: degrees of freedom, were the errors normal (a skewed pixel's are not:
+#: hybrid pools error bars over neighbouring pixels, hybrid.truth.pooled_error).
 REPLICATES = 16
 #: Rays per point of an adaptive estimate's pilot (2 per replicate).
 PILOT_SAMPLES = 32

@@ -17,6 +17,7 @@ from reference import REPLICATES, ambient_occlusion_set
 
 from .. import names
 from ..pipeline.graph import METRICS, Accounting, Pass
+from .pooled_error import pooled_stderr
 
 
 @dataclass(frozen=True)
@@ -122,6 +123,8 @@ class AOTruthPass(Pass):
         )  # fmt: skip
         layers, metrics = {}, {}
         for definition, estimate in zip(self.definitions, estimates):
+            pooled = pooled_stderr(estimate.stderr, estimate.samples, coverage, inputs[names.POSITION], inputs[names.NORMAL], frame.scene.camera.eye)
+            estimate = replace(estimate, stderr=pooled)
             values_of = (estimate.ao, estimate.stderr, estimate.spread, estimate.samples, estimate.selection)
             for what, values, sky in zip(self.WHAT, values_of, (1.0, 0.0, 0.0, 0.0, 1.0)):
                 layer = np.full(coverage.shape, sky, dtype=np.float32)
@@ -129,7 +132,9 @@ class AOTruthPass(Pass):
                 layers[names.resource(definition.truth, what)] = layer
             if estimate.samples.size:
                 metrics[f"{definition.truth}.stderr_rms"] = float(np.sqrt(np.mean(estimate.stderr**2)))
-        return {**layers, METRICS: {**_truth_metrics(estimates[0]), **metrics}}
+            if definition == self.definitions[0]:
+                metrics.update(_truth_metrics(estimate))
+        return {**layers, METRICS: metrics}
 
 
 def _truth_metrics(estimate):

@@ -6,12 +6,15 @@ discarded pilot for the counts, which also selects regions (umbra,
 penumbra) independently of the estimate's noise.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
 from reference import AreaLightGeometry, adaptive_area_light_visibility, area_light_visibility
 
 from .. import names
 from ..pipeline.graph import METRICS, Accounting, Pass
+from .pooled_error import pooled_stderr
 
 WHAT = ("visibility", "stderr", "spread", "selection", "irradiance", "irradiance_stderr", "samples")
 
@@ -44,6 +47,10 @@ class SoftShadowTruthPass(Pass):
                 frame.trace_scene, points, point_normals, light, tolerance=sampling.tolerance,
                 min_samples=sampling.min_samples, max_samples=sampling.max_samples, sequence=sampling.sequence, seed=self.seed,
             )  # fmt: skip
+        eye = frame.scene.camera.eye
+        estimate = replace(estimate, **{
+            error: pooled_stderr(getattr(estimate, error), estimate.samples, mask, positions, normals, eye) for error in ("visibility_stderr", "irradiance_stderr")
+        })  # error bars with a normal's tails (hybrid.truth.pooled_error)
         values = (estimate.visibility, estimate.visibility_stderr, estimate.visibility_spread, estimate.selection,
                   estimate.irradiance, estimate.irradiance_stderr, estimate.samples)  # fmt: skip
         layers = {}
