@@ -47,6 +47,12 @@ def test_ray_traced_soft_shadows_approach_the_truth_as_the_ray_budget_grows(run_
     assert all(a > b for a, b in zip(errors, errors[1:])), errors
 
 
+def test_flip_of_the_shaded_penumbra_ranks_ray_tracing_above_pcss_above_a_fixed_pcf_kernel(run_techniques):
+    results = run_techniques("spheres-under-area-light", (160, 120), {"pcf_soft": {}, "pcss": {}, "rt_soft": {"rays": 64}}).document["results"]
+    flip = [results[f"{name}:disk"]["metrics"]["flip_penumbra"] for name in ("rt_soft", "pcss", "pcf_soft")]
+    assert flip[0] < flip[1] < flip[2], flip
+
+
 def test_every_soft_shadow_technique_is_compared_per_region_with_intervals(run_techniques):
     results = run_techniques("long-light-room", (64, 48), {"pcf_soft": {}, "pcss": {}, "rt_soft": {}}).document["results"]
     for key in ("pcf_soft:panel", "pcss:panel", "rt_soft:panel"):
@@ -54,6 +60,7 @@ def test_every_soft_shadow_technique_is_compared_per_region_with_intervals(run_t
         for region in ("", "_umbra", "_penumbra", "_lit"):
             assert f"mae{region}" in metrics and f"rmse{region}_interval" in metrics
         assert 0.0 <= metrics["ssim"] <= 1.0
+        assert all(0.0 <= metrics[f"flip{region}"] <= 1.0 for region in ("", "_umbra", "_penumbra", "_lit", "_visibility"))
     assert "irradiance" not in results  # the truth's irradiance is a layer, not a result
     assert results["truth:panel"]["metrics"]["rays"] > 0
 

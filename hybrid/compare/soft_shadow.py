@@ -5,7 +5,9 @@ light's receivers that the G-buffer check confirms: MAE, RMSE and mean
 error with the truth's noise taken out and 95% intervals
 (:mod:`hybrid.compare.noisy_truth`), over all and per region, *umbra*
 (truth's pilot below ``UMBRA``), *penumbra* and *lit* (above ``LIT``);
-SSIM of the visibility; the per-pixel signed error. One truth per area
+SSIM of the visibility; FLIP of the visibility and of the shaded images
+(the producer's preview against the truth's, overall and per region); the
+per-pixel signed error. One truth per area
 light, owned by the analysis (:meth:`~hybrid.pipeline.analysis.GraphBuilder.truth_visibility`);
 previews shaded like the hard shadows'.
 """
@@ -18,7 +20,7 @@ from .. import names
 from ..pipeline.graph import METRICS, Pass
 from ..results import SOFT_SHADOWS, SoftShadow
 from . import compares, truths_of
-from .ambient_occlusion import fraction, masked_ssim
+from .ambient_occlusion import fraction, masked_flip, masked_ssim
 from .noisy_truth import error_estimates
 from .shading import request_preview, request_truth_preview
 
@@ -53,14 +55,15 @@ class SoftShadowComparisonPass(Pass):
         self.result = result.key
         self.description = f"{result.producer}'s visible fraction of '{light}' against the ray-traced one"
         truth = [names.resource(names.TRUTH, what, light) for what in ("visibility", "stderr", "spread", "selection")]
-        self.inputs = (result.visibility, *truth, names.receivers(light), names.PRIMARY_AGREEMENT)
+        images = (names.image(names.TRUTH), names.image(result.producer))  # the previews, shaded alike
+        self.inputs = (result.visibility, *truth, names.receivers(light), names.PRIMARY_AGREEMENT, *images)
         self.outputs = (result.resource("error"),)
 
     def options(self):
         return {"umbra_below": UMBRA, "lit_above": LIT}
 
     def execute(self, frame, inputs):
-        test, truth, stderr, spread, selection, receivers, agree = (inputs[name] for name in self.inputs)
+        test, truth, stderr, spread, selection, receivers, agree, truth_image, image = (inputs[name] for name in self.inputs)
         domain = receivers & agree
         variance = spread.astype(np.float64) ** 2
         regions = {"": domain, "_umbra": domain & (selection < UMBRA), "_penumbra": domain & (selection >= UMBRA) & (selection <= LIT), "_lit": domain & (selection > LIT)}
@@ -68,7 +71,10 @@ class SoftShadowComparisonPass(Pass):
         for suffix, mask in regions.items():
             metrics.update(error_estimates(test, truth, stderr, variance, mask, replicates=REPLICATES, suffix=suffix))
             metrics[f"fraction{suffix or '_all'}"] = fraction(mask, domain)
+            metrics[f"flip{suffix}"] = masked_flip(truth_image, image, mask)
         metrics["ssim"] = masked_ssim(truth, test, domain)
+        grey = [np.repeat(np.clip(v, 0.0, 1.0)[..., None], 3, axis=-1) for v in (truth, test)]
+        metrics["flip_visibility"] = masked_flip(*grey, domain)
         metrics["excluded_primary_disagreement"] = int((receivers & ~agree).sum())
         error = np.where(domain, test.astype(np.float64) - truth, 0.0).astype(np.float32)
         return {self.outputs[0]: error, METRICS: metrics}
