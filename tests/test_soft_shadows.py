@@ -7,7 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hybrid.compare.penumbra import disk_ramp_share
 from hybrid.errors import HybridError
+from hybrid.report.penumbra_plot import penumbra_series
 from hybrid.scene.builtin import builtin_scene
 from hybrid.scene.scene_file import scene_from_dict
 
@@ -24,10 +26,26 @@ def _slope(values, predicted):
     return np.polyfit(predicted, values, 1)[0]
 
 
-def test_the_truths_penumbra_grows_with_blocker_height_as_similar_triangles_predict(penumbrae):
+def test_the_truths_penumbra_is_the_similar_triangles_width_within_10_percent_at_every_height(penumbrae):
     measured, predicted = penumbrae
     ratios = np.array(measured["truth"]) / np.array(predicted)
-    assert ratios.max() / ratios.min() <= 1.10, ratios  # one share of the full width at every height
+    assert np.all(np.abs(ratios - 1.0) <= 0.10), ratios
+
+
+def test_a_disk_lights_10_to_90_percent_ramp_is_0_687_of_its_full_penumbra():
+    # The circular segment's area reaches 10% and 90% of the disk at depths 0.3130 and 1.6870 radii.
+    assert disk_ramp_share() == pytest.approx((1.6870488 - 0.3129512) / 2.0, abs=1e-6)
+    assert disk_ramp_share(0.0, 1.0) == pytest.approx(1.0)
+
+
+def test_the_report_plots_every_producers_penumbra_against_the_prediction(tmp_path, run_techniques):
+    from hybrid.report.write import write_report
+
+    analysis = run_techniques("spheres-under-area-light", (96, 72), {"pcf_soft": {}, "pcss": {}})
+    write_report(analysis, tmp_path, source="spheres-under-area-light", options={})
+    series = penumbra_series(analysis.document["results"])
+    assert set(series) == {"pcf_soft:disk", "pcss:disk", "truth:disk"}
+    assert (tmp_path / "penumbra.png").is_file() and "Penumbra width" in (tmp_path / "index.html").read_text()
 
 
 def test_pcss_follows_the_truths_penumbra_and_a_fixed_pcf_kernel_does_not(penumbrae):
@@ -85,3 +103,26 @@ def test_an_area_light_scene_calls_for_soft_shadows_only():
     data = {"camera": {"eye": [0, 2, 5], "target": [0, 0, 0]}, "mesh": [{"shape": "box"}],
             "light": [{"name": "a", "type": "area", "shape": "sphere", "radius": 0.2, "position": [0, 3, 0]}]}  # fmt: skip
     assert scene_from_dict(data, source="test").effects == ("soft_shadows",)
+
+
+@pytest.mark.parametrize(
+    "probe, named",
+    [
+        ({"light": "sun", "blocker": [0, 1, 0]}, r"penumbra_probe\[0\]\.light: must name a disk area light"),
+        ({"light": "nowhere", "blocker": [0, 1, 0]}, r"penumbra_probe\[0\]\.light"),
+        ({"light": "disk", "blocker": [0, 4, 0]}, r"penumbra_probe\[0\]\.blocker: must lie between"),
+        ({"light": "disk", "blocker": [0, 1, 0], "plane": 2.0}, r"penumbra_probe\[0\]\.blocker"),
+        ({"light": "disk", "blocker": [0, float("nan"), 0]}, r"penumbra_probe\[0\]\.blocker"),
+    ],
+)
+def test_a_bad_penumbra_probe_is_one_line_naming_the_key(probe, named):
+    lights = [{"name": "disk", "type": "area", "shape": "disk", "radius": 0.5, "position": [0, 3, 0], "normal": [0, -1, 0]},
+              {"name": "sun", "type": "directional", "direction": [0, -1, 0]}]  # fmt: skip
+    data = {"camera": {"eye": [0, 2, 5], "target": [0, 0, 0]}, "mesh": [{"shape": "box"}], "light": lights, "penumbra_probe": [probe]}
+    with pytest.raises(HybridError, match=named):
+        scene_from_dict(data, source="test")
+
+
+def test_the_builtin_sphere_scene_probes_each_of_its_spheres():
+    scene = builtin_scene("spheres-under-area-light")
+    assert [probe.blocker[1] for probe in scene.penumbra_probes] == [0.6, 1.2, 1.8]

@@ -102,3 +102,57 @@ def test_a_second_sweep_into_a_store_a_live_sweep_holds_is_refused(tmp_path):
                 pass
     with SweepStore(tmp_path, {"scene": "x"}).hold():  # released when the first ended
         pass
+
+
+def test_scene_parameters_multiply_the_grid_and_a_plain_configuration_keeps_its_key():
+    found = configurations(parse_params(["pcss.size=512,1024", "light.disk.radius=0.5,1"]))
+    assert len(found) == 4 and {c.scene for c in found} == {(("light.disk.radius", 0.5),), (("light.disk.radius", 1.0),)}
+    plain = Configuration("pcss", (("size", 512),))
+    expected = __import__("hashlib").sha256(json.dumps(["pcss", [["size", 512]]], sort_keys=True).encode()).hexdigest()[:16]
+    assert plain.key == expected  # records stored before scene variants existed are still found
+    assert Configuration("pcss", (("size", 512),), (("light.disk.radius", 0.5),)).key != plain.key
+
+
+@pytest.mark.parametrize(
+    "param, message",
+    [
+        ("light.disk.size=1", "unknown light key 'size'"),
+        ("light.disk.radius=big", "'big' is not a number"),
+        ("light.disk.radius=-1", "positive finite"),
+        ("light.disk=1", "light.NAME.KEY=VALUE"),
+        ("light.disk.radius=1", "scene parameters alone sweep nothing"),
+    ],
+)
+def test_a_bad_scene_parameter_is_one_line(param, message):
+    from hybrid.errors import HybridError
+
+    with pytest.raises(HybridError, match=message):
+        parse_params([param])
+
+
+@pytest.mark.parametrize(
+    "setting, message",
+    [(("light.lamp.radius", 1.0), "no light 'lamp'"), (("light.disk.width", 1.0), "a disk light, which has no width")],
+)
+def test_a_scene_parameter_the_scene_cannot_take_is_named(setting, message):
+    from hybrid.errors import HybridError
+    from hybrid.scene.builtin import builtin_scene
+    from hybrid.scene.variants import apply_scene_settings
+
+    with pytest.raises(HybridError, match=message):
+        apply_scene_settings(builtin_scene("spheres-under-area-light"), [setting])
+
+
+@pytest.mark.gl
+def test_a_light_size_sweep_gives_a_fixed_pcf_kernel_more_error_under_a_larger_light_and_recommends_per_size(tmp_path):
+    out = tmp_path / "report"
+    base = [*HYBRID, "sweep", "spheres-under-area-light", "--resolution", "96x72", "--repeats", "0", "-q", "--out", str(out), "--truth", "max_samples=256"]
+    subprocess.run([*base, "--param", "pcf_soft.size=512", "--param", "light.disk.radius=0.25,1.5", "--metric", "rmse"], check=True)
+    records = [r for text in stored(out).values() for r in json.loads(text)["records"]]
+    by_radius = {r["scene"]["light.disk.radius"]: r["metrics"]["rmse"] for r in records}
+    assert by_radius[0.25] < by_radius[1.5], by_radius
+    assert "pcf_soft:disk [light.disk.radius=0.25]" in (out / "pareto.csv").read_text()
+    done = subprocess.run([*HYBRID, "recommend", "spheres-under-area-light", "--resolution", "96x72", "--out", str(out), "--truth", "max_samples=256",
+                           "--metric", "rmse", "--max-error", "1"], capture_output=True, text=True)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "in light.disk.radius=0.25" in done.stdout and "in light.disk.radius=1.5" in done.stdout

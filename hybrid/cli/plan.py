@@ -25,7 +25,7 @@ def plan_command(
     techniques = select_techniques(loaded, overrides(setting or [], None))
     check_settings_apply(setting or [], techniques)
     graph = build_graph(loaded, techniques)
-    the_plan = plan(list(graph.passes.values()), graph.requested)
+    the_plan = plan(list(graph.passes.values()), [*graph.requested, *graph.measured])
     skipped = [name for name in graph.passes if name not in {s.pass_.name for s in the_plan.steps}]
     print(f"plan for {loaded.name} (effects: {', '.join(loaded.effects)}): {len(the_plan.steps)} passes")
     print(the_plan.describe(graph.effects))

@@ -24,10 +24,12 @@ def recommend(
     """The cheapest measured configuration within an error budget (from a finished `hybrid sweep`).
 
     Exit status 0 when one meets the budget, 1 when none does (the closest is named).
+    A sweep over the scene (light.NAME.KEY) is answered for each variant; exit 1 if any has none.
     """
     from ..pipeline.sweep import SweepStore
     from ..report.recommend import describe
     from ..report.recommend import recommend as choose
+    from ..report.recommend import variants
     from ..scene.source import load_scene
 
     import math
@@ -41,11 +43,16 @@ def recommend(
     records = store.records()
     if not records:
         raise HybridError(f"no sweep of {loaded.name} at this resolution and seed in {out}/sweep; run 'hybrid sweep {scene}' first")
-    best, closest = choose(records, metric, max_error)
-    if closest is None:
+    answers = {label: choose(group, metric, max_error) for label, group in variants(records).items()}
+    if all(closest is None for _, closest in answers.values()):
         raise HybridError(f"--metric {metric}: no stored configuration measured it")
-    if best is not None:
-        print(f"cheapest within {metric} <= {max_error}: {describe(best, metric)}")
-        return
-    print(f"no measured configuration meets {metric} <= {max_error}; closest: {describe(closest, metric)}")
-    raise typer.Exit(1)
+    met = True
+    for label, (best, closest) in answers.items():  # a scene variant (a light's size) is its own question
+        where = f" in {label}" if label else ""
+        if best is not None:
+            print(f"cheapest within {metric} <= {max_error}{where}: {describe(best, metric)}")
+        elif closest is not None:
+            print(f"no measured configuration meets {metric} <= {max_error}{where}; closest: {describe(closest, metric)}")
+            met = False
+    if not met:
+        raise typer.Exit(1)

@@ -17,7 +17,7 @@ DEFAULT_SWEEP_METRICS = ("misclassified", "edge_aliasing", "mae")
 @app.command()
 def sweep(
     scene: SceneArg = "pillars",
-    param: Annotated[Optional[list[str]], typer.Option("--param", "-p", help="TECHNIQUE.OPTION=V1,V2,... (repeatable); each technique is swept over the product of its options.")] = None,
+    param: Annotated[Optional[list[str]], typer.Option("--param", "-p", help="TECHNIQUE.OPTION=V1,V2,... (repeatable); each technique is swept over the product of its options. light.NAME.KEY=V1,V2 (KEY radius, width, height, intensity) sweeps the scene: every configuration in every variant, each with its own truth.")] = None,
     file: Annotated[Optional[Path], typer.Option("--file", help="A TOML sweep file: [param] \"technique.option\" = [values]; optional scene, resolution.")] = None,
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE]; records go to OUT/sweep/.")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
@@ -39,6 +39,7 @@ def sweep(
     from ..pipeline.sweep import SweepStore, configurations, load_sweep_file, parse_params, run_configuration, run_sweep
     from ..report.pareto import plot_fronts, write_front_files
     from ..scene.source import load_scene
+    from ..scene.variants import apply_scene_settings
 
     params, truth = list(param or []), list(truth or [])
     if file is not None:
@@ -61,6 +62,8 @@ def sweep(
     settings = analysis_settings(loaded, edge_width=DEFAULT_EDGE_WIDTH, seed=seed, truth=truth)
     store = SweepStore(out, sweep_identity(loaded, scene, size, settings))
     todo = configurations(grid)
+    for variant in dict.fromkeys(c.scene for c in todo):
+        apply_scene_settings(loaded, variant)  # a light the scene lacks is an error now, not mid-sweep
     with store.hold():
         pending = [c for c in todo if not store.done(c)]
         say(quiet, f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")

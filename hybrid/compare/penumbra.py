@@ -6,12 +6,22 @@ the plane's pixels near a line through c by distance r from c, and returns
 the distance between the radii where the binned profile crosses 0.1 and 0.9.
 The similar-triangles estimate of the full penumbra (0 to 100%) of a blocker
 of radius rho at height h under a disk light of radius R at height H is
-``2 R h / (H - h)`` (:func:`similar_triangles_width`): the 10-90% width is a
-fixed share of it for one light shape, so widths that follow it grow in
-proportion.
+``2 R h / (H - h)`` (:func:`similar_triangles_width`). Across a straight
+edge the visible part of a disk is a circular segment, so the 10-90% width
+is the share :func:`disk_ramp_share` (0.687) of the full one: the
+prediction of the 10-90% width is their product.
+
+:class:`PenumbraPass` measures it for every :class:`~hybrid.scene.model.PenumbraProbe`
+of a scene, for the truth and for each soft-shadow technique; the report
+plots the widths against the prediction.
 """
 
+import math
+
 import numpy as np
+
+from .. import names
+from ..pipeline.graph import METRICS, Accounting, Pass
 
 LOW, HIGH = 0.1, 0.9
 
@@ -58,3 +68,69 @@ def _crossing(radius, profile, level):
 def similar_triangles_width(light_radius, light_height, blocker_height):
     """The full penumbra width 2 R h / (H - h) of a blocker at height h under a disk light of radius R at H."""
     return 2.0 * light_radius * blocker_height / (light_height - blocker_height)
+
+
+def disk_ramp_share(low=LOW, high=HIGH):
+    """The ``low``-``high`` width of a disk light's visibility ramp across a straight edge, as a share of the full (0-100%) width.
+
+    With the edge a distance s (in radii, 0 to 2) into the disk, the visible
+    fraction is the circular segment's share of the disk,
+    ``(acos(1 - s) - (1 - s) sqrt(2s - s^2)) / pi``; inverted by bisection.
+    """
+    def segment(s):
+        return (math.acos(1.0 - s) - (1.0 - s) * math.sqrt(max(2.0 * s - s * s, 0.0))) / math.pi
+
+    def depth(level):
+        lo, hi = 0.0, 2.0
+        for _ in range(60):
+            mid = (lo + hi) / 2.0
+            lo, hi = (mid, hi) if segment(mid) < level else (lo, mid)
+        return (lo + hi) / 2.0
+
+    return (depth(high) - depth(low)) / 2.0
+
+
+def predicted_width(light, probe):
+    """The similar-triangles 10-90% penumbra width of ``probe``'s blocker under disk ``light``."""
+    height = light.position[1] - probe.plane
+    return disk_ramp_share() * similar_triangles_width(light.size[0], height, probe.blocker[1] - probe.plane)
+
+
+class PenumbraPass(Pass):
+    """The 10-90% penumbra width of every probe of one light, from one producer's visibility (or the truth's).
+
+    Metrics: ``penumbra_width`` (world units, one per probe, null where the
+    ramp never crosses both levels), ``penumbra_predicted`` and
+    ``penumbra_blocker_height``. Scene-only for the truth.
+    """
+
+    def __init__(self, result_key, visibility, light, probes):
+        self.light, self.probes = light, probes
+        self.name = f"{result_key}.penumbra"
+        self.result = result_key
+        self.accounting = Accounting.SCENE if names.parse(result_key).subject == names.TRUTH else Accounting.ANALYSIS
+        self.description = f"10-90% penumbra widths of {len(probes)} round blockers under '{light.name}'"
+        self.inputs = (visibility, names.POSITION, names.COVERAGE)
+        self.outputs = (self.name,)  # the widths, planned for the metrics (GraphBuilder.measure)
+
+    def execute(self, frame, inputs):
+        visibility, positions, coverage = (inputs[name] for name in self.inputs)
+        widths, predicted, heights = [], [], []
+        for probe in self.probes:
+            on_plane = coverage & (np.abs(positions[..., 1] - probe.plane) < 1e-3)
+            centre = shadow_centre(self.light.position, probe.blocker, probe.plane)
+            widths.append(penumbra_width(visibility, positions, on_plane, centre))
+            predicted.append(predicted_width(self.light, probe))
+            heights.append(float(probe.blocker[1] - probe.plane))
+        metrics = {"penumbra_width": widths, "penumbra_predicted": predicted, "penumbra_blocker_height": heights}
+        return {self.name: widths, METRICS: metrics}
+
+
+def request_penumbrae(result_key, visibility, light_name, graph):
+    """Measure the penumbrae of ``light_name``'s probes (if the scene has any) from ``visibility``, once per result."""
+    probes = tuple(probe for probe in graph.scene.penumbra_probes if probe.light == light_name)
+    if probes:
+        light = graph.scene.light(light_name)
+        penumbra = PenumbraPass(result_key, visibility, light, probes)
+        graph.once(("penumbra", result_key), lambda: [penumbra])
+        graph.measure(*penumbra.outputs)

@@ -22,6 +22,7 @@ from ..results import SOFT_SHADOWS, SoftShadow
 from . import compares, truths_of
 from .ambient_occlusion import fraction, masked_flip, masked_ssim
 from .noisy_truth import error_estimates
+from .penumbra import request_penumbrae
 from .shading import request_preview, request_truth_preview
 
 UMBRA, LIT = 0.05, 0.95  # regions by the truth's pilot (independent of the estimate's noise)
@@ -29,8 +30,11 @@ UMBRA, LIT = 0.05, 0.95  # regions by the truth's pilot (independent of the esti
 
 @compares(SoftShadow)
 def compare_soft_shadow(result, graph):
-    graph.request(graph.truth_visibility(graph.scene.light(result.light)))
+    truth = graph.truth_visibility(graph.scene.light(result.light))
+    graph.request(truth)
     request_truth_preview(graph)
+    request_penumbrae(result.key, result.visibility, result.light, graph)
+    request_penumbrae(names.result_key(names.TRUTH, result.light), truth, result.light, graph)
     comparison = SoftShadowComparisonPass(result)
     graph.add(comparison)
     graph.request(result.visibility, *comparison.outputs, names.resource(names.TRUTH, "irradiance", result.light))
@@ -42,7 +46,9 @@ def soft_shadow_truths(graph):
     """Every area light's truth and the truth's preview, with no technique to compare."""
     for light in graph.scene.lights:
         if light.kind == "area":
-            graph.request(graph.truth_visibility(light), names.resource(names.TRUTH, "irradiance", light.name))
+            truth = graph.truth_visibility(light)
+            graph.request(truth, names.resource(names.TRUTH, "irradiance", light.name))
+            request_penumbrae(names.result_key(names.TRUTH, light.name), truth, light.name, graph)
     request_truth_preview(graph)
 
 

@@ -98,6 +98,7 @@ class GraphBuilder:
         self.scene, self.settings, self.results = scene, settings, tuple(results)
         self.passes = {}
         self.requested = list(SCENE_OUTPUTS)
+        self.measured = []  # resources planned for their passes' metrics, not written as layers
         self.effects = {}  # pass name -> the effect it serves (shown by `hybrid plan`)
         self._once = set()
         self._truths = {}  # light name -> its truth's visibility resource
@@ -122,6 +123,10 @@ class GraphBuilder:
 
     def request(self, *resources):
         self.requested += [name for name in resources if name not in self.requested]
+
+    def measure(self, *resources):
+        """Plan the passes of ``resources`` for the metrics they report; the resources themselves are not layers of the report."""
+        self.measured += [name for name in resources if name not in self.measured]
 
     def once(self, key, make):
         """Add the passes ``make()`` returns, the first time ``key`` is asked for."""
@@ -186,7 +191,7 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
     dict to every configuration, so the truth and the G-buffer are computed once.
     """
     graph = build_graph(scene, techniques, settings)
-    the_plan = plan(list(graph.passes.values()), graph.requested)
+    the_plan = plan(list(graph.passes.values()), [*graph.requested, *graph.measured])
     frame = frame or Frame(scene, seed=settings.seed)
     run = execute(the_plan, frame, repeats=repeats, on_step=on_step, reuse=reuse)
     document = {

@@ -2,7 +2,9 @@
 
 A sweep grid names technique options and their values
 (``shadow_map.size=256,512,1024``); every technique is swept over the
-product of its own options. Each configuration runs the analysis with the
+product of its own options. Scene parameters (``light.disk.radius=0.5,1,2``,
+:mod:`hybrid.scene.variants`) multiply the grid: every technique
+configuration runs in every scene variant, each variant with its own truth. Each configuration runs the analysis with the
 same frame and reuse cache, so the G-buffer and the ray-traced truth are
 computed once. Each configuration's record is written atomically to
 ``<out>/sweep/<technique>/<hash>.json`` as soon as it finishes, so a sweep
@@ -25,30 +27,48 @@ from ..errors import HybridError
 from ..report.atomic import atomic_write_text
 
 
+#: The grid's entry for scene parameters (a technique cannot be called this: it is not an identifier).
+SCENE = "light."
+
+
 @dataclass(frozen=True)
 class Configuration:
     technique: str
     options: tuple  # sorted (option, value) pairs
+    scene: tuple = ()  # sorted (light.<name>.<key>, value) pairs: the scene variant
 
     @property
     def key(self):
-        text = json.dumps([self.technique, list(self.options)], sort_keys=True)
+        fields = [self.technique, list(self.options)] + ([list(self.scene)] if self.scene else [])  # a plain scene keeps its old keys
+        text = json.dumps(fields, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def describe(self):
-        return f"{self.technique}(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")"
+        variant = f" in {', '.join(f'{k}={v:g}' for k, v in self.scene)}" if self.scene else ""
+        return f"{self.technique}(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")" + variant
 
 
 def parse_params(params):
-    """``["shadow_map.size=256,512"]`` -> {"shadow_map": {"size": [256, 512]}}, values typed by the option."""
+    """``["shadow_map.size=256,512"]`` -> {"shadow_map": {"size": [256, 512]}}, values typed by the option.
+
+    Scene parameters go under :data:`SCENE`: ``["light.disk.radius=0.5,1"]``
+    -> {SCENE: {"light.disk.radius": [0.5, 1.0]}}.
+    """
+    from ..scene.variants import is_scene_parameter, parse_scene_setting
     from ..techniques import parse_setting
 
     grid = {}
     for text in params:
         target, _, values = text.partition("=")
         for raw in values.split(","):
+            if is_scene_parameter(target):
+                name, value = parse_scene_setting(f"{target}={raw}")
+                grid.setdefault(SCENE, {}).setdefault(name, []).append(value)
+                continue
             technique, option, value = parse_setting(f"{target}={raw}")
             grid.setdefault(technique, {}).setdefault(option, []).append(value)
+    if set(grid) == {SCENE}:
+        raise HybridError("sweep: scene parameters alone sweep nothing; give a technique option too (e.g. --param pcss.size=1024)")
     return grid
 
 
@@ -88,13 +108,15 @@ def _check_types(path, data):
 
 
 def configurations(grid):
-    """Every configuration of the grid: per technique, the product of its options' values."""
-    out = []
-    for technique, options in grid.items():
-        names = sorted(options)
-        for values in itertools.product(*(options[n] for n in names)):
-            out.append(Configuration(technique, tuple(zip(names, values))))
-    return out
+    """Every configuration of the grid: per technique, the product of its options' values, in every scene variant."""
+    variants = list(_product(grid.get(SCENE, {}))) or [()]
+    return [Configuration(technique, options, variant) for variant in variants for technique, settings in grid.items() if technique != SCENE for options in _product(settings)]
+
+
+def _product(settings):
+    """Every combination of the values of ``settings`` {name: [values]}: tuples of sorted (name, value) pairs."""
+    names = sorted(settings)
+    return [tuple(zip(names, values)) for values in itertools.product(*(settings[n] for n in names))] if names else []
 
 
 class SweepStore:
@@ -150,21 +172,22 @@ class SweepStore:
         return out
 
 
-_WORKER_STATE = {}  # per process: (scene source, resolution, settings) -> (scene, frame, reuse cache)
+_WORKER_STATE = {}  # per process: (scene source, resolution, settings, variant) -> (scene, frame, reuse cache)
 
 
 def run_configuration(source, resolution, settings, repeats, configuration):
     """Analyse one configuration with analysis ``settings``; the records of its results. Runs in the caller or on a Dask worker."""
     from .analysis import analyze, select_techniques
 
-    scene, frame, reuse = _worker_state(source, resolution, settings)
+    scene, frame, reuse = _worker_state(source, resolution, settings, configuration.scene)
     options = {configuration.technique: dict(configuration.options)}
     techniques = select_techniques(_only(scene, configuration.technique), options)
     analysis = analyze(_only(scene, configuration.technique), techniques, settings=settings, repeats=repeats, frame=frame, reuse=reuse)
     results = analysis.document["results"]
     renderer = analysis.document["versions"]["gl_renderer"]
     return [
-        {"result": key, "technique": configuration.technique, "options": result["options"], "metrics": result["metrics"], "time_ms": result["time_ms"], "renderer": renderer}
+        {"result": key, "technique": configuration.technique, "options": result["options"], "scene": dict(configuration.scene),
+         "metrics": result["metrics"], "time_ms": result["time_ms"], "renderer": renderer}  # fmt: skip
         for key, result in results.items()
         if names.parse(key).subject == configuration.technique
     ]
@@ -176,13 +199,14 @@ def _only(scene, technique):
     return replace(scene, techniques=(technique,))
 
 
-def _worker_state(source, resolution, settings):
-    key = (source, tuple(resolution) if resolution else None, settings)
+def _worker_state(source, resolution, settings, variant=()):
+    key = (source, tuple(resolution) if resolution else None, settings, variant)
     if key not in _WORKER_STATE:
         from ..scene.source import load_scene
+        from ..scene.variants import apply_scene_settings
         from .frame import Frame
 
-        scene = load_scene(source, resolution)
+        scene = apply_scene_settings(load_scene(source, resolution), variant)
         _WORKER_STATE[key] = (scene, Frame(scene, seed=settings.seed), {})
     return _WORKER_STATE[key]
 

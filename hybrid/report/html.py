@@ -34,6 +34,7 @@ from urllib.parse import quote
 
 from hybrid import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
+from hybrid.report.penumbra_plot import PENUMBRA_PNG
 
 HTML_NAME = "index.html"
 PARETO_PATTERN = "pareto_*.png"  # one chart per error metric, written by `hybrid sweep` (with an .svg twin)
@@ -106,13 +107,14 @@ def write_html_report(out_dir: str | os.PathLike, document: Mapping, previews: I
 def render_page(out: Path, document: Mapping, names: list[str]) -> str:
     """The whole page as a string."""
     results = document["results"]
-    groups, unmatched = group_previews(results, [name for name in names if not fnmatch(name, PARETO_PATTERN)])
+    groups, unmatched = group_previews(results, [name for name in names if not fnmatch(name, PARETO_PATTERN) and name != PENUMBRA_PNG])
     techniques = [key for key in results if not _is_reference(key)]
     references = [key for key in results if _is_reference(key)]
     anchors = {key: f"result-{index}" for index, key in enumerate(results)}
     body = [
         _summary(results, techniques, anchors),
         _pareto(out),
+        _penumbra(out),
         _section("Techniques", [_result(out, key, results, groups, anchors) for key in techniques]),
         _section("Reference", [_result(out, key, results, groups, anchors) for key in references]),
         _section("Other previews", [_figures(out, [(name, name, name) for name in unmatched])] if unmatched else []),
@@ -256,6 +258,13 @@ def _pareto(out: Path) -> str:
     if links:
         parts.append(f'<p>Data: {", ".join(links)}</p>')
     return _section("Accuracy vs time", parts)
+
+
+def _penumbra(out: Path) -> str:
+    if not (out / PENUMBRA_PNG).is_file():
+        return ""
+    caption = "10-90% penumbra width of each round blocker's soft shadow against its height; the dashed line is the similar-triangles prediction"
+    return _section("Penumbra width", [f'<div class="charts">{_figure(out, PENUMBRA_PNG, caption, "penumbra width against blocker height")}</div>'])
 
 
 def _result(out: Path, key: str, results: Mapping, groups: Mapping, anchors: Mapping[str, str]) -> str:

@@ -27,16 +27,27 @@ def pareto_front(errors, times):
 
 
 def fronts(records, metric):
-    """{result key: (all records of it, the front's records)} for one error metric; records lacking it are left out."""
+    """{result key [scene variant]: (all records of it, the front's records)} for one error metric; records lacking it are left out.
+
+    A sweep over the scene (``light.disk.radius``) gives one front per
+    result and variant: a smaller light is another problem, not a cheaper
+    setting.
+    """
     grouped = {}
     for record in records:
         if is_number(record["metrics"].get(metric)):  # None (inf) and "unresolved" have no place on a chart
-            grouped.setdefault(record["result"], []).append(record)
+            grouped.setdefault(group_label(record), []).append(record)
     out = {}
     for key, group in grouped.items():
         front = pareto_front([r["metrics"][metric] for r in group], [r["time_ms"]["wall"] for r in group])
         out[key] = (group, [group[i] for i in front])
     return out
+
+
+def group_label(record):
+    """``pcss:disk``, or ``pcss:disk [light.disk.radius=0.5]`` for a record of a scene variant."""
+    variant = record.get("scene") or {}
+    return record["result"] + (f" [{', '.join(f'{k}={v:g}' for k, v in sorted(variant.items()))}]" if variant else "")
 
 
 def is_number(value):

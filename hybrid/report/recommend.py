@@ -1,6 +1,15 @@
 """The error-budget recommender: the cheapest measured configuration whose error is within a budget."""
 
-from .pareto import is_number
+from .pareto import group_label, is_number
+
+
+def variants(records):
+    """The records by scene variant ({} for a sweep of the scene as it is): {label: records}."""
+    out = {}
+    for record in records:
+        variant = record.get("scene") or {}
+        out.setdefault(", ".join(f"{k}={v:g}" for k, v in sorted(variant.items())), []).append(record)
+    return out
 
 
 def recommend(records, metric, max_error):
@@ -22,6 +31,6 @@ def describe(record, metric):
     options = ", ".join(f"{k}={v}" for k, v in sorted(record["options"].items()))
     time = record["time_ms"]
     return (
-        f"{record['result']} ({options}): {metric} = {record['metrics'][metric]:.4g}, "
+        f"{group_label(record)} ({options}): {metric} = {record['metrics'][metric]:.4g}, "
         f"{time['wall']:.1f} ms wall per frame [{record.get('renderer')}]"
     )

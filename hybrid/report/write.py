@@ -15,6 +15,7 @@ from ..compare.error_classes import CLASS_LABELS
 from .exr import write_exr
 from .html import write_html_report
 from .metrics_json import write_metrics_json
+from .penumbra_plot import PENUMBRA_PNG, plot_penumbrae
 from .previews import save_error_class_png, save_heatmap_png, save_image_png
 
 EXR_NAME = "report.exr"
@@ -37,6 +38,8 @@ def write_report(analysis, out_dir, *, source, options):
     write_exr(written[0], layers, metadata)
     write_metrics_json(written[1], document)
     previews = _previews(out, layers)
+    if plot_penumbrae(out / PENUMBRA_PNG, document["results"]):
+        previews.append(out / PENUMBRA_PNG)
     written += previews
     written.append(write_html_report(out, document, previews))
     return written

@@ -130,6 +130,7 @@ def _spheres_under_area_light():
         "camera": {"eye": [0, 5.0, 4.0], "target": [0, 0.0, 0.0], "fov": 50, "resolution": [480, 360], "near": 0.1, "far": 50},
         "mesh": meshes,
         "light": [{"name": "disk", "type": "area", "shape": "disk", "radius": AREA_LIGHT_RADIUS, "position": [0, AREA_LIGHT_HEIGHT, 0], "normal": [0, -1, 0]}],
+        "penumbra_probe": [{"light": "disk", "blocker": [(i - 1) * 1.6, height, 0.0]} for i, height in enumerate(BLOCKER_HEIGHTS)],
     }
 
 

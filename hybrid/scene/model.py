@@ -181,6 +181,20 @@ class AreaLight:
 
 
 @dataclass(frozen=True)
+class PenumbraProbe:
+    """A round blocker whose soft shadow from disk light ``light`` on the horizontal plane y = ``plane`` the analysis measures.
+
+    The penumbra's 10%-90% width is measured for the truth and for each
+    soft-shadow technique beside the similar-triangles prediction
+    (:mod:`hybrid.compare.penumbra`).
+    """
+
+    light: str
+    blocker: np.ndarray  # the blocker's centre
+    plane: float = 0.0
+
+
+@dataclass(frozen=True)
 class Scene:
     """Everything a run needs to know about the world.
 
@@ -196,6 +210,7 @@ class Scene:
     techniques: tuple = ()
     effects: tuple = ("hard_shadows",)
     truth: dict = field(default_factory=dict)
+    penumbra_probes: tuple = ()
     albedo: float = 0.8
     ambient: float = 0.15
 

@@ -33,6 +33,11 @@ Example::
     # an area light: type = "area", shape = "rect" | "disk" | "sphere", position (its centre),
     # normal (rect, disk: the side it emits to), size = [w, h] (rect) or radius, tangent (rect: along w)
 
+    [[penumbra_probe]]                   # optional: measure the 10-90% penumbra of a round blocker's shadow
+    light = "disk"                       # a disk area light of the scene, facing the plane
+    blocker = [0, 1.2, 0]                # the blocker's centre
+    plane = 0.0                          # the receiving plane y = plane
+
 Every problem is reported as one line naming the file and the key, e.g.
 ``scene.toml: light[0].direction: must be a non-zero vector``.
 """
@@ -47,7 +52,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from ..errors import HybridError
 from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS
-from .model import AreaLight, Camera, DirectionalLight, Mesh, PointLight, Scene, SpotLight
+from .model import AreaLight, Camera, DirectionalLight, Mesh, PenumbraProbe, PointLight, Scene, SpotLight
 
 Vec3 = tuple[float, float, float]
 MAX_RESOLUTION = 16384
@@ -145,6 +150,16 @@ class TruthSpec(_Strict):
     sequence: Literal["sobol", "stratified"] | None = None
 
 
+class ProbeSpec(_Strict):
+    """A penumbra probe (hybrid.scene.model.PenumbraProbe): a round blocker under a disk light."""
+
+    light: str
+    blocker: Vec3
+    plane: float = 0.0
+
+    _check_finite = field_validator("blocker")(lambda v: _finite(v))
+
+
 class SceneSpec(_Strict):
     # A scene's name names its report folder (reports/NAME): no path separators, no "..".
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$")] = "scene"
@@ -155,6 +170,7 @@ class SceneSpec(_Strict):
     camera: CameraSpec
     mesh: tuple[MeshSpec, ...] = Field(min_length=1)
     light: tuple[LightSpec, ...] = Field(min_length=1)
+    penumbra_probe: tuple[ProbeSpec, ...] = ()
 
 
 def load_scene_file(path):
@@ -183,7 +199,19 @@ def scene_from_dict(data, *, source, base_dir=None):
     camera = _build_camera(spec.camera, source)
     extra = {"ambient": spec.ambient} if spec.ambient is not None else {}
     truth = spec.truth.model_dump(exclude_none=True)
-    return Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, effects=_effects(spec), truth=truth, **extra)
+    probes = tuple(_build_probe(probe, i, lights, source) for i, probe in enumerate(spec.penumbra_probe))
+    return Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, effects=_effects(spec), truth=truth, penumbra_probes=probes, **extra)
+
+
+def _build_probe(spec, index, lights, source):
+    """A penumbra probe: its light must be a disk light above the blocker, which must be above the plane."""
+    where = f"{source}: penumbra_probe[{index}]"
+    light = next((light for light in lights if light.name == spec.light), None)
+    if light is None or light.kind != "area" or light.shape != "disk":
+        raise SceneError(f"{where}.light: must name a disk area light of the scene, got {spec.light!r}")
+    if not light.position[1] > spec.blocker[1] > spec.plane:
+        raise SceneError(f"{where}.blocker: must lie between the plane (y = {spec.plane:g}) and the light (y = {light.position[1]:g})")
+    return PenumbraProbe(light=spec.light, blocker=np.asarray(spec.blocker, dtype=np.float64), plane=spec.plane)
 
 
 def _effects(spec):
