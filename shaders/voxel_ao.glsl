@@ -3,7 +3,8 @@
 // of the normal, each marching through the opacity pyramid with a footprint
 // that widens with distance (diameter 2 t tan(aperture)), accumulating
 // opacity front to back (a += (1 - a) * sample) until the AO radius, each
-// sample lifted off the surface by half its footprint. The
+// sample lifted off the surface by its whole footprint (trilinear filtering of
+// a mip level reaches a texel, the footprint, either side of the sample). The
 // cone directions are a fixed cosine-distributed set turned per pixel by the
 // noise tile, so AO = 1 - the mean of the cones' opacities estimates the
 // cosine-weighted AO within the radius.
@@ -41,8 +42,9 @@ void main() {
         float along = cell_size;  // start a cell out: a surface is not its own occluder
         while (along < radius && alpha < 0.99) {
             float diameter = max(2.0 * along * aperture, cell_size);
-            // lifted off the surface by half the footprint: a wide sample must not see the surface it starts on
-            alpha += (1.0 - alpha) * cone_opacity(p + n * (cell_size + 0.5 * diameter) + d * along, diameter);
+            // lifted off the surface by the footprint, the reach of the level's trilinear filter: a wide sample must
+            // not see the surface it starts on (lifted by half, self-occlusion grew as the cells shrank: error 0.087 at 48, 0.116 at 96)
+            alpha += (1.0 - alpha) * cone_opacity(p + n * (cell_size + diameter) + d * along, diameter);
             along += 0.5 * diameter;
         }
         hidden += alpha;

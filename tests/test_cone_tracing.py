@@ -67,3 +67,9 @@ def test_distance_field_ao_error_falls_as_the_grid_refines(by_grid):
 def test_distance_field_shadows_of_an_area_light_are_soft_results(run_techniques):
     results = run_techniques("spheres-under-area-light", (96, 72), {"df_shadow": {"grid": 48}, "pcss": {}}).document["results"]
     assert "rmse_penumbra" in results["df_shadow:disk"]["metrics"] and "rmse_penumbra" in results["pcss:disk"]["metrics"]
+
+
+def test_a_roof_a_tenth_of_a_cell_thick_leaks_light_into_the_distance_field_shadow_and_not_into_a_shadow_map(run_techniques):
+    results = run_techniques("thin-walls", (96, 72), {"df_shadow": {}, "shadow_map": {}}).document["results"]
+    leak, raster = (results[f"{name}:sun"]["metrics"]["false_light"] for name in ("df_shadow", "shadow_map"))
+    assert leak > 0.05 and leak > 20 * raster, (leak, raster)  # the shed's shadowed wall reads lit through its roof

@@ -154,6 +154,32 @@ def _long_light_room():
     }
 
 
+# The thin parts of thin-walls, against its approximations' cells (the scene is about 12 long:
+# the default grid of 96 cells makes a cell 0.125): a roof and a wall a tenth of a cell thick, and a
+# pole a fifth of a cell wide.
+THIN = 0.0125
+
+
+def _thin_walls():
+    """A shed with a roof and a back wall far thinner than a voxel, and a thin pole: where scene approximations leak."""
+    meshes = [
+        _ground(12.0),
+        _box("roof", [3.0, THIN, 3.0], [0.0, 1.6, 0.0]),
+        _box("back-wall", [3.0, 1.6, THIN], [0.0, 0.8, -1.5]),
+        _box("side-wall", [THIN, 1.6, 3.0], [-1.5, 0.8, 0.0]),
+        _box("pole", [2 * THIN, 2.0, 2 * THIN], [2.6, 1.0, 0.8]),
+        _box("block", [0.6, 0.6, 0.6], [0.4, 0.3, -0.6]),
+    ]
+    return {
+        "name": "thin-walls",
+        "effects": AO_AND_SHADOWS,
+        "ambient": 0.15,
+        "camera": {"eye": [3.2, 2.2, 5.2], "target": [0.0, 0.6, -0.4], "fov": 50, "resolution": [480, 360], "near": 0.1, "far": 40},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [-0.35, -1.0, -0.5]}],
+    }
+
+
 BUILTIN_SCENES = {
     "pillars": ("ground, boxes and spheres under a directional sun (the default)", _pillars),
     "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
@@ -162,6 +188,7 @@ BUILTIN_SCENES = {
     "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
     "spheres-under-area-light": ("soft shadows: three spheres at three heights under a disk light; penumbrae widen with height", _spheres_under_area_light),
     "long-light-room": ("soft shadows: a room under a long thin ceiling panel; penumbrae wide across it, narrow along it", _long_light_room),
+    "thin-walls": ("where scene approximations fail: a shed whose roof and walls are a tenth of a voxel thick, a thin pole", _thin_walls),
 }
 
 
