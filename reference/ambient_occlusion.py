@@ -378,7 +378,7 @@ class _Sampler:
         self.scene, self.definitions, self.sequence = scene, definitions, sequence
         self.reach = np.float32(max(radius for _, _, radius in definitions))
         self.n_points = len(p)
-        self.origins = offset_ray_origin(p, n, n) if len(p) else np.zeros((0, 3), np.float32)
+        self.origins = offset_ray_origin(p, n, n, scale=scene.offset_scale) if len(p) else np.zeros((0, 3), np.float32)
         self.tangent, self.bitangent, self.normal32 = (v.astype(np.float32) for v in (*_tangent_frame(n), n))
         self.shift_u, self.shift_turn = shifts
         self._codes = np.array([[_WEIGHTING_CODES[w], _FALLOFF_CODES[f]] for w, f, _ in definitions], dtype=np.int64).reshape(-1, 2)

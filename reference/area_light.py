@@ -172,7 +172,7 @@ class _LightSampler:
         n = self.normals[point][:, None, :]
         direction, distance, weight = self._samples(p, u)
         cos_p = np.maximum(np.einsum("psk,psk->ps", direction, n), 0.0)
-        origins = offset_ray_origin(np.repeat(self.points[point], count, axis=0), np.repeat(self.normals[point], count, axis=0), direction.reshape(-1, 3))
+        origins = offset_ray_origin(np.repeat(self.points[point], count, axis=0), np.repeat(self.normals[point], count, axis=0), direction.reshape(-1, 3), scale=self.scene.offset_scale)
         tfar = (distance * (1.0 - SHORT_OF_LIGHT)).reshape(-1).astype(np.float32)
         blocked = self.scene.occluded_prepared(origins, np.ascontiguousarray(direction.reshape(-1, 3), dtype=np.float32), tfar)
         open_ = ~blocked.reshape(len(rows), count)

@@ -45,6 +45,8 @@ from typing import Callable
 import numpy as np
 from embreex import mesh_construction, rtcore_scene
 
+from .ray_offset import offset_scale
+
 __all__ = ["TraceScene", "embree_rays"]
 
 #: Rays per chunk below which splitting is not worth a thread hand-off.
@@ -155,6 +157,9 @@ class TraceScene:
         self.vertices = v
         self.faces = f
         self.threads = _resolve_threads(threads, os.cpu_count() or 1)
+        extent = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0))) if len(v) else 0.0
+        #: The ray-origin offset's scale for this scene's size (reference.ray_offset.offset_scale).
+        self.offset_scale = offset_scale(extent)
         self._pools: dict[tuple[int, int], ThreadPoolExecutor] = {}
         self._pools_lock = threading.Lock()
         self._scene = rtcore_scene.EmbreeScene(robust=robust)

@@ -30,10 +30,12 @@ the whole-array numpy formulation cost as much as the query.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
-__all__ = ["offset_ray_origin", "broadcast_rows", "vector_lengths", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
+__all__ = ["offset_ray_origin", "offset_scale", "broadcast_rows", "vector_lengths", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
 
 #: Below this magnitude a coordinate is offset by an absolute amount.
 ORIGIN = np.float32(1.0 / 32.0)
@@ -73,6 +75,22 @@ def vector_lengths(x, y, z) -> np.ndarray:
     return np.sqrt(x * x + y * y + z * z)
 
 
+#: The scene size the paper's constants suit; smaller scenes scale them down (:func:`offset_scale`).
+REFERENCE_EXTENT = 8.0
+
+
+def offset_scale(extent: float) -> float:
+    """The ``scale`` of :func:`offset_ray_origin` for a scene ``extent`` across: 1 from about 6 up, else the nearest power of two to extent / 8.
+
+    Scenes larger than the reference keep the paper's constants (their
+    coordinates are mostly beyond 1/32, where the offset is in ULPs and
+    grows with them anyway).
+    """
+    if not extent > 0.0 or not math.isfinite(extent):
+        return 1.0
+    return min(1.0, 2.0 ** round(math.log2(extent / REFERENCE_EXTENT)))
+
+
 def _finite_rows(name: str, array, n: int) -> np.ndarray:
     """``array`` as float (1, 3) or (n, 3) rows; float32 and float64 kept as they are, others made float64."""
     rows = _rows(name, array, n)
@@ -89,7 +107,7 @@ _INPUT_ERRORS = {
 
 
 @njit(nogil=True, cache=True)
-def _offset_kernel(p32, normals, directions, out):  # pragma: no cover - compiled
+def _offset_kernel(p32, normals, directions, scale, out):  # pragma: no cover - compiled
     """Listing 6-1 of the paper, one ray at a time, into ``out``; 0, or the code of what was wrong (``_INPUT_ERRORS``).
 
     ``normals`` and ``directions`` have one row or one per point. The
@@ -123,18 +141,18 @@ def _offset_kernel(p32, normals, directions, out):  # pragma: no cover - compile
         unit = (sign * np.float32(x), sign * np.float32(y), sign * np.float32(z))
         for a in range(3):
             p, n_a = p32[i, a], unit[a]
-            if abs(p) < ORIGIN:
-                out[i, a] = p + FLOAT_SCALE * n_a
+            if abs(p) < ORIGIN * scale:
+                out[i, a] = p + FLOAT_SCALE * scale * n_a
             else:
                 # Adding to the bit pattern of a negative float shrinks its
                 # magnitude, hence the sign flip: the move is toward +n_a in
                 # both cases. Truncation toward zero, as in the paper.
-                scale = -INT_SCALE if p < 0 else INT_SCALE
-                out_bits[i, a] = p_bits[i, a] + np.int32(scale * n_a)
+                ulps = -INT_SCALE if p < 0 else INT_SCALE
+                out_bits[i, a] = p_bits[i, a] + np.int32(ulps * n_a)
     return 0
 
 
-def offset_ray_origin(points, normals, directions) -> np.ndarray:
+def offset_ray_origin(points, normals, directions, *, scale=1.0) -> np.ndarray:
     """Offset surface points so that rays leaving them cannot hit their own surface.
 
     Implements ``offset_ray`` of Waechter & Binder (Ray Tracing Gems, ch. 6)
@@ -149,6 +167,12 @@ def offset_ray_origin(points, normals, directions) -> np.ndarray:
        ``n_i`` (integer arithmetic on the float's bit pattern);
     3. a coordinate smaller than 1/32 is moved by ``n_i / 65536`` instead.
 
+    The two absolute constants assume a scene of about unit size: in a scene
+    a thousandth that size, 1/65536 is a visible gap through which light
+    leaks. ``scale`` (a power of two, :func:`offset_scale`) multiplies both,
+    which is the paper's offset applied to the scene divided by ``scale``:
+    exact, because dividing by a power of two is.
+
     Parameters
     ----------
     points : (N, 3) float32 or float64
@@ -157,6 +181,8 @@ def offset_ray_origin(points, normals, directions) -> np.ndarray:
         Geometric surface normals (any length but zero, either orientation).
     directions : (N, 3) or (3,) float
         Ray directions (any length); only their side of the surface matters.
+    scale : float
+        A power of two multiplying ``origin`` and ``float_scale`` (1: the paper's).
 
     Returns
     -------
@@ -169,8 +195,10 @@ def offset_ray_origin(points, normals, directions) -> np.ndarray:
     p32 = np.ascontiguousarray(p, dtype=np.float32)
     n = _finite_rows("normals", normals, len(p32))
     d = _finite_rows("directions", directions, len(p32))
+    if not (scale > 0 and math.frexp(scale)[0] == 0.5):
+        raise ValueError(f"scale must be a positive power of two, got {scale!r}")
     out = np.empty_like(p32)
-    error = _offset_kernel(p32, n, d, out) if len(p32) else 0
+    error = _offset_kernel(p32, n, d, np.float32(scale), out) if len(p32) else 0
     if error:
         raise ValueError(_INPUT_ERRORS[error])
     return out

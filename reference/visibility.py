@@ -83,7 +83,7 @@ def directional_visibility(scene: TraceScene, points, normals, to_light) -> np.n
     n = broadcast_rows("normals", normals, len(p))
 
     def rays(s: slice):
-        return offset_ray_origin(p[s], n[s], l), l, np.inf
+        return offset_ray_origin(p[s], n[s], l, scale=scene.offset_scale), l, np.inf
 
     blocked = scene.occluded_chunked(len(p), rays)
     return (~blocked).astype(np.float32)
@@ -121,16 +121,16 @@ def point_visibility(scene: TraceScene, points, normals, light_position) -> np.n
     n = broadcast_rows("normals", normals, len(p))
 
     def rays(s: slice):
-        return _segments_to_light(p[s], n[s], light)
+        return _segments_to_light(p[s], n[s], light, scene.offset_scale)
 
     blocked = scene.occluded_chunked(len(p), rays)
     return (~blocked).astype(np.float32)
 
 
-def _segments_to_light(points: np.ndarray, normals: np.ndarray, light: np.ndarray):
+def _segments_to_light(points: np.ndarray, normals: np.ndarray, light: np.ndarray, scale: float):
     """Origins, unit directions and ``tfar`` of the shadow segments from ``points`` to ``light``."""
     _require_apart(light - points.astype(np.float32).astype(np.float64))
-    origins = offset_ray_origin(points, normals, light - points.astype(np.float64))
+    origins = offset_ray_origin(points, normals, light - points.astype(np.float64), scale=scale)
     to_light = light - origins.astype(np.float64)
     distance = _require_apart(to_light)
     directions = (to_light / distance[:, None]).astype(np.float32)

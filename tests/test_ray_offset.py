@@ -243,3 +243,19 @@ def test_offset_rejects_zero_normals_and_non_finite_points():
         offset_ray_origin(np.full((1, 3), np.nan), [0.0, 1.0, 0.0], [0.0, 1.0, 0.0])
     with pytest.raises(ValueError, match="shape"):
         offset_ray_origin(np.zeros((2, 2)), [0.0, 1.0, 0.0], [0.0, 1.0, 0.0])
+
+
+def test_a_scale_multiplies_the_absolute_offset_of_every_small_coordinate_after_a_large_one():
+    scale = 2.0**-10
+    points = np.array([[1.0, 1e-6, -1e-6]], np.float32)  # the first coordinate takes the ULP path, the others the absolute one
+    normal = np.array([[1.0, 1.0, 1.0]]) / np.sqrt(3.0)
+    moved = offset_ray_origin(points, normal, normal, scale=scale).astype(np.float64) - points
+    n32 = np.float32(1.0 / np.sqrt(3.0))
+    ulp = float(np.spacing(np.float32(1e-6)))  # the moved coordinate is rounded to float32 again
+    np.testing.assert_allclose(moved[0, 1:], float(np.float32(1.0 / 65536.0) * np.float32(scale) * n32), rtol=0, atol=ulp)
+    assert 0.0 < moved[0, 0] < 1e-4  # 147 ULPs of 1.0
+
+
+def test_an_offset_scale_must_be_a_power_of_two():
+    with pytest.raises(ValueError, match="power of two"):
+        offset_ray_origin(np.zeros((1, 3)), [0.0, 1.0, 0.0], [0.0, 1.0, 0.0], scale=0.3)

@@ -87,7 +87,7 @@ def error_of(data):
 
 
 def test_valid_scene_file_loads_every_mesh_light_and_the_camera(tmp_path, crate_obj):
-    scene = load_scene_file(write_scene(tmp_path, VALID))
+    scene = load_scene_file(write_scene(tmp_path, VALID)).in_world()  # the file's coordinates (hybrid works relative to the eye)
     assert scene.name == "crate-and-ball"
     assert [m.name for m in scene.meshes] == ["crate", "box1", "sphere2"]
     assert [light.name for light in scene.lights] == ["sun", "spot"]
@@ -99,7 +99,7 @@ def test_valid_scene_file_loads_every_mesh_light_and_the_camera(tmp_path, crate_
 
 def test_mesh_file_is_scaled_then_translated_as_the_scene_asks(tmp_path, crate_obj):
     path, original = crate_obj
-    scene = load_scene_file(write_scene(tmp_path, VALID))
+    scene = load_scene_file(write_scene(tmp_path, VALID)).in_world()  # the file's coordinates (hybrid works relative to the eye)
     crate = scene.meshes[0]
     np.testing.assert_allclose(crate.vertices, original * 2.0 + [1, 2, 3])
     lo, hi = crate.vertices.min(axis=0), crate.vertices.max(axis=0)
@@ -117,7 +117,7 @@ def test_mesh_file_path_is_relative_to_the_scene_file_not_the_working_directory(
 
 
 def test_primitive_shapes_have_the_requested_size_and_place(tmp_path, crate_obj):
-    scene = load_scene_file(write_scene(tmp_path, VALID))
+    scene = load_scene_file(write_scene(tmp_path, VALID)).in_world()  # the file's coordinates (hybrid works relative to the eye)
     box, sphere = scene.meshes[1], scene.meshes[2]
     np.testing.assert_allclose(box.vertices.min(axis=0), [-5, -0.2, -5])
     np.testing.assert_allclose(box.vertices.max(axis=0), [5, 0.0, 5])
@@ -238,3 +238,12 @@ def test_duplicate_light_names_are_rejected_naming_the_second_light():
     data["light"].append({"name": "sun", "type": "point", "position": [0, 3, 0]})
     with pytest.raises(SceneError, match=r"s\.toml: light\[1\]\.name: 'sun'.*unique"):
         scene_from_dict(data, source="s.toml")
+
+
+def test_a_loaded_scene_is_relative_to_its_camera_and_remembers_where_that_is(tmp_path, crate_obj):
+    world = load_scene_file(write_scene(tmp_path, VALID)).in_world()
+    scene = load_scene_file(write_scene(tmp_path, VALID))
+    np.testing.assert_array_equal(scene.camera.eye, [0, 0, 0])
+    np.testing.assert_array_equal(scene.origin, world.camera.eye)
+    for local, placed in zip(scene.meshes, world.meshes):
+        np.testing.assert_allclose(local.vertices + scene.origin, placed.vertices, rtol=0, atol=1e-12)

@@ -63,7 +63,7 @@ def compare(
     for light, spec in _pairs(texels, "--texels", loaded):
         if light not in maps or light not in buffers:
             raise HybridError(f"--texels {light}={spec}: also give --shadow-map {light}=FILE.json and --visibility {light}=FILE")
-        texel_buffers[light] = (spec, read_texels(spec, shape), read_shadow_map(maps[light]))
+        texel_buffers[light] = (spec, read_texels(spec, shape), read_shadow_map(maps[light], loaded.origin))
     producer = ExternalProducer(name, buffers, (ao, read_buffer(ao, shape), definition) if ao else None, texel_buffers)
     producers = {}
     if technique:

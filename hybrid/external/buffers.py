@@ -80,8 +80,13 @@ def read_texels(spec, shape):
     return texels
 
 
-def read_shadow_map(spec):
-    """A shadow map's frustum from JSON ``{"view": 4x4, "projection": 4x4, "size": N}`` (camera.json's conventions)."""
+def read_shadow_map(spec, origin=(0.0, 0.0, 0.0)):
+    """A shadow map's frustum from JSON ``{"view": 4x4, "projection": 4x4, "size": N}`` (camera.json's conventions).
+
+    The matrices are in the scene file's coordinates; hybrid's start at the
+    scene's ``origin`` (it works relative to the camera), so the view is
+    composed with that translation.
+    """
     import json
 
     from ..raster.light_space import LightFrustum
@@ -97,7 +102,9 @@ def read_shadow_map(spec):
         raise HybridError(f"{spec}: expected JSON with view (4x4), projection (4x4) and size: {err}") from None
     if view.shape != (4, 4) or projection.shape != (4, 4) or size < 1:
         raise HybridError(f"{spec}: view and projection must be 4x4 and size positive")
-    return LightFrustum(view, projection, size)
+    to_world = np.eye(4)
+    to_world[:3, 3] = origin
+    return LightFrustum(view @ to_world, projection, size)
 
 
 def _split(spec):

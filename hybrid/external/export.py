@@ -74,9 +74,16 @@ def _light(light):
 
 
 def export_scene(scene, out, gbuffer):
-    """Write the files of the module docstring into ``out``; ``gbuffer`` holds hybrid's G-buffer resources."""
+    """Write the files of the module docstring into ``out``; ``gbuffer`` holds hybrid's G-buffer resources.
+
+    Everything is in the coordinates of the scene's file (hybrid works
+    relative to the camera inside, :meth:`~hybrid.scene.model.Scene.camera_relative`),
+    so an engine rendering its own copy of the scene gets the same numbers.
+    """
     import trimesh
 
+    position = (gbuffer[names.POSITION] + scene.origin).astype(np.float32)  # float64 sum, one rounding
+    scene = scene.in_world()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     vertices, faces = scene.triangles()
@@ -85,7 +92,7 @@ def export_scene(scene, out, gbuffer):
     atomic_write_bytes(out / "scene.glb", mesh.export(file_type="glb"))
     atomic_write_text(out / "camera.json", json.dumps(camera_document(scene), indent=2) + "\n")
     layers = {
-        "position": gbuffer[names.POSITION],
+        "position": position,
         "normal": gbuffer[names.NORMAL],
         "depth": gbuffer[names.DEPTH],
         "coverage": gbuffer[names.COVERAGE].astype(np.float32),

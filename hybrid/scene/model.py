@@ -213,6 +213,8 @@ class Scene:
     penumbra_probes: tuple = ()
     albedo: float = 0.8
     ambient: float = 0.15
+    # Where the scene's coordinates start in the world of its file: world = local + origin.
+    origin: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def triangles(self):
         """All meshes concatenated: vertices (V, 3) float64, faces (F, 3) int64."""
@@ -232,3 +234,64 @@ class Scene:
     def with_resolution(self, width, height):
         """The same scene seen at another resolution."""
         return replace(self, camera=replace(self.camera, width=width, height=height))
+
+    def camera_relative(self):
+        """The same scene with its coordinates relative to the camera's eye (``origin`` moves by the eye).
+
+        Float32, which the GPU and Embree compute in, spaces its values by
+        about 1e-7 of their magnitude: a scene a million units from the world's
+        origin has its vertices, G-buffer and rays rounded to 0.06. Relative
+        to the eye, where every image is made, the magnitudes are the scene's
+        own size; the shift itself is float64. Every loaded scene is made
+        this way (:func:`hybrid.scene.scene_file.scene_from_dict`).
+        """
+        return self._shifted(np.asarray(self.camera.eye, dtype=np.float64))
+
+    def transformed(self, *, scale=1.0, offset=(0.0, 0.0, 0.0)):
+        """The scene scaled about the world origin by ``scale``, then moved by ``offset``, relative to its camera.
+
+        Positions and lengths (the camera's near and far, an area light's
+        size) follow; directions stay. For the hard cases: a scene a
+        million units away, or a hundred thousand times smaller, must give
+        the same images and truth.
+        """
+        world, offset = self.in_world(), np.asarray(offset, dtype=np.float64)
+
+        def placed(point):
+            return np.asarray(point, dtype=np.float64) * scale + offset
+
+        meshes = tuple(replace(mesh, vertices=placed(mesh.vertices)) for mesh in world.meshes)
+        camera = replace(world.camera, eye=placed(world.camera.eye), target=placed(world.camera.target), near=world.camera.near * scale, far=world.camera.far * scale)
+        lights = tuple(_scaled_light(light, placed, scale) for light in world.lights)
+        probes = tuple(replace(p, blocker=placed(p.blocker), plane=float(p.plane * scale + offset[1])) for p in world.penumbra_probes)
+        return replace(world, meshes=meshes, camera=camera, lights=lights, penumbra_probes=probes).camera_relative()
+
+    def in_world(self):
+        """The same scene in the coordinates of its file (``origin`` 0): for files other tools read."""
+        return self._shifted(-np.asarray(self.origin, dtype=np.float64))
+
+    def _shifted(self, shift):
+        """Every position moved by ``-shift`` (directions stay); ``origin`` moves by ``+shift``."""
+        if not shift.any():
+            return self
+
+        def moved(point):
+            return np.asarray(point, dtype=np.float64) - shift
+
+        meshes = tuple(replace(mesh, vertices=moved(mesh.vertices)) for mesh in self.meshes)
+        camera = replace(self.camera, eye=moved(self.camera.eye), target=moved(self.camera.target))
+        lights = tuple(_moved_light(light, moved) for light in self.lights)
+        probes = tuple(replace(p, blocker=moved(p.blocker), plane=float(p.plane - shift[1])) for p in self.penumbra_probes)
+        return replace(self, meshes=meshes, camera=camera, lights=lights, penumbra_probes=probes, origin=self.origin + shift)
+
+
+def _scaled_light(light, placed, scale):
+    """A light placed by ``placed``, its size scaled."""
+    light = _moved_light(light, placed)
+    return replace(light, size=tuple(s * scale for s in light.size)) if light.kind == "area" else light
+
+
+def _moved_light(light, moved):
+    """A light with its position and target moved; directions stay."""
+    changes = {key: moved(getattr(light, key)) for key in ("position", "target") if hasattr(light, key)}
+    return replace(light, **changes)

@@ -200,7 +200,8 @@ def scene_from_dict(data, *, source, base_dir=None):
     extra = {"ambient": spec.ambient} if spec.ambient is not None else {}
     truth = spec.truth.model_dump(exclude_none=True)
     probes = tuple(_build_probe(probe, i, lights, source) for i, probe in enumerate(spec.penumbra_probe))
-    return Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, effects=_effects(spec), truth=truth, penumbra_probes=probes, **extra)
+    scene = Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, effects=_effects(spec), truth=truth, penumbra_probes=probes, **extra)
+    return scene.camera_relative()
 
 
 def _build_probe(spec, index, lights, source):
