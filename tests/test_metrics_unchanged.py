@@ -45,23 +45,17 @@ def _uses_ao_truth(key):
     return key.startswith(AO_TRUTH) or key in {"ssao", "hbao", "gtao"}
 
 
-#: Figures computed from float32 positions, which moved when scenes became camera-relative
-#: (issue 14: every coordinate is now relative to the eye, so it rounds differently): the
-#: sampling-error metric d and the split distances by 1e-7 to 1.3e-4 of themselves (measured),
-#: a relative error |x - 1| of 1e-5 by 1.3e-5 absolute, and the shadow volume's silhouette by
-#: 2 of 214 edges, where faces parallel to the light tie. Every pixel count and share is
-#: still compared to 1e-12.
-FLOAT32_GEOMETRY = {"_rel_error_": {"rel": 0, "abs": 1e-4}, "split_boundaries": {"rel": 1e-3, "abs": 0},
-                    **{f"{d}_{q}": {"rel": 1e-3, "abs": 0} for d in ("d", "d_measured") for q in ("median", "p95")},
-                    "silhouette_edges": {"rel": 0.01, "abs": 0}, "volume_triangles": {"rel": 0.01, "abs": 0}}  # fmt: skip
-
-
 def _same(now, before, name):
-    """Equal; numbers to 1e-12 relative (the computation is the same, only its wiring moved), but for :data:`FLOAT32_GEOMETRY`."""
-    tolerance = next((t for key, t in FLOAT32_GEOMETRY.items() if key in name or key == name), {"rel": 1e-12, "abs": 0})
-    if isinstance(before, list):
-        return len(now) == len(before) and all(_same(n, b, name) for n, b in zip(now, before))
-    if isinstance(before, (int, float)) and not isinstance(before, bool) and isinstance(now, (int, float)):
+    """Equal; numbers to 1e-12 relative (the computation is the same, only its wiring moved).
+
+    A relative error ``|x - 1|`` (``*_rel_error_*``) is compared to 1e-12
+    absolute instead: it carries the rounding of the ratio x (about 1e-16)
+    as an absolute error, so the texel size summed in another order (d's
+    scene-only part hoisted out of the sweep) moves a value of 1e-5 by 3e-11
+    of itself.
+    """
+    if isinstance(before, float) and isinstance(now, (int, float)):
+        tolerance = {"rel": 0, "abs": 1e-12} if "_rel_error_" in name else {"rel": 1e-12, "abs": 0}
         return now == pytest.approx(before, **tolerance) or (math.isinf(before) and now == before)
     return now == before
 

@@ -240,10 +240,11 @@ def test_duplicate_light_names_are_rejected_naming_the_second_light():
         scene_from_dict(data, source="s.toml")
 
 
-def test_a_loaded_scene_is_relative_to_its_camera_and_remembers_where_that_is(tmp_path, crate_obj):
-    world = load_scene_file(write_scene(tmp_path, VALID)).in_world()
-    scene = load_scene_file(write_scene(tmp_path, VALID))
-    np.testing.assert_array_equal(scene.camera.eye, [0, 0, 0])
-    np.testing.assert_array_equal(scene.origin, world.camera.eye)
-    for local, placed in zip(scene.meshes, world.meshes):
-        np.testing.assert_allclose(local.vertices + scene.origin, placed.vertices, rtol=0, atol=1e-12)
+def test_a_scene_far_from_the_origin_is_made_relative_to_its_camera_and_remembers_where_that_is(tmp_path, crate_obj):
+    near = load_scene_file(write_scene(tmp_path, VALID))
+    assert not near.origin.any()  # within FAR_FROM_ORIGIN of its size: kept as its file has it
+    far = near.transformed(offset=(3e6, 0.0, -2e6))
+    np.testing.assert_array_equal(far.camera.eye, [0, 0, 0])
+    np.testing.assert_allclose(far.origin, near.camera.eye + [3e6, 0.0, -2e6])
+    for local, placed in zip(far.meshes, near.meshes):
+        np.testing.assert_allclose(local.vertices + far.origin - [3e6, 0.0, -2e6], placed.vertices, rtol=0, atol=1e-9)

@@ -198,6 +198,7 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
         "scene": scene.name,
         "resolution": [scene.camera.width, scene.camera.height],
         "seed": settings.seed,
+        "origin": [float(v) for v in scene.origin],  # positions (gbuffer.position) are relative to it: world = position + origin
         "versions": _versions(frame),
         "results": _results(the_plan, run, techniques),
     }

@@ -30,6 +30,7 @@ def write_report(analysis, out_dir, *, source, options):
     metadata = {
         "scene": document["scene"],
         "source": source,
+        "origin": json.dumps(document.get("origin", [0.0, 0.0, 0.0])),
         "options": json.dumps(options, sort_keys=True),
         "versions": json.dumps(document["versions"], sort_keys=True),
         "time_ms": json.dumps({key: r["time_ms"] for key, r in document["results"].items()}, sort_keys=True),

@@ -194,6 +194,10 @@ class PenumbraProbe:
     plane: float = 0.0
 
 
+#: A scene farther than this many times its size from the origin is made camera-relative.
+FAR_FROM_ORIGIN = 64.0
+
+
 @dataclass(frozen=True)
 class Scene:
     """Everything a run needs to know about the world.
@@ -236,15 +240,23 @@ class Scene:
         return replace(self, camera=replace(self.camera, width=width, height=height))
 
     def camera_relative(self):
-        """The same scene with its coordinates relative to the camera's eye (``origin`` moves by the eye).
+        """The same scene relative to the camera's eye (``origin`` moves by the eye) where it lies far from the origin.
 
         Float32, which the GPU and Embree compute in, spaces its values by
         about 1e-7 of their magnitude: a scene a million units from the world's
         origin has its vertices, G-buffer and rays rounded to 0.06. Relative
         to the eye, where every image is made, the magnitudes are the scene's
-        own size; the shift itself is float64. Every loaded scene is made
-        this way (:func:`hybrid.scene.scene_file.scene_from_dict`).
+        own size; the shift itself is float64. A scene within
+        ``FAR_FROM_ORIGIN`` of its own size from the origin is kept as it is
+        (its float32 rounding is already a millionth of its size), so its
+        positions stay those of its file. Every loaded scene goes through
+        here (:func:`hybrid.scene.scene_file.scene_from_dict`).
         """
+        lo, hi = self.bounds()
+        size = max(float(np.linalg.norm(hi - lo)), np.finfo(np.float64).tiny)
+        reach = max(np.abs(lo).max(), np.abs(hi).max(), np.abs(self.camera.eye).max())
+        if reach <= FAR_FROM_ORIGIN * size:
+            return self
         return self._shifted(np.asarray(self.camera.eye, dtype=np.float64))
 
     def transformed(self, *, scale=1.0, offset=(0.0, 0.0, 0.0)):
