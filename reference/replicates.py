@@ -65,7 +65,8 @@ def summarise(fractions: np.ndarray, per_replicate: np.ndarray):
     spread = fractions.std(axis=1, ddof=1) / math.sqrt(replicates)
     agreeing = (fractions == 0.0).all(axis=1) | (fractions == 1.0).all(axis=1)
     p = (mean * n + 1.0) / (n + 2.0)
-    stderr = np.where(agreeing, np.sqrt(p * (1.0 - p) / n), spread)
+    # p is outside (0, 1) only where rays disagree (weighted fractions may leave [0, 1]), and there it is unused.
+    stderr = np.where(agreeing, np.sqrt(np.clip(p * (1.0 - p), 0.0, None) / n), spread)
     return mean, stderr, spread, n
 
 

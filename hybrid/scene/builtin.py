@@ -4,8 +4,13 @@ They pass through the same validation as a user's scene file, so a built-in
 scene is exactly what the equivalent TOML would give. All meshes are closed
 (the ground is a thin slab, not a single-sided quad) so that techniques that
 need closed casters, like shadow volumes, can use every built-in scene.
+The hard cases of scale (``pillars-far``, ``pillars-tiny``) are pillars
+transformed (:meth:`~hybrid.scene.model.Scene.transformed`).
 """
 
+from dataclasses import replace
+
+from .model import Scene
 from .scene_file import SceneError, scene_from_dict
 
 # sphere-over-plane has nothing within an AO radius of its receivers: it calls for hard shadows only.
@@ -180,6 +185,16 @@ def _thin_walls():
     }
 
 
+def _pillars_far():
+    """pillars a million units from the origin: float32 world coordinates would round it to 0.06 (it is made camera-relative)."""
+    return replace(builtin_scene("pillars").transformed(offset=(1e6, 1e6, -1e6)), name="pillars-far")
+
+
+def _pillars_tiny():
+    """pillars a hundred thousand times smaller: the paper's absolute ray offset would be a gap in it (the offset scales)."""
+    return replace(builtin_scene("pillars").transformed(scale=1e-5), name="pillars-tiny")
+
+
 BUILTIN_SCENES = {
     "pillars": ("ground, boxes and spheres under a directional sun (the default)", _pillars),
     "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
@@ -188,6 +203,8 @@ BUILTIN_SCENES = {
     "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
     "spheres-under-area-light": ("soft shadows: three spheres at three heights under a disk light; penumbrae widen with height", _spheres_under_area_light),
     "long-light-room": ("soft shadows: a room under a long thin ceiling panel; penumbrae wide across it, narrow along it", _long_light_room),
+    "pillars-far": ("hard case: pillars moved a million units away; the same images and truth as pillars", _pillars_far),
+    "pillars-tiny": ("hard case: pillars scaled by 1e-5; the same shadows and truth as pillars (AO radii are world units)", _pillars_tiny),
     "thin-walls": ("where scene approximations fail: a shed whose roof and walls are a tenth of a voxel thick, a thin pole", _thin_walls),
 }
 
@@ -197,4 +214,5 @@ def builtin_scene(name):
     if name not in BUILTIN_SCENES:
         known = ", ".join(BUILTIN_SCENES)
         raise SceneError(f"unknown built-in scene '{name}' (known: {known}; or give a .toml file)")
-    return scene_from_dict(BUILTIN_SCENES[name][1](), source=f"builtin:{name}")
+    made = BUILTIN_SCENES[name][1]()
+    return made if isinstance(made, Scene) else scene_from_dict(made, source=f"builtin:{name}")
