@@ -25,6 +25,8 @@ type = "directional"
 direction = [0, -1, 0]
 """
 
+DISK_SCENE = GOOD_SCENE.replace('type = "directional"\ndirection = [0, -1, 0]', 'type = "area"\nshape = "disk"\nradius = 0.5\nposition = [0, 3, 0]\nnormal = [0, -1, 0]').replace('name = "sun"', 'name = "disk"')
+
 CASES = {
     # the option parser
     "map size 0": ["analyze", "--shadow-map-size", "0"],
@@ -126,6 +128,37 @@ CASES = {
     "analyze truth min above max": ["analyze", "box.toml", "--truth", "min_samples=512", "--truth", "max_samples=64"],
     "analyze truth sequence": ["analyze", "box.toml", "--truth", "sequence=halton"],
     "analyze edge width negative": ["analyze", "box.toml", "--edge-width", "-1"],
+    # scene variants in sweeps
+    "sweep light key unknown": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.sun.size=1"],
+    "sweep light value not a number": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.sun.intensity=big"],
+    "sweep light value negative": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.sun.intensity=-1"],
+    "sweep light missing": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.lamp.intensity=2"],
+    "sweep light key of another shape": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.sun.radius=1"],
+    "sweep light alone": ["sweep", "box.toml", "--param", "light.sun.intensity=1,2"],
+    "sweep light without key": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.sun=1"],
+    # penumbra probes
+    "scene probe light not a disk": ["analyze", "probesun.toml"],
+    "scene probe blocker above the light": ["analyze", "probehigh.toml"],
+    "scene probe blocker nan": ["analyze", "probenan.toml"],
+    "scene probe unknown key": ["analyze", "probekey.toml"],
+    # more option values
+    "analyze voxel grid 2": ["analyze", "box.toml", "-t", "voxel_ao", "--set", "voxel_ao.grid=2"],
+    "analyze voxel cones 0": ["analyze", "box.toml", "-t", "voxel_ao", "--set", "voxel_ao.cones=0"],
+    "analyze voxel aperture 90": ["analyze", "box.toml", "-t", "voxel_ao", "--set", "voxel_ao.aperture=90"],
+    "analyze df ao grid 1000": ["analyze", "box.toml", "-t", "df_ao", "--set", "df_ao.grid=1000"],
+    "analyze pcss size 0": ["analyze", "spheres-under-area-light", "-t", "pcss", "--set", "pcss.size=0"],
+    "analyze rt rays negative": ["analyze", "spheres-under-area-light", "-t", "rt_soft", "--set", "rt_soft.rays=-1"],
+    "analyze truth max below replicates": ["analyze", "box.toml", "--truth", "max_samples=8"],
+    "analyze truth seed below -1": ["analyze", "box.toml", "--truth", "seed=-5"],
+    "analyze truth tolerance above 1": ["analyze", "box.toml", "--truth", "tolerance=2"],
+    "analyze repeats not a number": ["analyze", "box.toml", "--repeats", "abc"],
+    "recommend max error inf": ["recommend", "box.toml", "--max-error", "inf"],
+    "scene spot fov 0": ["analyze", "spotfov.toml"],
+    "scene mesh scale zero": ["analyze", "scalezero.toml"],
+    "scene resolution negative": ["analyze", "negres.toml"],
+    "scene sphere light negative radius": ["analyze", "negsphere.toml"],
+    "scene rect tangent along normal": ["analyze", "tangent.toml"],
+    "export into a file": ["export", "box.toml", "--out", "a-file"],
 }
 
 SCENE_VARIANTS = {
@@ -153,6 +186,15 @@ SCENE_VARIANTS = {
     "sweepempty.toml": '[param]\n"shadow_map.size" = []\n',
     "sweepres.toml": 'resolution = [64]\n[param]\n"shadow_map.size" = [64]\n',
     "sweeptruth.toml": 'truth = 0.02\n[param]\n"shadow_map.size" = [64]\n',
+    "probesun.toml": GOOD_SCENE + '[[penumbra_probe]]\nlight = "sun"\nblocker = [0, 1, 0]\n',
+    "probehigh.toml": DISK_SCENE + '[[penumbra_probe]]\nlight = "disk"\nblocker = [0, 9, 0]\n',
+    "probenan.toml": DISK_SCENE + '[[penumbra_probe]]\nlight = "disk"\nblocker = [0, nan, 0]\n',
+    "probekey.toml": DISK_SCENE + '[[penumbra_probe]]\nlight = "disk"\nblocker = [0, 1, 0]\nradius = 2\n',
+    "spotfov.toml": GOOD_SCENE.replace('type = "directional"\ndirection = [0, -1, 0]', 'type = "spot"\nposition = [0, 3, 0]\ntarget = [0, 0, 0]\nfov = 0'),
+    "scalezero.toml": GOOD_SCENE.replace('shape = "box"', 'file = "nan.obj"\nscale = 0').replace("nan.obj", "tri.obj"),
+    "negres.toml": GOOD_SCENE.replace("resolution = [32, 24]", "resolution = [-32, 24]"),
+    "negsphere.toml": GOOD_SCENE.replace('type = "directional"\ndirection = [0, -1, 0]', 'type = "area"\nshape = "sphere"\nradius = -1\nposition = [0, 3, 0]'),
+    "tangent.toml": GOOD_SCENE.replace('type = "directional"\ndirection = [0, -1, 0]', 'type = "area"\nshape = "rect"\nsize = [1, 1]\nposition = [0, 3, 0]\nnormal = [0, -1, 0]\ntangent = [0, 2, 0]'),
 }
 
 
@@ -164,6 +206,7 @@ def _folder(tmp_path):
     (tmp_path / "latin1.toml").write_bytes(GOOD_SCENE.replace("box", "b\xf6x").encode("latin-1"))
     (tmp_path / "folder.toml").mkdir()
     (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
+    (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     (tmp_path / "escape.toml").write_text(GOOD_SCENE.replace('name = "box"', 'name = "../../x"'))
     (tmp_path / "a-file").write_text("not a folder")
     (tmp_path / "plain.glsl").write_text("float f() { return 1.0; }\n")

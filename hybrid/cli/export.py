@@ -23,10 +23,13 @@ def export(
     from ..pipeline.frame import Frame
     from ..pipeline.graph import run_pass
     from ..raster.gbuffer import GBufferPass
+    from ..errors import HybridError
     from ..scene.source import load_scene
 
     loaded = load_scene(scene, resolution)
     out = out or Path("reports") / loaded.name / "export"
+    if out.exists() and not out.is_dir():
+        raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
     gbuffer = run_pass(GBufferPass(), Frame(loaded), {})
     for path in export_scene(loaded, out, gbuffer):
         print(path)

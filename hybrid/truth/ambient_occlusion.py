@@ -49,6 +49,8 @@ class TruthSampling:
             raise ValueError(f"samples must be 0 (adaptive) or a multiple of {REPLICATES}, got {self.samples}")
         if self.sequence not in ("sobol", "stratified"):
             raise ValueError(f"sequence must be sobol or stratified, got '{self.sequence}'")
+        if self.seed < -1:
+            raise ValueError(f"seed must be -1 (the analysis's) or a seed >= 0, got {self.seed}")
 
 
 def parse_sampling(settings, *, base=None):
