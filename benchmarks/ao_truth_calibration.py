@@ -17,12 +17,11 @@ traced at several tolerances (and fixed counts) and seeds; printed per row:
 - rays per pixel, the pilot's included.
 
 The tessellation of the icosphere (subdivisions 5) alone biases AO by about
-+2e-5 (fixed counts see it); ``--subdivisions`` changes it.
++2e-5 (fixed counts see it).
 """
 
 import argparse
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np

@@ -87,6 +87,16 @@ def receivers(light):
     return resource(LIGHT, "receivers", light)
 
 
+def sampling_geometry(light):
+    """``light:<name>.sampling_geometry``: what the sampling-error metric d needs of ``light``'s receivers apart from the map."""
+    return resource(LIGHT, "sampling_geometry", light)
+
+
+def is_truth(text):
+    """True for a source, result key or resource of the truth: ``truth``, ``truth:sun``, ``truth.ao.cosine``."""
+    return text.partition(":")[0].split(".")[0] == TRUTH
+
+
 def truth_visibility(light):
     """``truth:<name>.visibility``: the ray-traced visibility of ``light``."""
     return resource(TRUTH, "visibility", light)

@@ -110,7 +110,6 @@ from .replicates import (
     rays_needed,
     summarise,
     surface,
-    wrap,
 )
 
 __all__ = [

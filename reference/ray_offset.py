@@ -24,8 +24,9 @@ The work is one compiled loop over the rays (Numba, without fast-math, so
 every operation rounds as IEEE 754 says), which releases the GIL: callers
 offset disjoint chunks of a batch on several threads, next to Embree. Each
 ray's origin depends on its own row only, so chunking never changes a bit of
-it. At about 3 ns a ray it costs a tenth of the Embree query it prepares;
-the whole-array numpy formulation cost as much as the query.
+it. At about 13 ns a ray (one thread, pillars' receivers) it costs a third
+of the 43 ns Embree query it prepares; the whole-array numpy formulation
+cost 38 ns, about as much as the query.
 """
 
 from __future__ import annotations

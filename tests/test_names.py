@@ -27,3 +27,10 @@ def test_the_documented_examples():
     assert names.parse("shadow_map:sun") == names.Name("shadow_map", None, "sun")
     assert names.receivers("sun") == "light:sun.receivers"
     assert names.file_stem("shadow_map:sun.d") == "shadow_map-sun.d"
+
+
+def test_the_truth_is_named_so_whatever_it_measures():
+    from hybrid import names
+
+    assert all(names.is_truth(text) for text in ("truth", "truth:sun", "truth:sun.visibility", "truth.ao", "truth.ao.cosine.ao"))
+    assert not any(names.is_truth(text) for text in ("shadow_map:sun", "gtao", "truthy", "light:truth.receivers"))

@@ -1,7 +1,6 @@
 """Soft shadows of area lights: penumbrae against similar triangles, and techniques against the sampled truth."""
 
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np

@@ -108,7 +108,7 @@ class PenumbraPass(Pass):
         self.light, self.probes = light, probes
         self.name = f"{result_key}.penumbra"
         self.result = result_key
-        self.accounting = Accounting.SCENE if names.parse(result_key).subject == names.TRUTH else Accounting.ANALYSIS
+        self.accounting = Accounting.SCENE if names.is_truth(result_key) else Accounting.ANALYSIS
         self.description = f"10-90% penumbra widths of {len(probes)} round blockers under '{light.name}'"
         self.inputs = (visibility, names.POSITION, names.COVERAGE)
         self.outputs = (self.name,)  # the widths, planned for the metrics (GraphBuilder.measure)

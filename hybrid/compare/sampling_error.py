@@ -66,8 +66,14 @@ def analytic_d(points, normals, eye, pixel_angle, to_light, texel_world):
     +inf where not valid, never NaN.
     """
     eye_footprint, projective, valid = receiver_factors(points, normals, eye, pixel_angle, to_light)
+    d, perspective = d_from_factors(texel_world, eye_footprint, projective)
+    return {"d": d, "perspective": perspective, "projective": projective, "valid": valid}
+
+
+def d_from_factors(texel_world, eye_footprint, projective):
+    """(d, d_perspective): d_perspective = d_s r_s / (r_i theta_i) (the texel over the pixel's footprint), d = d_perspective * d_projective."""
     perspective = texel_world / eye_footprint
-    return {"d": perspective * projective, "perspective": perspective, "projective": projective, "valid": valid}
+    return perspective * projective, perspective
 
 
 def receiver_factors(points, normals, eye, pixel_angle, to_light):
@@ -233,7 +239,7 @@ class ReceiverGeometryPass(Pass):
 
     def __init__(self, light):
         self.light = light
-        self.name = names.resource(names.LIGHT, "sampling_geometry", light.name)
+        self.name = names.sampling_geometry(light.name)
         self.description = f"what d needs of {light.name}'s receivers apart from the map"
         self.inputs = (names.POSITION, names.NORMAL, names.receivers(light.name), names.PRIMARY_AGREEMENT)
         self.outputs = (self.name,)
@@ -265,7 +271,7 @@ class SamplingErrorPass(Pass):
         self.name = result.resource("sampling_error")
         self.result = result.key
         self.description = "the sampling-error metric d (Stamminger & Drettakis), analytic and measured"
-        self.geometry = names.resource(names.LIGHT, "sampling_geometry", light.name)
+        self.geometry = names.sampling_geometry(light.name)
         self.inputs = (self.geometry, names.SAME_PLANE) + tuple(result.resource(what) for what in ("map", "texel", "split", "error_class"))
         self.outputs = tuple(result.resource(what) for what in self.WHAT)
 
@@ -277,9 +283,8 @@ class SamplingErrorPass(Pass):
             chosen = labels == index
             basis = tuple(e[chosen] for e in geometry.basis)
             texel_world[chosen] = frustum.texel_world_size(geometry.points[chosen], None, basis=basis)
-        perspective = geometry.image(texel_world / geometry.eye_footprint)
+        d, perspective = (geometry.image(v) for v in d_from_factors(texel_world, geometry.eye_footprint, geometry.projective))
         projective = geometry.image(geometry.projective)
-        d = perspective * projective
         valid = geometry.image(geometry.valid, fill=False).astype(bool)
         d_meas, _ = measured_d(texel, None, None, geometry.mask, perspective, labels=split, same_plane=same_plane)
         layers = dict(zip(self.outputs, (d, perspective, projective, d_meas)))

@@ -36,7 +36,7 @@ def shade(scene, positions, normals, coverage, visibilities):
 
 def _scene_only(source):
     """The truth's preview depends on the scene alone: a sweep shades it once (``Accounting.SCENE``), a technique's every time."""
-    return Accounting.SCENE if source.split(".")[0] == names.TRUTH else Accounting.ANALYSIS
+    return Accounting.SCENE if names.is_truth(source) else Accounting.ANALYSIS
 
 
 class ShadePass(Pass):

@@ -27,7 +27,7 @@ from ..truth.primary import PrimaryVisibilityPass
 from ..truth.soft_shadow import SoftShadowTruthPass
 from ..truth.receivers import ReceiversPass
 from .frame import Frame
-from .graph import Accounting, PlanError, execute, plan
+from .graph import PlanError, execute, plan
 
 TRUTH_ONLY = "truth"  # -t truth: trace the truths, render no technique
 SCENE_OUTPUTS = (names.POSITION, names.NORMAL, names.DEPTH, names.COVERAGE, names.PRIMARY_AGREEMENT)

@@ -44,7 +44,9 @@ class Configuration:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def describe(self):
-        variant = f" in {', '.join(f'{k}={v:g}' for k, v in self.scene)}" if self.scene else ""
+        from ..scene.variants import describe
+
+        variant = f" in {describe(self.scene)}" if self.scene else ""
         return f"{self.technique}(" + ", ".join(f"{k}={v}" for k, v in self.options) + ")" + variant
 
 

@@ -46,8 +46,15 @@ def fronts(records, metric):
 
 def group_label(record):
     """``pcss:disk``, or ``pcss:disk [light.disk.radius=0.5]`` for a record of a scene variant."""
-    variant = record.get("scene") or {}
-    return record["result"] + (f" [{', '.join(f'{k}={v:g}' for k, v in sorted(variant.items()))}]" if variant else "")
+    variant = variant_label(record)
+    return record["result"] + (f" [{variant}]" if variant else "")
+
+
+def variant_label(record):
+    """The scene variant a sweep record was measured in (``light.disk.radius=0.5``), or "" for the scene as it is."""
+    from ..scene.variants import describe
+
+    return describe((record.get("scene") or {}).items())
 
 
 def is_number(value):

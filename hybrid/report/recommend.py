@@ -1,14 +1,13 @@
 """The error-budget recommender: the cheapest measured configuration whose error is within a budget."""
 
-from .pareto import group_label, is_number
+from .pareto import group_label, is_number, variant_label
 
 
 def variants(records):
-    """The records by scene variant ({} for a sweep of the scene as it is): {label: records}."""
+    """The records by scene variant ("" for a sweep of the scene as it is): {label: records}."""
     out = {}
     for record in records:
-        variant = record.get("scene") or {}
-        out.setdefault(", ".join(f"{k}={v:g}" for k, v in sorted(variant.items())), []).append(record)
+        out.setdefault(variant_label(record), []).append(record)
     return out
 
 

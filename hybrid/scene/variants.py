@@ -42,6 +42,11 @@ def parse_scene_setting(text):
     return target, value
 
 
+def describe(settings):
+    """``light.disk.radius=0.5, light.disk.intensity=2`` of (target, value) pairs, sorted: how a scene variant is named."""
+    return ", ".join(f"{target}={value:g}" for target, value in sorted(settings))
+
+
 def apply_scene_settings(scene, settings):
     """``scene`` with each ``(light.<name>.<key>, value)`` of ``settings`` applied to its light."""
     lights = list(scene.lights)

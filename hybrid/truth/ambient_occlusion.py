@@ -124,9 +124,10 @@ class AOTruthPass(Pass):
             max_samples=sampling.max_samples, sequence=sampling.sequence, seed=self.seed, selection=True,
         )  # fmt: skip
         layers, metrics = {}, {}
-        for definition, estimate in zip(self.definitions, estimates):
-            pooled = pooled_stderr(estimate.stderr, estimate.samples, coverage, inputs[names.POSITION], inputs[names.NORMAL], frame.scene.camera.eye)
-            estimate = replace(estimate, stderr=pooled)
+        own = np.array([estimate.stderr for estimate in estimates])  # (definitions, pixels): one neighbourhood for all
+        pooled = pooled_stderr(own, estimates[0].samples, coverage, inputs[names.POSITION], inputs[names.NORMAL], frame.scene.camera.eye)
+        for definition, estimate, stderr in zip(self.definitions, estimates, pooled):
+            estimate = replace(estimate, stderr=stderr)
             values_of = (estimate.ao, estimate.stderr, estimate.spread, estimate.samples, estimate.selection)
             for what, values, sky in zip(self.WHAT, values_of, (1.0, 0.0, 0.0, 0.0, 1.0)):
                 layer = np.full(coverage.shape, sky, dtype=np.float32)

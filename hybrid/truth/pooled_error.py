@@ -32,30 +32,46 @@ SAME_SURFACE_REACH = 0.05
 
 
 def pooled_stderr(stderr, samples, traced, positions, normals, eye):
-    """(N,) error bars: the RMS of ``stderr`` over each traced pixel's same-count, same-surface 3x3 neighbours.
+    """Error bars: the RMS of ``stderr`` over each traced pixel's same-count, same-surface 3x3 neighbours.
 
     Parameters
     ----------
-    stderr, samples : (N,) each traced pixel's own standard error and ray count.
+    stderr : (N,) or (K, N) the traced pixels' own standard errors; K error
+        bars of the same pixels (several AO definitions, a light's
+        visibility and irradiance) share one neighbourhood, found once.
+    samples : (N,) each traced pixel's ray count.
     traced : (H, W) bool, the N pixels traced (in row-major order).
     positions, normals : (H, W, 3) the G-buffer.
     eye : (3,) the camera position.
+
+    Returns the pooled error bars, shaped as ``stderr``.
     """
     coverage = np.asarray(traced, dtype=bool)
-    variance, counts = np.zeros(coverage.shape), np.zeros(coverage.shape)
-    variance[coverage], counts[coverage] = np.asarray(stderr, dtype=np.float64) ** 2, samples
+    neighbourhood = _same_surface(samples, coverage, positions, normals, eye)
+    count = sum(same for _, same in neighbourhood)[coverage]
+    errors = np.asarray(stderr, dtype=np.float64)
+    pooled = np.empty(errors.reshape(-1, errors.shape[-1]).shape)
+    for k, own in enumerate(errors.reshape(pooled.shape)):
+        variance = np.zeros(coverage.shape)
+        variance[coverage] = own**2
+        total = sum(np.where(same, _shifted(variance, *step), 0.0) for step, same in neighbourhood)
+        pooled[k] = np.sqrt(total[coverage] / count)
+    return pooled.reshape(errors.shape)
+
+
+def _same_surface(samples, coverage, positions, normals, eye):
+    """[((dy, dx), same)] over the 3x3 window: where the pixel (dy, dx) away was traced with the same count on the same surface."""
+    counts = np.zeros(coverage.shape)
+    counts[coverage] = samples
     positions = np.asarray(positions, dtype=np.float64)
     reach = SAME_SURFACE_REACH * np.linalg.norm(positions - eye, axis=-1)
-    total, count = np.zeros_like(variance), np.zeros_like(variance)
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            shift = (lambda a: _shifted(a, dy, dx))
-            same = coverage & shift(coverage) & (shift(counts) == counts)
-            same &= np.einsum("...i,...i", shift(normals), normals) > SAME_SURFACE_COS
-            same &= np.linalg.norm(shift(positions) - positions, axis=-1) <= reach
-            total += np.where(same, shift(variance), 0.0)
-            count += same
-    return np.sqrt(total[coverage] / count[coverage])
+    out = []
+    for step in ((dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1)):
+        same = coverage & _shifted(coverage, *step) & (_shifted(counts, *step) == counts)
+        same &= np.einsum("...i,...i", _shifted(normals, *step), normals) > SAME_SURFACE_COS
+        same &= np.linalg.norm(_shifted(positions, *step) - positions, axis=-1) <= reach
+        out.append((step, same))
+    return out
 
 
 def _shifted(image, dy, dx):

@@ -47,10 +47,9 @@ class SoftShadowTruthPass(Pass):
                 frame.trace_scene, points, point_normals, light, tolerance=sampling.tolerance,
                 min_samples=sampling.min_samples, max_samples=sampling.max_samples, sequence=sampling.sequence, seed=self.seed,
             )  # fmt: skip
-        eye = frame.scene.camera.eye
-        estimate = replace(estimate, **{
-            error: pooled_stderr(getattr(estimate, error), estimate.samples, mask, positions, normals, eye) for error in ("visibility_stderr", "irradiance_stderr")
-        })  # error bars with a normal's tails (hybrid.truth.pooled_error)
+        errors = ("visibility_stderr", "irradiance_stderr")
+        pooled = pooled_stderr(np.array([getattr(estimate, e) for e in errors]), estimate.samples, mask, positions, normals, frame.scene.camera.eye)
+        estimate = replace(estimate, **dict(zip(errors, pooled)))  # error bars with a normal's tails (hybrid.truth.pooled_error)
         values = (estimate.visibility, estimate.visibility_stderr, estimate.visibility_spread, estimate.selection,
                   estimate.irradiance, estimate.irradiance_stderr, estimate.samples)  # fmt: skip
         layers = {}
