@@ -62,7 +62,7 @@ def main(argv=None):
     gbuf = run_pass(GBufferPass(), Frame(scene), {})
     points, normals = gbuf[POSITION][gbuf[COVERAGE]], gbuf[NORMAL][gbuf[COVERAGE]]
     seed = 0
-    origins, directions, tfar = ambient_occlusion_rays(trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed)
+    origins, directions, tfar, ray_point = ambient_occlusion_rays(trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed)
     n_rays = len(origins)
     embree = trace._scene
 
@@ -84,9 +84,10 @@ def main(argv=None):
 
     # The truth's estimator on the raw hits: a hit within r occludes by the uniform weight 1 / (1/2 + cos theta).
     hit = results["raw run (1 call, 1 thread)"] < RADIUS
-    cos_theta = np.einsum("ij,ij->i", directions, np.repeat(normals / np.linalg.norm(normals, axis=1, keepdims=True), args.samples, axis=0))
-    occlusion = (hit / (0.5 + cos_theta)).reshape(len(points), REPLICATES, -1)
-    raw_ao = (1.0 - occlusion.mean(axis=2)).mean(axis=1)
+    unit_normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    cos_theta = np.einsum("ij,ij->i", directions, unit_normals[ray_point])
+    occlusion = np.bincount(ray_point, hit / (0.5 + cos_theta), minlength=len(points)) / args.samples
+    raw_ao = 1.0 - occlusion
     same = np.allclose(results["truth (ambient_occlusion)"].ao, raw_ao, atol=1e-5)
     same = same and np.array_equal(results[RAW_THREADED], results["raw run (1 call, 1 thread)"])
 

@@ -108,7 +108,9 @@ from .replicates import (
     per_replicate_counts,
     point_set,
     rays_needed,
-    summarise,
+    row_shifts,
+    stream_key,
+    summarise_rows,
     surface,
 )
 
@@ -132,8 +134,6 @@ SEQUENCES = ("sobol", "stratified")
 #: Rays traced per work item: large enough that numpy's per-call overhead
 #: is small, small enough that a chunk's arrays stay in cache.
 RAYS_PER_CHUNK = 65536
-#: Dimensions of a sample's shift: direction (u1), azimuth (u2).
-SAMPLE_DIMENSIONS = 2
 
 
 @dataclass(frozen=True)
@@ -293,20 +293,20 @@ def ambient_occlusion_set(
             raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
     sampler = _Sampler(scene, points, normals, definitions, sequence, estimate_seed)
-    pilot_fractions = None
     if adaptive or selection:
         pilot = _Sampler(scene, points, normals, definitions, sequence, pilot_seed)
         pilot_per_replicate = PILOT_SAMPLES // REPLICATES
-        pilot_fractions = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
+        pilot_summaries = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
     if adaptive:
-        wanted = np.max([rays_needed(f, pilot_per_replicate, tolerance) for f in pilot_fractions], axis=0)
+        wanted = np.max([rays_needed(mean, spread, PILOT_SAMPLES, tolerance) for mean, _, spread in pilot_summaries], axis=0)
         per_replicate = per_replicate_counts(wanted, min_samples, max_samples)
     else:
         per_replicate = np.full(sampler.n_points, samples // REPLICATES, dtype=np.int64)
-    estimates = [_estimate(fractions, per_replicate) for fractions in sampler.replicates(per_replicate, threads)]
-    if pilot_fractions is None:
+    rays = per_replicate * REPLICATES
+    estimates = [AOEstimate(ao=ao, stderr=stderr, spread=spread, samples=rays) for ao, stderr, spread in sampler.replicates(per_replicate, threads)]
+    if not (adaptive or selection):
         return estimates
-    return [replace(e, pilot=PILOT_SAMPLES * sampler.n_points, selection=f.mean(axis=1)) for e, f in zip(estimates, pilot_fractions)]
+    return [replace(e, pilot=PILOT_SAMPLES * sampler.n_points, selection=s[0]) for e, s in zip(estimates, pilot_summaries)]
 
 
 def _checked(weighting, falloff, radius):
@@ -329,29 +329,27 @@ def ambient_occlusion_rays(
     samples: int = 64,
     sequence: str = "sobol",
     seed: int = 0,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The rays :func:`ambient_occlusion` traces, as Embree takes them: float32 origins, directions, tfar (the radius).
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rays :func:`ambient_occlusion` traces, in its order, as Embree takes them: float32 origins, directions, tfar (the radius), and each ray's point (int64).
 
-    Point-major, replicate next, sample last: ray ``(i * REPLICATES + j) * m + k``
-    is sample k of replicate j of point i (``m = samples / REPLICATES``). For
-    benchmarks that time Embree alone on the very same rays (a DISTANCE query each).
+    For benchmarks that time Embree alone on the very same rays (a DISTANCE
+    query each). The order is the truth's: its chunks of P points one after
+    the other, and within a chunk ray ``(k * REPLICATES + j) * P + i`` is
+    sample k of replicate j of the chunk's point i.
     """
     if samples % REPLICATES:
         raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     sampler = _Sampler(scene, points, normals, [_checked("uniform", "none", radius)], sequence, np.random.SeedSequence(seed).spawn(2)[0])
-    rows, base = np.arange(sampler.n_points * REPLICATES), sampler._base(samples // REPLICATES)
-    rays = len(rows) * (samples // REPLICATES)
-    origins, directions, _, tfar = sampler._rays(rows, base, (np.empty((3, rays), np.float32), np.empty((3, rays), np.float32), np.empty(rays, np.float32), np.full(rays, np.float32(radius))))
-    return origins, directions, tfar
-
-
-# -- counts and estimates --------------------------------------------------------
-
-
-def _estimate(fractions: np.ndarray, per_replicate: np.ndarray) -> AOEstimate:
-    """AO as the mean of the replicates (N, R), its error bars as :func:`reference.replicates.summarise` gives them."""
-    ao, stderr, spread, n = summarise(fractions, per_replicate)
-    return AOEstimate(ao=ao, stderr=stderr, spread=spread, samples=n)
+    count = samples // REPLICATES
+    base = sampler._base(count)
+    # Chunk by chunk as the truth builds them, so the rays come in its order too.
+    chunks = sampler.chunks(np.arange(sampler.n_points), count)
+    if not chunks:
+        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros(0, np.float32), np.zeros(0, np.int64)
+    rays = [[a.copy() for a in sampler.rays(chunk, base, _scratch(len(chunk), count))[:2]] for chunk in chunks]
+    origins, directions = (np.concatenate(parts) for parts in zip(*rays))
+    point = np.concatenate([np.tile(chunk, count * REPLICATES) for chunk in chunks])
+    return origins, directions, np.full(len(origins), np.float32(radius)), point
 
 
 # -- sampling -----------------------------------------------------------------
@@ -363,43 +361,51 @@ class _Sampler:
     A (point, replicate) pair is a *row*, ``row = point * REPLICATES + replicate``:
     each row has its own toroidal shift of the shared point set (u1 added,
     the azimuth u2 applied by turning the base angle, so cos and sin are
-    taken once per sample and row, not once per ray). Directions mix the
-    uniform and cosine densities evenly; each ray finds its first hit up to the
-    largest radius of the ``definitions``, and every definition's occlusion
-    follows from it.
+    taken once per row, not once per ray), drawn from the counter-based
+    stream of the seed (:func:`reference.replicates.row_shifts`) on the
+    worker thread that traces the row. Directions mix the uniform and cosine
+    densities evenly; each ray finds its first hit up to the largest radius
+    of the ``definitions``, and every definition's occlusion follows from it.
     """
 
     def __init__(self, scene, points, normals, definitions, sequence, seed):
         check_choice("sequence", sequence, SEQUENCES)
-        p, n = surface(points, normals)
+        self.points, self.normals = surface(points, normals)
         self.sequence_seed, shift_seed = seed.spawn(2)
-        shifts = np.random.default_rng(shift_seed).random((SAMPLE_DIMENSIONS, len(p) * REPLICATES), dtype=np.float32)
+        self.key = stream_key(shift_seed)
         self.scene, self.definitions, self.sequence = scene, definitions, sequence
         self.reach = np.float32(max(radius for _, _, radius in definitions))
-        self.n_points = len(p)
-        self.origins = offset_ray_origin(p, n, n, scale=scene.offset_scale) if len(p) else np.zeros((0, 3), np.float32)
-        self.tangent, self.bitangent, self.normal32 = (v.astype(np.float32) for v in (*_tangent_frame(n), n))
-        self.shift_u, self.shift_turn = shifts
+        self.n_points = len(self.points)
         self._codes = np.array([[_WEIGHTING_CODES[w], _FALLOFF_CODES[f]] for w, f, _ in definitions], dtype=np.int64).reshape(-1, 2)
         self._radii = np.array([radius for _, _, radius in definitions], dtype=np.float64)
         self._bases = {}
 
-    def replicates(self, per_replicate: np.ndarray, threads: int | None) -> list:
-        """Per definition, (N, REPLICATES) float64: each replicate's estimate of AO (1 - its mean occlusion)."""
-        occlusion = np.zeros((len(self.definitions), self.n_points * REPLICATES))
-        for count in np.unique(per_replicate):
-            points = np.flatnonzero(per_replicate == count)
-            rows = (points[:, None] * REPLICATES + np.arange(REPLICATES)).reshape(-1)
-            occlusion[:, rows] = self.trace(rows, int(count), threads)
-        return [1.0 - o.reshape(self.n_points, REPLICATES) / per_replicate[:, None] for o in occlusion]
+    def replicates(self, per_replicate: np.ndarray, threads: int | None) -> np.ndarray:
+        """The :func:`~reference.replicates.summarise` of each point's replicates under each definition: (D, 3, N), mean AO, stderr, spread.
 
-    def trace(self, rows: np.ndarray, count: int, threads: int | None) -> np.ndarray:
-        """Summed occlusion of the first ``count`` samples of each row, per definition: (D, len(rows))."""
-        per_chunk = max(1, RAYS_PER_CHUNK // count)
-        chunks = [rows[i : i + per_chunk] for i in range(0, len(rows), per_chunk)]
+        Everything per point, from its frame to its summary, is done on the
+        worker thread that traces the point's rays: on one thread it would
+        cost a tenth of the tracing.
+        """
+        summaries = np.empty((len(self.definitions), 3, self.n_points))
+        if len(per_replicate) and per_replicate.min() == per_replicate.max():  # one count: no grouping to do
+            self.trace(np.arange(self.n_points), int(per_replicate[0]), summaries, threads)
+        else:
+            for count in np.unique(per_replicate):
+                self.trace(np.flatnonzero(per_replicate == count), int(count), summaries, threads)
+        return summaries
+
+    def trace(self, points: np.ndarray, count: int, summaries: np.ndarray, threads: int | None) -> None:
+        """:meth:`replicates` of ``points`` at ``count`` samples a replicate, into their places in ``summaries``."""
         base = self._base(count)
-        parts = self.scene.map(lambda chunk: self._trace_chunk(chunk, base), chunks, threads=threads)
-        return np.concatenate(parts, axis=1) if parts else np.zeros((len(self.definitions), 0))
+        # Each chunk writes its own points' places: nothing to gather afterwards.
+        work = lambda chunk: self._trace_chunk(chunk, base, summaries)  # noqa: E731
+        self.scene.map(work, self.chunks(points, count), threads=threads)
+
+    def chunks(self, points: np.ndarray, count: int) -> list:
+        """``points`` cut into work items of about ``RAYS_PER_CHUNK`` rays at ``count`` samples a replicate."""
+        per_chunk = max(1, RAYS_PER_CHUNK // (count * REPLICATES))
+        return [points[i : i + per_chunk] for i in range(0, len(points), per_chunk)]
 
     def _base(self, count):
         """The shared point set of ``count`` samples: u1, cos and sin of 2 pi u2 (float32 each)."""
@@ -409,45 +415,72 @@ class _Sampler:
             self._bases[count] = tuple(a.astype(np.float32) for a in (base[:, 0], np.cos(angle), np.sin(angle)))
         return self._bases[count]
 
-    def _trace_chunk(self, rows: np.ndarray, base) -> np.ndarray:
-        origins, directions, cos_theta, tfar = self._rays(rows, base, _scratch(len(rows) * len(base[0])))
+    def _trace_chunk(self, points: np.ndarray, base, summaries: np.ndarray) -> None:
+        count = len(base[0])
+        buffers = _scratch(len(points), count)
+        origins, directions, cos_theta, tfar = self.rays(points, base, buffers)
         tfar[:] = self.reach
         # Valid by construction (finite float32, unit directions), so the
         # rays go to Embree without TraceScene's per-ray checks.
         t = self.scene.distance_prepared(origins, directions, tfar)
-        sums = np.zeros((len(self.definitions), len(rows)))
-        _occlusion_sums(t, cos_theta, len(base[0]), self._codes, self._radii, sums)
-        return sums
+        totals, fractions, summary = buffers[-1]
+        for d in range(len(self.definitions)):
+            _replicate_summary(t, cos_theta, count, self._codes[d], self._radii[d], totals, fractions, summary)
+            summaries[d][:, points] = summary
 
-    def _rays(self, rows, base, buffers):
-        """Origins, unit directions (cos(theta) of density 1/2 + z) and cos(theta) of the first ``len(base[0])`` samples of each row, in ``buffers``.
+    def rays(self, points, base, buffers):
+        """Origins, unit directions (cos(theta) of density 1/2 + z) and cos(theta) of the first ``len(base[0])`` samples of each row of ``points``, in ``buffers``.
 
-        ``buffers`` are (3, P * S), (3, P * S), (P * S,) and (P * S,)
-        float32 (the last, tfar, untouched): one contiguous array per
-        coordinate is what the compiled loop vectorises, and Embree reads
-        the (P * S, 3) transposed views as fast as packed rays.
+        ``buffers`` are (3, n), (3, n), (n,) and (n,) float32 arrays for the
+        ``n = P * REPLICATES * S`` rays (the fourth, tfar, left untouched),
+        a (3, REPLICATES, P) one for the rows' shifts and a (4, 3, P) one for
+        the points' frames. One contiguous array per coordinate is what the
+        compiled loop vectorises, and Embree reads the (n, 3) transposed
+        views as fast as packed rays.
         """
-        origins, directions, cos_theta, tfar = buffers
-        frame = (self.origins, self.tangent, self.bitangent, self.normal32)
-        shifts = (self.shift_u, self.shift_turn)
-        _hemisphere_rays(rows.astype(np.int64), REPLICATES, *base, *shifts, *frame, origins, directions, cos_theta)
+        origins, directions, cos_theta, tfar, shifts, frame, _ = buffers
+        p, n = self.points[points], self.normals[points]
+        frame[0] = offset_ray_origin(p, n, n, scale=self.scene.offset_scale).T
+        _tangent_frame(n, frame[1], frame[2])
+        frame[3] = n.T
+        row_shifts(points, self.key, shifts[:2])
+        # cos and sin of the azimuth turn, in numpy's vectorised float32 functions (a tenth of a scalar call's cost).
+        turn = np.multiply(shifts[1], np.float32(2.0 * np.pi), out=shifts[1])
+        np.cos(turn, out=shifts[2])
+        np.sin(turn, out=shifts[1])
+        shift_u, shift_sin, shift_cos = shifts
+        _hemisphere_rays(*base, shift_u, shift_cos, shift_sin, frame, origins, directions, cos_theta)
         return origins.T, directions.T, cos_theta, tfar
 
 
 _thread_scratch = threading.local()
 
 
-def _scratch(rays: int):
-    """This thread's float32 buffers for ``rays`` rays (origins (3, n), directions (3, n), cos(theta), tfar), reused chunk after chunk.
+def _scratch(points: int, samples: int):
+    """This thread's buffers for the rays of ``points`` points at ``samples`` a replicate (:meth:`_Sampler.rays`) and their sums (:func:`_replicate_summary`), reused chunk after chunk.
 
     Fresh pages for every chunk cost as much as building its rays; a
     thread traces one chunk at a time, so its buffers are free again when
-    it takes the next.
+    it takes the next. Every view is C-contiguous: the compiled loops
+    vectorise those, and not strided ones.
     """
-    buffer = getattr(_thread_scratch, "rays", None)
-    if buffer is None or buffer.shape[1] < rays:
-        buffer = _thread_scratch.rays = np.empty((8, max(rays, RAYS_PER_CHUNK)), np.float32)
-    return buffer[0:3, :rays], buffer[3:6, :rays], buffer[6, :rays], buffer[7, :rays]
+    rays, rows = points * REPLICATES * samples, points * REPLICATES
+    ray_buffer = _grown("rays", 8 * rays, np.float32).reshape(8, rays)
+    per_point = _grown("per_point", (3 * rows + 12 * points), np.float32)
+    sums = _grown("sums", 2 * rows + 3 * points, np.float64)
+    shifts, frame = per_point[: 3 * rows].reshape(3, REPLICATES, points), per_point[3 * rows :].reshape(4, 3, points)
+    totals, fractions = sums[:rows].reshape(REPLICATES, points), sums[rows : 2 * rows].reshape(points, REPLICATES)
+    summary = sums[2 * rows :].reshape(3, points)
+    return ray_buffer[0:3], ray_buffer[3:6], ray_buffer[6], ray_buffer[7], shifts, frame, (totals, fractions, summary)
+
+
+def _grown(name: str, size: int, dtype) -> np.ndarray:
+    """This thread's flat buffer ``name``, at least ``size`` long (grown, never shrunk), as its first ``size`` elements."""
+    buffer = getattr(_thread_scratch, name, None)
+    if buffer is None or buffer.size < size:
+        buffer = np.empty(max(size, RAYS_PER_CHUNK), dtype)
+        setattr(_thread_scratch, name, buffer)
+    return buffer[:size]
 
 
 #: Falloffs and weightings as the compiled loops number them.
@@ -456,70 +489,80 @@ _WEIGHTING_CODES = {name: code for code, name in enumerate(WEIGHTINGS)}
 
 
 @njit(nogil=True, cache=True)
-def _hemisphere_rays(rows, replicates, base_u, base_cos, base_sin, shift_u, shift_turn, origin, tangent, bitangent, normal, out_o, out_d, out_z):  # pragma: no cover - compiled
-    """Sample k of row r (point r // replicates), the row's toroidal shift applied, into column ``row_index * S + k`` of ``out_o``, ``out_d`` (3, P * S) and ``out_z``.
+def _hemisphere_rays(base_u, base_cos, base_sin, shift_u, shift_cos, shift_sin, frame, out_o, out_d, out_z):  # pragma: no cover - compiled
+    """Sample k of replicate j of the chunk's point i into column ``(k * R + j) * P + i`` of ``out_o``, ``out_d`` (3, n) and ``out_z``.
 
-    float32 throughout, operation for operation the same whatever the chunk,
-    so the rays are bit-reproducible.
+    Replicate j of point i is shifted by ``shift_u[j, i]`` and turned by
+    (``shift_cos[j, i]``, ``shift_sin[j, i]``) (each (R, P)); ``frame``
+    (4, 3, P) holds the points' ray origins, tangents, bitangents and
+    normals. The points are the innermost loop, hundreds long, which SIMD
+    registers fill (a replicate's few samples do not). float32 throughout,
+    operation for operation the same whatever the chunk, so the rays are
+    bit-reproducible.
     """
-    count = base_u.shape[0]
-    for i in range(rows.shape[0]):
-        row = rows[i]
-        point = row // replicates
-        turn = np.float32(2.0 * np.pi) * shift_turn[row]
-        c, s, shift = np.cos(turn), np.sin(turn), shift_u[row]
-        tx, ty, tz = tangent[point, 0], tangent[point, 1], tangent[point, 2]
-        bx, by, bz = bitangent[point, 0], bitangent[point, 1], bitangent[point, 2]
-        nx, ny, nz = normal[point, 0], normal[point, 1], normal[point, 2]
-        ox, oy, oz = origin[point, 0], origin[point, 1], origin[point, 2]
-        for k in range(count):
-            u = base_u[k] + shift
-            u = u - np.float32(1.0) if u >= np.float32(1.0) else u
-            # cos(theta) with density 1/2 + z, the even mix of the uniform (1) and cosine (2z)
-            # densities: the inverse of its CDF (z + z^2) / 2, so the point set stays stratified.
-            z = np.sqrt(np.float32(0.25) + np.float32(2.0) * u) - np.float32(0.5)
-            rho = np.sqrt(max(np.float32(1.0) - z * z, np.float32(0.0)))
-            # The row's azimuth shift turns the base angle: cos(a + b), sin(a + b).
-            x = rho * (base_cos[k] * c - base_sin[k] * s)
-            y = rho * (base_sin[k] * c + base_cos[k] * s)
-            ray = i * count + k
-            out_o[0, ray], out_o[1, ray], out_o[2, ray] = ox, oy, oz
-            out_d[0, ray] = x * tx + y * bx + z * nx
-            out_d[1, ray] = x * ty + y * by + z * ny
-            out_d[2, ray] = x * tz + y * bz + z * nz
-            out_z[ray] = z
+    count, replicates, n_points = base_u.shape[0], shift_u.shape[0], shift_u.shape[1]
+    o, t, b, n = frame[0], frame[1], frame[2], frame[3]
+    for k in range(count):
+        bu, bc, bs = base_u[k], base_cos[k], base_sin[k]
+        for j in range(replicates):
+            first = (k * replicates + j) * n_points
+            for i in range(n_points):
+                u = bu + shift_u[j, i]
+                u = u - np.float32(1.0) if u >= np.float32(1.0) else u
+                # cos(theta) with density 1/2 + z, the even mix of the uniform (1) and cosine (2z)
+                # densities: the inverse of its CDF (z + z^2) / 2, so the point set stays stratified.
+                z = np.sqrt(np.float32(0.25) + np.float32(2.0) * u) - np.float32(0.5)
+                rho = np.sqrt(max(np.float32(1.0) - z * z, np.float32(0.0)))
+                # The row's azimuth shift turns the base angle: cos(a + b), sin(a + b).
+                x = rho * (bc * shift_cos[j, i] - bs * shift_sin[j, i])
+                y = rho * (bs * shift_cos[j, i] + bc * shift_sin[j, i])
+                ray = first + i
+                out_o[0, ray], out_o[1, ray], out_o[2, ray] = o[0, i], o[1, i], o[2, i]
+                out_d[0, ray] = x * t[0, i] + y * b[0, i] + z * n[0, i]
+                out_d[1, ray] = x * t[1, i] + y * b[1, i] + z * n[1, i]
+                out_d[2, ray] = x * t[2, i] + y * b[2, i] + z * n[2, i]
+                out_z[ray] = z
 
 
 @njit(nogil=True, cache=True)
-def _occlusion_sums(t, cos_theta, count, codes, radii, out):  # pragma: no cover - compiled
-    """Per definition d and row i, the summed occlusion of the row's ``count`` samples into ``out[d, i]`` (float64).
+def _replicate_summary(t, cos_theta, count, code, radius, totals, fractions, summary):  # pragma: no cover - compiled
+    """Under one definition, each replicate j of the chunk's point i from its ``count`` samples, ``fractions[i, j]`` = 1 - mean occlusion, and their :func:`summarise` into ``summary`` (3, P).
 
+    The rays are laid out as :func:`_hemisphere_rays` writes them; ``code``
+    is the definition's (weighting, falloff); ``totals`` (R, P) is scratch.
     A sample of the mixed density (1/2 + z) occludes by its weight, 1 /
     (1/2 + z) uniform or 2z / (1/2 + z) cosine (both within [0, 2], so
     neither weighting pays for the other's directions with unbounded
     weights), times the falloff at its first hit t: [t < r], 1 - t/r or
     1 - (t/r)^2 (0 beyond r, and for a miss).
     """
-    for d in range(codes.shape[0]):
-        weighting, falloff, radius = codes[d, 0], codes[d, 1], radii[d]
-        for i in range(out.shape[1]):
-            total = 0.0
-            for ray in range(i * count, (i + 1) * count):
-                hit = np.float64(t[ray])
-                if hit < radius:
-                    z = np.float64(cos_theta[ray])
-                    weight = (1.0 if weighting == 0 else 2.0 * z) / (0.5 + z)
-                    q = hit / radius
-                    total += weight * (1.0 if falloff == 0 else 1.0 - q if falloff == 1 else 1.0 - q * q)
-            out[d, i] = total
+    replicates, n_points = totals.shape
+    weighting, falloff = code[0], code[1]
+    totals[:, :] = 0.0
+    for k in range(count):
+        for j in range(replicates):
+            first = (k * replicates + j) * n_points
+            for i in range(n_points):
+                hit = np.float64(t[first + i])
+                z = np.float64(cos_theta[first + i])
+                weight = (1.0 if weighting == 0 else 2.0 * z) / (0.5 + z)
+                q = hit / radius
+                shape = 1.0 if falloff == 0 else 1.0 - q if falloff == 1 else 1.0 - q * q
+                totals[j, i] += weight * shape if hit < radius else 0.0
+    for i in range(n_points):
+        for j in range(replicates):
+            fractions[i, j] = 1.0 - totals[j, i] / count
+    rays = np.full(n_points, count * replicates)
+    summarise_rows(fractions, rays, summary[0], summary[1], summary[2])
 
 
-def _tangent_frame(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Tangent and bitangent (N, 3) float64 of each unit normal: the branchless orthonormal basis of Duff et al. (2017)."""
-    x, y, z = normals.T
-    sign = np.where(z >= 0.0, 1.0, -1.0)
-    a = -1.0 / (sign + z)
-    b = x * y * a
-    tangent = np.stack([1.0 + sign * x * x * a, sign * b, -sign * x], axis=1)
-    bitangent = np.stack([b, sign + y * y * a, -y], axis=1)
-    return tangent, bitangent
+@njit(nogil=True, cache=True)
+def _tangent_frame(normals, tangent, bitangent):  # pragma: no cover - compiled
+    """Tangent and bitangent of each unit normal (N, 3) float64, into (3, N) float32 arrays: the branchless orthonormal basis of Duff et al. (2017)."""
+    for i in range(normals.shape[0]):
+        x, y, z = normals[i, 0], normals[i, 1], normals[i, 2]
+        sign = 1.0 if z >= 0.0 else -1.0
+        a = -1.0 / (sign + z)
+        b = x * y * a
+        tangent[0, i], tangent[1, i], tangent[2, i] = 1.0 + sign * x * x * a, sign * b, -sign * x
+        bitangent[0, i], bitangent[1, i], bitangent[2, i] = b, sign + y * y * a, -y

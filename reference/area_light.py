@@ -114,9 +114,10 @@ def adaptive_area_light_visibility(scene, points, normals, light, *, tolerance, 
     pilot = _LightSampler(scene, points, normals, light, sequence, pilot_seed)
     pilot_per_replicate = PILOT_SAMPLES // REPLICATES
     visible, _ = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
-    counts = per_replicate_counts(rays_needed(visible, pilot_per_replicate, tolerance), min_samples, max_samples)
+    mean, _, spread, rays = summarise(visible, np.full(pilot.n_points, pilot_per_replicate))
+    counts = per_replicate_counts(rays_needed(mean, spread, rays, tolerance), min_samples, max_samples)
     estimate = _LightSampler(scene, points, normals, light, sequence, estimate_seed).estimate(counts, threads)
-    return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=visible.mean(axis=1))
+    return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=mean)
 
 
 class _LightSampler:

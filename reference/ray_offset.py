@@ -24,9 +24,11 @@ The work is one compiled loop over the rays (Numba, without fast-math, so
 every operation rounds as IEEE 754 says), which releases the GIL: callers
 offset disjoint chunks of a batch on several threads, next to Embree. Each
 ray's origin depends on its own row only, so chunking never changes a bit of
-it. At about 13 ns a ray (one thread, pillars' receivers) it costs a third
-of the 43 ns Embree query it prepares; the whole-array numpy formulation
-cost 38 ns, about as much as the query.
+it. Rays go in blocks transposed to a row per coordinate, and nothing
+branches on the data, so the arithmetic runs on SIMD registers: about 7 ns
+a ray on one thread (pillars' receivers, ``benchmarks/truth_throughput.py``),
+a sixth of the 43 ns Embree query it prepares; a ray at a time it was 13 ns,
+and the whole-array numpy formulation 38 ns.
 """
 
 from __future__ import annotations
@@ -107,50 +109,84 @@ _INPUT_ERRORS = {
 }
 
 
-@njit(nogil=True, cache=True)
-def _offset_kernel(p32, normals, directions, scale, out):  # pragma: no cover - compiled
-    """Listing 6-1 of the paper, one ray at a time, into ``out``; 0, or the code of what was wrong (``_INPUT_ERRORS``).
+#: Rays per block of :func:`_offset_kernel`: copied to one contiguous row per coordinate, which SIMD loads fill.
+_BLOCK = 256
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _offset_kernel(p32, normals, directions, scale, out_bits):  # pragma: no cover - compiled
+    """Listing 6-1 of the paper over every ray, into ``out_bits`` (the int32 view of the float32 origins); 0, or the code of what was wrong (``_INPUT_ERRORS``, the first that applies).
 
     ``normals`` and ``directions`` have one row or one per point. The
     normal is normalised in float64, flipped to the side the ray leaves
     toward and rounded to float32; each coordinate then moves along it. The
     arithmetic is that of the textbook formulation, operation for operation
-    (no fast-math), so the origins agree with it bit for bit.
+    (no fast-math), so the origins agree with it bit for bit. Rays go in
+    blocks, transposed to a row per coordinate so that the arithmetic runs
+    on SIMD registers; nothing branches on the data (a bad value is noted
+    and reported at the end), which is what lets it.
     """
-    p_bits, out_bits = p32.view(np.int32), out.view(np.int32)
     shared_normal, shared_direction = normals.shape[0] == 1, directions.shape[0] == 1
-    for i in range(p32.shape[0]):
-        k = 0 if shared_normal else i
-        j = 0 if shared_direction else i
-        x, y, z = np.float64(normals[k, 0]), np.float64(normals[k, 1]), np.float64(normals[k, 2])
-        dx, dy, dz = np.float64(directions[j, 0]), np.float64(directions[j, 1]), np.float64(directions[j, 2])
-        if not (np.isfinite(p32[i, 0]) and np.isfinite(p32[i, 1]) and np.isfinite(p32[i, 2])):
-            return 1
-        if not (np.isfinite(x) and np.isfinite(y) and np.isfinite(z)):
-            return 2
-        if not (np.isfinite(dx) and np.isfinite(dy) and np.isfinite(dz)):
-            return 3
-        length = np.sqrt((x * x + y * y) + z * z)
-        if length == 0.0:
-            return 4
-        x, y, z = x / length, y / length, z / length
-        # A ray entering the surface (dot < 0) starts on the back side. The
-        # dot product is summed (x + z) + y: the order of np.einsum("ij,ij->i")
-        # on a row of three (its SIMD reduction on x86), which the textbook
-        # formulation uses, so the two agree even on the side of a grazing ray.
-        sign = np.float32(-1.0) if (x * dx + z * dz) + y * dy < 0.0 else np.float32(1.0)
-        unit = (sign * np.float32(x), sign * np.float32(y), sign * np.float32(z))
-        for a in range(3):
-            p, n_a = p32[i, a], unit[a]
-            if abs(p) < ORIGIN * scale:
-                out[i, a] = p + FLOAT_SCALE * scale * n_a
-            else:
-                # Adding to the bit pattern of a negative float shrinks its
-                # magnitude, hence the sign flip: the move is toward +n_a in
-                # both cases. Truncation toward zero, as in the paper.
-                ulps = -INT_SCALE if p < 0 else INT_SCALE
-                out_bits[i, a] = p_bits[i, a] + np.int32(ulps * n_a)
-    return 0
+    p = np.empty((3, _BLOCK), np.float32)
+    n = np.empty((3, _BLOCK), np.float64)
+    d = np.empty((3, _BLOCK), np.float64)
+    moved = np.empty((3, _BLOCK), np.int32)
+    bad = np.zeros(4, np.bool_)  # point, normal, direction not finite; normal zero
+    for start in range(0, p32.shape[0], _BLOCK):
+        rays = min(_BLOCK, p32.shape[0] - start)
+        for r in range(rays):
+            i = start + r
+            k = 0 if shared_normal else i
+            j = 0 if shared_direction else i
+            for a in range(3):
+                p[a, r], n[a, r], d[a, r] = p32[i, a], normals[k, a], directions[j, a]
+        # Per block, so that the loop below reduces into locals (which it vectorises).
+        bad_point = bad_normal = bad_direction = zero_normal = False
+        for r in range(rays):
+            x, y, z = n[0, r], n[1, r], n[2, r]
+            dx, dy, dz = d[0, r], d[1, r], d[2, r]
+            # v * 0 is NaN exactly where v is NaN or infinite: a test without a branch.
+            point_nan = np.float64(p[0, r]) * 0.0 + np.float64(p[1, r]) * 0.0 + np.float64(p[2, r]) * 0.0
+            normal_nan = x * 0.0 + y * 0.0 + z * 0.0
+            direction_nan = dx * 0.0 + dy * 0.0 + dz * 0.0
+            bad_point |= point_nan != point_nan
+            bad_normal |= normal_nan != normal_nan
+            bad_direction |= direction_nan != direction_nan
+            length = np.sqrt((x * x + y * y) + z * z)
+            zero_normal |= length == 0.0
+            x, y, z = x / length, y / length, z / length
+            # A ray entering the surface (dot < 0) starts on the back side. The
+            # dot product is summed (x + z) + y: the order of np.einsum("ij,ij->i")
+            # on a row of three (its SIMD reduction on x86), which the textbook
+            # formulation uses, so the two agree even on the side of a grazing ray.
+            sign = np.float32(-1.0) if (x * dx + z * dz) + y * dy < 0.0 else np.float32(1.0)
+            moved[0, r] = _moved(p[0, r], sign * np.float32(x), scale)
+            moved[1, r] = _moved(p[1, r], sign * np.float32(y), scale)
+            moved[2, r] = _moved(p[2, r], sign * np.float32(z), scale)
+        bad[0] |= bad_point
+        bad[1] |= bad_normal
+        bad[2] |= bad_direction
+        bad[3] |= zero_normal
+        for r in range(rays):
+            for a in range(3):
+                out_bits[start + r, a] = moved[a, r]
+    return 1 if bad[0] else 2 if bad[1] else 3 if bad[2] else 4 if bad[3] else 0
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _moved(p, n_a, scale):  # pragma: no cover - compiled
+    """The bits of coordinate ``p`` moved along the unit normal's component ``n_a``.
+
+    Below ``ORIGIN`` (times ``scale``) by an absolute amount; above, by
+    ``trunc(INT_SCALE * n_a)`` ULPs, added to the bit pattern. Adding to the
+    pattern of a negative float shrinks its magnitude, hence the sign flip:
+    the move is toward +n_a in both cases. Truncation toward zero, as in the
+    paper.
+    """
+    ulps = -INT_SCALE if p < 0 else INT_SCALE
+    far = np.float32(p).view(np.int32) + np.int32(ulps * n_a)
+    near = np.float32(p + FLOAT_SCALE * scale * n_a).view(np.int32)
+    return near if abs(p) < ORIGIN * scale else far
 
 
 def offset_ray_origin(points, normals, directions, *, scale=1.0) -> np.ndarray:
@@ -199,7 +235,7 @@ def offset_ray_origin(points, normals, directions, *, scale=1.0) -> np.ndarray:
     if not (scale > 0 and math.frexp(scale)[0] == 0.5):
         raise ValueError(f"scale must be a positive power of two, got {scale!r}")
     out = np.empty_like(p32)
-    error = _offset_kernel(p32, n, d, np.float32(scale), out) if len(p32) else 0
+    error = _offset_kernel(p32, n, d, np.float32(scale), out.view(np.int32)) if len(p32) else 0
     if error:
         raise ValueError(_INPUT_ERRORS[error])
     return out

@@ -8,6 +8,12 @@ agreed the error is the Laplace bound, about 1/n. An adaptive estimate
 takes its counts from a discarded pilot (:func:`rays_needed`,
 :func:`per_replicate_counts`), so stopping brings no bias. The reasoning
 and the measured calibration: the docstring of :mod:`reference.ambient_occlusion`.
+
+The shifts come from a counter-based generator, SplitMix64 (G. Steele,
+D. Lea, C. Flood, "Fast splittable pseudorandom number generators",
+OOPSLA 2014) evaluated at each (row, dimension): a row's shift depends on
+its index and the seed alone, so any chunk of rows can draw its own on a
+worker thread, in any order, and get the same bits.
 """
 
 from __future__ import annotations
@@ -15,7 +21,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from scipy.stats import qmc
+
+from .ray_offset import vector_lengths
 
 #: Independent replicates per point: their spread is the standard error.
 #: With 16, a pixel's error over its own error bar is t-distributed with 15
@@ -26,10 +35,10 @@ REPLICATES = 16
 PILOT_SAMPLES = 32
 
 
-def rays_needed(fractions: np.ndarray, per_replicate: int, tolerance: float) -> np.ndarray:
-    """Rays per point for a standard error of ``tolerance``, from pilot replicate fractions (N, R)."""
-    per_ray_variance = fractions.var(axis=1, ddof=1) * per_replicate
-    agreeing = (fractions == 0.0).all(axis=1) | (fractions == 1.0).all(axis=1)
+def rays_needed(mean: np.ndarray, spread: np.ndarray, rays: np.ndarray, tolerance: float) -> np.ndarray:
+    """Rays per point for a standard error of ``tolerance``, from a pilot's :func:`summarise`: its mean, spread and rays per point."""
+    per_ray_variance = spread**2 * rays  # spread^2 = Var(x_j) / R, and Var(x_j) * rays_per_replicate is a ray's
+    agreeing = (spread == 0.0) & ((mean == 0.0) | (mean == 1.0))
     # All pilot rays agreed: the Laplace-smoothed error of n agreeing rays is about 1/n.
     return np.where(agreeing, 1.0 / tolerance, per_ray_variance / tolerance**2)
 
@@ -57,17 +66,70 @@ def summarise(fractions: np.ndarray, per_replicate: np.ndarray):
     Where every ray agreed (all escaped, or all hit) the spread is 0 though a
     small occluder can hide between n rays: there the error is the
     Laplace-smoothed one, sqrt(p~ (1 - p~) / n) with p~ = (k + 1) / (n + 2),
-    about 1/n (module docstring).
+    about 1/n (module docstring). With one replicate there is no spread to
+    measure: ``spread`` and the error of disagreeing rays are NaN.
     """
-    replicates = fractions.shape[1]
-    n = per_replicate * replicates
-    mean = fractions.mean(axis=1)
-    spread = fractions.std(axis=1, ddof=1) / math.sqrt(replicates)
-    agreeing = (fractions == 0.0).all(axis=1) | (fractions == 1.0).all(axis=1)
-    p = (mean * n + 1.0) / (n + 2.0)
-    # p is outside (0, 1) only where rays disagree (weighted fractions may leave [0, 1]), and there it is unused.
-    stderr = np.where(agreeing, np.sqrt(np.clip(p * (1.0 - p), 0.0, None) / n), spread)
+    x = np.ascontiguousarray(fractions, dtype=np.float64)
+    n = np.asarray(per_replicate, dtype=np.int64) * x.shape[1]
+    mean, stderr, spread = (np.empty(len(x)) for _ in range(3))
+    summarise_rows(x, n, mean, stderr, spread)
     return mean, stderr, spread, n
+
+
+@njit(nogil=True, cache=True, fastmath={"reassoc"})
+def summarise_rows(x, n, mean, stderr, spread):  # pragma: no cover - compiled
+    """:func:`summarise` of fractions ``x`` (N, R) of ``n`` rays in all per point, into ``mean``, ``stderr`` and ``spread`` (N,), one pass per point.
+
+    The sums over a point's replicates may be reassociated (their order is
+    fixed at compile time, so results stay reproducible): summed one after
+    the other they are a chain of dependent adds, several times slower.
+    """
+    replicates = x.shape[1]
+    for i in range(x.shape[0]):
+        total, agreeing_0, agreeing_1 = 0.0, True, True
+        for j in range(replicates):
+            total += x[i, j]
+            agreeing_0 &= x[i, j] == 0.0
+            agreeing_1 &= x[i, j] == 1.0
+        mean[i] = m = total / replicates
+        squares = 0.0
+        for j in range(replicates):
+            squares += (x[i, j] - m) * (x[i, j] - m)
+        spread[i] = math.sqrt(squares / (replicates - 1) / replicates) if replicates > 1 else math.nan
+        if agreeing_0 or agreeing_1:
+            p = (m * n[i] + 1.0) / (n[i] + 2.0)
+            stderr[i] = math.sqrt(p * (1.0 - p) / n[i])
+        else:
+            stderr[i] = spread[i]
+
+
+#: SplitMix64's increment, 2^64 over the golden ratio, and its output mix (Steele, Lea & Flood 2014).
+_GAMMA = np.uint64(0x9E3779B97F4A7C15)
+_MIX_1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX_2 = np.uint64(0x94D049BB133111EB)
+
+
+def stream_key(seed: np.random.SeedSequence) -> np.uint64:
+    """The 64-bit key of the shift stream of ``seed``: :func:`row_shifts` draws from it."""
+    return seed.generate_state(1, np.uint64)[0]
+
+
+@njit(nogil=True, cache=True)
+def row_shifts(points, key, out):  # pragma: no cover - compiled
+    """Shifts of the rows ``points[i] * R + j`` into ``out[k, j, i]`` (``out`` (2, R, P)): two independent uniforms in [0, 1) per row.
+
+    Float32 with 24 random bits each, the top and the next 24 bits of
+    SplitMix64's output at counter ``row`` of the stream ``key``.
+    """
+    replicates = out.shape[1]
+    for j in range(replicates):
+        for i in range(points.shape[0]):
+            z = key + np.uint64(points[i] * replicates + j + 1) * _GAMMA
+            z = (z ^ (z >> np.uint64(30))) * _MIX_1
+            z = (z ^ (z >> np.uint64(27))) * _MIX_2
+            z = z ^ (z >> np.uint64(31))
+            out[0, j, i] = np.float32(z >> np.uint64(40)) * np.float32(2.0**-24)
+            out[1, j, i] = np.float32((z >> np.uint64(16)) & np.uint64(0xFFFFFF)) * np.float32(2.0**-24)
 
 
 def wrap(u: np.ndarray) -> np.ndarray:
@@ -121,10 +183,10 @@ def surface(points, normals) -> tuple[np.ndarray, np.ndarray]:
     n = np.asarray(normals, dtype=np.float64)
     if n.shape != p.shape:
         raise ValueError(f"normals must have the shape of points {p.shape}, got {n.shape}")
-    length = np.linalg.norm(n, axis=1, keepdims=True)
-    if not np.all(np.isfinite(n)) or np.any(length == 0.0):
+    length = vector_lengths(*n.T)
+    if not np.all(np.isfinite(length)) or np.any(length == 0.0):
         raise ValueError("normals must be finite and non-zero")
-    return p, n / length
+    return p, n / length[:, None]
 
 
 def check_choice(name: str, value: str, choices: tuple[str, ...]) -> None:

@@ -7,14 +7,19 @@ from hypothesis.extra.numpy import arrays
 
 from reference.replicates import REPLICATES, per_replicate_counts, rays_needed, summarise
 
-FRACTIONS = arrays(np.float64, st.tuples(st.integers(1, 20), st.just(REPLICATES)), elements=st.floats(0.0, 1.0))
+# A replicate's fraction is 1 - (sum of weights) / count: never subnormal (near 1 floats are 1e-16 apart).
+FRACTIONS = arrays(np.float64, st.tuples(st.integers(1, 20), st.just(REPLICATES)), elements=st.floats(0.0, 1.0, allow_subnormal=False))
 
 
 @settings(max_examples=200, deadline=None)
 @given(FRACTIONS, st.sampled_from([1, 2, 4, 16]), st.floats(1e-4, 0.5))
 def test_the_rays_a_pilot_asks_for_are_finite_and_positive_whatever_it_saw(fractions, per_replicate, tolerance):
-    rays = rays_needed(fractions, per_replicate, tolerance)
+    mean, _, spread, n = summarise(fractions, np.full(len(fractions), per_replicate))
+    rays = rays_needed(mean, spread, n, tolerance)
     assert np.all(np.isfinite(rays)) and np.all(rays >= 0)
+    # A ray's variance is the replicates' variance times the rays of one replicate.
+    disagreeing = ~((fractions == 0).all(axis=1) | (fractions == 1).all(axis=1))
+    np.testing.assert_allclose(rays[disagreeing], fractions.var(axis=1, ddof=1)[disagreeing] * per_replicate / tolerance**2, rtol=1e-9, atol=1e-12)
 
 
 @settings(max_examples=200, deadline=None)
