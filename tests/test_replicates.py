@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from reference.replicates import REPLICATES, per_replicate_counts, rays_needed, summarise
+from reference.replicates import REPLICATES, per_replicate_counts, rays_needed, row_shifts, stream_key, summarise
 
 # A replicate's fraction is 1 - (sum of weights) / count: never subnormal (near 1 floats are 1e-16 apart).
 FRACTIONS = arrays(np.float64, st.tuples(st.integers(1, 20), st.just(REPLICATES)), elements=st.floats(0.0, 1.0, allow_subnormal=False))
@@ -40,3 +40,28 @@ def test_an_estimate_is_the_replicates_mean_with_a_finite_nonnegative_error_bar(
     agreeing = (fractions == 0).all(axis=1) | (fractions == 1).all(axis=1)
     assert np.all(stderr[agreeing] > 0)  # all rays agreeing is no certainty: the Laplace bound
     np.testing.assert_array_equal(rays, counts * REPLICATES)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.integers(0, 2**40), min_size=1, max_size=50, unique=True), st.integers(0, 2**64 - 1), st.integers(1, 20))
+def test_a_rows_shifts_are_in_the_unit_interval_and_depend_on_the_row_and_key_alone(points, key, replicates):
+    points = np.array(points, dtype=np.int64)
+    together = np.empty((2, replicates, len(points)), np.float32)
+    row_shifts(points, np.uint64(key), together)
+    assert np.all((together >= 0.0) & (together < 1.0))
+    alone = np.empty((2, replicates, 1), np.float32)
+    row_shifts(points[-1:], np.uint64(key), alone)  # a chunk of one point draws its own rows' shifts
+    np.testing.assert_array_equal(alone[:, :, 0], together[:, :, -1])
+
+
+def test_row_shifts_are_uniform_and_their_two_dimensions_independent():
+    """Against the uniform distribution over 2^20 rows: means, variances and the correlation of the two fields."""
+    from scipy.stats import kstest
+
+    shifts = np.empty((2, REPLICATES, 2**16), np.float32)
+    row_shifts(np.arange(2**16), stream_key(np.random.SeedSequence(3)), shifts)
+    u, v = shifts.reshape(2, -1).astype(np.float64)
+    for x in (u, v):
+        assert kstest(x, "uniform").pvalue > 1e-3
+    assert abs(np.corrcoef(u, v)[0, 1]) < 5 / np.sqrt(u.size)  # five standard errors of a correlation of independent draws
+    assert abs(np.corrcoef(u[:-1], u[1:])[0, 1]) < 5 / np.sqrt(u.size)  # consecutive rows too

@@ -5,11 +5,13 @@ scene is exactly what the equivalent TOML would give. All meshes are closed
 (the ground is a thin slab, not a single-sided quad) so that techniques that
 need closed casters, like shadow volumes, can use every built-in scene.
 The hard cases of scale (``pillars-far``, ``pillars-tiny``) are pillars
-transformed (:meth:`~hybrid.scene.model.Scene.transformed`).
+transformed (:meth:`~hybrid.scene.model.Scene.transformed`); the other
+hard cases are in :mod:`hybrid.scene.hard_cases`.
 """
 
 from dataclasses import replace
 
+from .hard_cases import HARD_CASES
 from .model import Scene
 from .scene_file import SceneError, scene_from_dict
 
@@ -206,6 +208,7 @@ BUILTIN_SCENES = {
     "pillars-far": ("hard case: pillars moved a million units away; the same images and truth as pillars", _pillars_far),
     "pillars-tiny": ("hard case: pillars scaled by 1e-5; the same shadows and truth as pillars (AO radii are world units)", _pillars_tiny),
     "thin-walls": ("where scene approximations fail: a shed whose roof and walls are a tenth of a voxel thick, a thin pole", _thin_walls),
+    **HARD_CASES,
 }
 
 
