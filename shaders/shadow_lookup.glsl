@@ -1,10 +1,11 @@
 #version 330
-// Shadow-map lookup for uniform, parallel-split and warped maps.
+// Shadow-map lookup for uniform, parallel-split, warped and cube maps.
 //
-// For every G-buffer point: pick its split by view depth, project into that
-// split's tile of the atlas, and compare its light depth (minus the bias) with
-// the stored depths under the chosen filter. Writes (visibility, texel u,
-// texel v, split); the texel coordinates feed the measured metric d.
+// For every G-buffer point: pick its split (by view depth; a cube map's face
+// by the largest component of the direction from the light), project into
+// that split's tile of the atlas, and compare its light depth (minus the
+// bias) with the stored depths under the chosen filter. Writes (visibility,
+// texel u, texel v, split); the texel coordinates feed the measured metric d.
 //
 // Bias and normal offset are in units of the texel's world size at the
 // receiver, measured from the split's projection Jacobian, so they scale with
@@ -42,6 +43,9 @@
 #ifndef DIRECTIONAL
 #define DIRECTIONAL 1
 #endif
+#ifndef CUBE
+#define CUBE 0
+#endif
 // Stored value of texels no geometry covers: farther than anything (set from hybrid.shadow_maps).
 #ifndef EMPTY_DEPTH
 #define EMPTY_DEPTH 3.0e38
@@ -51,7 +55,8 @@ uniform sampler2D positions;         // G-buffer: xyz world, w coverage
 uniform sampler2D normals;           // G-buffer: xyz unit normal, w linear view depth
 uniform sampler2D shadow_atlas;      // R32F linear light depth, nearest
 uniform sampler2DShadow depth_atlas; // the same maps' window depth, hardware compare, bilinear
-uniform mat4 light_view;             // rigid light view: the map stores -z of this space
+uniform mat4 light_view;             // rigid light view of split 0 (a user's shader may use it)
+uniform mat4 split_view[MAX_SPLITS]; // each split's rigid light view: its map stores -z of this space
 uniform mat4 split_matrix[MAX_SPLITS];
 uniform vec2 split_tile[MAX_SPLITS]; // texel offset of each split's tile in the atlas
 uniform float split_far[MAX_SPLITS]; // view depth where each split ends
@@ -127,9 +132,16 @@ void main() {
     vec3 n = normal_depth.xyz;
 
     int split = 0;
+#if CUBE
+    // The face of the direction's largest component, in the order +x, -x, +y, -y, +z, -z.
+    vec3 from_light = p - light_position;
+    vec3 a = abs(from_light);
+    split = a.x >= a.y && a.x >= a.z ? (from_light.x >= 0.0 ? 0 : 1) : a.y >= a.z ? (from_light.y >= 0.0 ? 2 : 3) : (from_light.z >= 0.0 ? 4 : 5);
+#else
     for (int i = 0; i < split_count - 1; ++i) {
         if (normal_depth.w > split_far[i]) split = i + 1;
     }
+#endif
     mat4 m = split_matrix[split];
     vec2 tile = split_tile[split];
     vec3 l = direction_to_light(p);
@@ -140,7 +152,7 @@ void main() {
     float bias = texel_size * (constant_bias + slope_bias * min(tan_alpha, max_slope));
     vec3 lookup = p + n * (normal_offset * texel_size);
     vec2 texel = texel_of(m, lookup);
-    float depth = -(light_view * vec4(lookup, 1.0)).z - bias;
+    float depth = -(split_view[split] * vec4(lookup, 1.0)).z - bias;
 
     float visibility = 0.0;
 #if FILTER == FILTER_NONE

@@ -29,8 +29,8 @@ BASELINE = json.loads((Path(__file__).parent / "data" / "metrics_before_restruct
 SETTINGS = Settings(ao_truth=TruthSampling(tolerance=0.03, max_samples=256))
 # The techniques there were when the baseline was recorded (later ones have no recorded figures).
 RECORDED = {"shadow_map", "pssm", "lispsm", "shadow_volume", "ssao", "hbao", "gtao"}
-# Metrics added since the recording (the G-buffer check's exclusions: issue 10).
-ADDED = {"excluded_primary_disagreement"}
+# Metrics added since the recording (the G-buffer check's exclusions: issue 10; errors at a map's edge: issue 15).
+ADDED = {"excluded_primary_disagreement", "near_map_edge", "misclassified_near_map_edge", "misclassified_away_from_map_edge"}
 # Options renamed since the baseline was recorded (one name per meaning).
 RENAMED = {"kernel": {"shadow_map": "filter_width", "pssm": "filter_width", "lispsm": "filter_width", "ssao": "kernel_shape"}}
 

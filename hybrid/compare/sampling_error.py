@@ -37,7 +37,7 @@ import numpy as np
 from .. import names
 from ..scene.transforms import perpendicular_basis
 from ..pipeline.graph import METRICS, Accounting, Pass
-from .error_classes import FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE
+from .error_classes import FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, NO_RECEIVERS
 
 # Where cos(alpha) is at most this, the light grazes or is behind the surface:
 # d is +inf and the pixel is masked out of statistics.
@@ -295,6 +295,7 @@ class SamplingErrorPass(Pass):
             **_agreement(d, d_meas, valid),
             "d_masked": float(1 - valid[geometry.mask].mean()) if geometry.mask.any() else 0.0,
             **explained_by_d(*(a[geometry.mask] for a in (classes, d, perspective, projective, valid))),
+            **map_edge_errors(classes[geometry.mask], texel[geometry.mask], maps.size),
         }
         return {**layers, self.outputs[4]: valid, METRICS: metrics}
 
@@ -317,6 +318,31 @@ def _agreement(d, measured, valid):
         return {"d_measured_rel_error_p95": None}
     relative = np.abs(measured[both] / d[both] - 1.0)
     return {"d_measured_rel_error_p95": float(np.percentile(relative, 95))}
+
+
+#: Receivers whose texel lies within this many texels of their map's edge are "near the edge".
+MAP_EDGE_TEXELS = 1.0
+
+
+def map_edge_errors(classes, texel, size):
+    """The misclassified shares of receivers within ``MAP_EDGE_TEXELS`` of their map's edge and of the others.
+
+    A filter's taps beyond a map's edge read no occluder: a cube map's seams
+    and a cascade's borders err there, which the whole image's share would
+    dilute. ``near_map_edge`` is the share of receivers there; a share over
+    no receiver is ``"no receivers"``.
+    """
+    near = ((texel < MAP_EDGE_TEXELS) | (texel > size - MAP_EDGE_TEXELS)).any(axis=-1)
+    wrong = np.isin(classes, (FALSE_SHADOW_EDGE, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS))
+
+    def share(where):
+        return float(wrong[where].mean()) if where.any() else NO_RECEIVERS
+
+    return {
+        "near_map_edge": float(near.mean()) if near.size else 0.0,
+        "misclassified_near_map_edge": share(near),
+        "misclassified_away_from_map_edge": share(~near),
+    }
 
 
 def explained_by_d(classes, d, perspective, projective, valid):

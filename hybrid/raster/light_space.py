@@ -148,6 +148,23 @@ def fit_area(light, receivers, scene_bounds, size):
     return fit_spot(centre, axis, fov, scene_bounds, size)
 
 
+#: The six faces of a cube map, in the order the lookup numbers them: +x, -x, +y, -y, +z, -z.
+CUBE_FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64)
+
+
+def fit_cube(position, scene_bounds, size):
+    """The six 90-degree perspective frusta of a cube map around a point light, one per face of :data:`CUBE_FACES`.
+
+    A point belongs to the face of its direction's largest component, so
+    the faces tile every direction once; the near plane is that of a spot
+    (``SPOT_NEAR_FRACTION`` of the farthest geometry).
+    """
+    corners = box_corners(scene_bounds)
+    far = max(np.linalg.norm(corners - position, axis=1).max(), 1e-6)
+    projection = perspective(90.0, 1.0, far * SPOT_NEAR_FRACTION, far)
+    return [LightFrustum(look_at(position, position + axis, any_up(axis)), projection, size) for axis in CUBE_FACES]
+
+
 def fit_light(light, receivers, scene_bounds, size):
     """The single shadow-map frustum for ``light``: orthographic for directional, perspective for spot."""
     if light.kind == "directional":

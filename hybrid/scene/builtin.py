@@ -79,6 +79,13 @@ def _spot_room():
     }
 
 
+def _point_room():
+    """spot-room lit by a bare bulb where its spot hangs: a point light, which shines on every wall (cube maps)."""
+    scene = _spot_room()
+    spot = scene["light"][0]
+    return {**scene, "name": "point-room", "light": [{"name": "bulb", "type": "point", "position": spot["position"]}]}
+
+
 def _long_field():
     """Poles from 2 to 450 units ahead, each bigger with distance, under a low sun from the side."""
     meshes = [_box("ground", [1200.0, 0.2, 1200.0], [0, -0.1, -500.0])]
@@ -201,6 +208,7 @@ BUILTIN_SCENES = {
     "pillars": ("ground, boxes and spheres under a directional sun (the default)", _pillars),
     "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
     "spot-room": ("a spot light in a room with a table, a ball and a column", _spot_room),
+    "point-room": ("spot-room lit by a point light where its spot hangs: shadows on every wall", _point_room),
     "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
     "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
     "spheres-under-area-light": ("soft shadows: three spheres at three heights under a disk light; penumbrae widen with height", _spheres_under_area_light),

@@ -5,7 +5,8 @@ the same pass; members differ only in how they fit their light frusta:
 
 - ``shadow_map``: one uniform map (:mod:`.shadow_map`);
 - ``pssm``: one map per slice of the view frustum (:mod:`.pssm`);
-- ``lispsm``: one map with a perspective warp (:mod:`.lispsm`).
+- ``lispsm``: one map with a perspective warp (:mod:`.lispsm`);
+- ``cube_map``: six 90-degree faces around a point light (:mod:`.cube_map`).
 
 Passes: :class:`ShadowMapFitPass` fits the frusta to the receivers the
 camera sees, :class:`ShadowMapRenderPass` renders the linear light depth;
@@ -54,6 +55,7 @@ DEFAULT_BIAS = {
     "directional": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},
     "spot": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},
     "area": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},  # a perspective map from its centre, as a spot's
+    "point": {"constant_bias": 0.5, "slope_bias": 2.0, "normal_offset": 0.0},  # six perspective faces, as a spot's
 }
 
 
@@ -104,6 +106,7 @@ class ShadowMapFamily(HardShadowTechnique):
         raise NotImplementedError
 
     map_count = 1  # maps per light in the atlas (PSSM: its splits)
+    cube = False  # True: the lookup picks a map by the direction from the light (a cube map's faces), not by view depth
 
     def atlas_shape(self):
         """(width, height) in texels of the atlas that holds this technique's maps of one light."""
@@ -153,7 +156,7 @@ class ShadowMapFitPass(Pass):
 
     def execute(self, frame, inputs):
         frusta, split_far = self.technique.fit(frame, self.light, inputs[names.POSITION], inputs[names.COVERAGE], inputs[names.DEPTH])
-        metrics = {"split_boundaries": [float(f) for f in split_far[:-1]]} if len(frusta) > 1 else {}
+        metrics = {"split_boundaries": [float(f) for f in split_far[:-1]]} if len(frusta) > 1 and not self.technique.cube else {}
         return {self.outputs[0]: (frusta, split_far), METRICS: metrics}
 
 
@@ -222,6 +225,7 @@ class ShadowLookupPass(Pass):
             "KERNEL": options.filter_width,
             "SAMPLES": options.samples,
             "DIRECTIONAL": int(self.light.kind == "directional"),
+            "CUBE": int(self.technique.cube),
             "MAX_SPLITS": MAX_SPLITS,
             "EMPTY_DEPTH": EMPTY_DEPTH,
         }
@@ -264,6 +268,7 @@ class ShadowLookupPass(Pass):
         matrices = [f.matrix for f in maps.frusta] + [np.eye(4)] * pad
         arrays = {
             "light_view": gl_matrix(maps.frusta[0].view),
+            "split_view": b"".join(gl_matrix(m) for m in [f.view for f in maps.frusta] + [np.eye(4)] * pad),
             "split_matrix": b"".join(gl_matrix(m) for m in matrices),
             "split_tile": np.array(maps.tiles + [(0, 0)] * pad, dtype=np.float32).tobytes(),
             "split_far": np.array([min(f, EMPTY_DEPTH) for f in maps.split_far] + [EMPTY_DEPTH] * pad, dtype=np.float32).tobytes(),
