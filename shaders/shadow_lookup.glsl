@@ -28,6 +28,16 @@
 #define FILTER_POISSON 3
 #define FILTER_USER 4
 #define FILTER_PCSS 5
+#define FILTER_VSM 6
+#define FILTER_EVSM 7
+#define FILTER_MSM 8
+#if FILTER == FILTER_VSM
+#define MOMENTS 1
+#elif FILTER == FILTER_EVSM
+#define MOMENTS 2
+#elif FILTER == FILTER_MSM
+#define MOMENTS 3
+#endif
 #ifndef BLOCKER_SAMPLES
 #define BLOCKER_SAMPLES 16
 #endif
@@ -53,7 +63,7 @@
 
 uniform sampler2D positions;         // G-buffer: xyz world, w coverage
 uniform sampler2D normals;           // G-buffer: xyz unit normal, w linear view depth
-uniform sampler2D shadow_atlas;      // R32F linear light depth, nearest
+uniform sampler2D shadow_atlas;      // R32F linear light depth, nearest (a filterable map: its RGBA32F moments, bilinear)
 uniform sampler2DShadow depth_atlas; // the same maps' window depth, hardware compare, bilinear
 uniform mat4 light_view;             // rigid light view of split 0 (a user's shader may use it)
 uniform mat4 split_view[MAX_SPLITS]; // each split's rigid light view: its map stores -z of this space
@@ -72,7 +82,15 @@ uniform float max_slope;
 uniform vec2 poisson_disk[SAMPLES];  // unit-disk offsets, seeded on the CPU
 uniform uint seed;
 uniform float light_size;            // an area light's extent (world units): PCSS's penumbra scale
+uniform vec2 split_depth_range[MAX_SPLITS]; // a filterable map's depths (near, far) that its moments normalise
+uniform vec2 evsm_exponents;
+uniform float min_variance;
+uniform float moment_bias;
 out vec4 result;
+
+#ifdef MOMENTS
+#include "moments.glsl"
+#endif
 
 vec3 direction_to_light(vec3 p) {
 #if DIRECTIONAL
@@ -214,6 +232,11 @@ void main() {
     }
 #elif FILTER == FILTER_USER
     visibility = clamp(user_visibility(tile, texel, depth, lookup, n, l), 0.0, 1.0);
+#elif defined MOMENTS
+    // The moments, blurred when the map was made, filtered bilinearly here (what makes the map filterable).
+    vec2 uv = (tile + clamp(texel, vec2(0.5), vec2(map_size - 0.5))) / atlas_size;
+    vec2 range = split_depth_range[split];
+    visibility = clamp(moment_visibility(texture(shadow_atlas, uv), (depth - range.x) / (range.y - range.x), evsm_exponents, min_variance, moment_bias), 0.0, 1.0);
 #endif
     result = vec4(visibility, texel_of(m, p), float(split));
 }

@@ -40,10 +40,15 @@ def run_techniques(gl_ctx):
 
 
 def point_lit_scenes():
-    """The built-in scenes whose lights are point-like (directional, spot, point): where hard-shadow techniques run."""
-    from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
+    """The built-in scenes whose lights are point-like (directional, spot, point): where hard-shadow techniques run.
 
-    return [name for name in BUILTIN_SCENES if all(light.kind != "area" for light in builtin_scene(name).lights)]
+    The hard cases (hybrid.scene.hard_cases) are left out: made to break
+    things, they hold their own properties (tests/test_hard_cases.py).
+    """
+    from hybrid.scene.builtin import BUILTIN_SCENES, builtin_scene
+    from hybrid.scene.hard_cases import HARD_CASES
+
+    return [name for name in BUILTIN_SCENES if name not in HARD_CASES and all(light.kind != "area" for light in builtin_scene(name).lights)]
 
 
 def run_with(name, resolution, techniques, tolerance=0.03):

@@ -30,7 +30,9 @@ SETTINGS = Settings(ao_truth=TruthSampling(tolerance=0.03, max_samples=256))
 # The techniques there were when the baseline was recorded (later ones have no recorded figures).
 RECORDED = {"shadow_map", "pssm", "lispsm", "shadow_volume", "ssao", "hbao", "gtao"}
 # Metrics added since the recording (the G-buffer check's exclusions: issue 10; errors at a map's edge: issue 15).
-ADDED = {"excluded_primary_disagreement", "near_map_edge", "misclassified_near_map_edge", "misclassified_away_from_map_edge"}
+ADDED = {"excluded_primary_disagreement", "light_bleeding", "near_map_edge", "misclassified_near_map_edge", "misclassified_away_from_map_edge"}
+# Options added since the recording (the moment maps' parameters: issue 15), which the recorded runs did not have.
+ADDED_OPTIONS = {"evsm_positive", "evsm_negative", "min_variance", "moment_bias"}
 # Options renamed since the baseline was recorded (one name per meaning).
 RENAMED = {"kernel": {"shadow_map": "filter_width", "pssm": "filter_width", "lispsm": "filter_width", "ssao": "kernel_shape"}}
 
@@ -73,4 +75,5 @@ def test_every_metric_of_every_builtin_scene_is_unchanged(gl_ctx, scene_name):
         assert set(entry["metrics"]) <= set(metrics) and set(metrics) - set(entry["metrics"]) <= ADDED, key
         for name, value in entry["metrics"].items():
             assert _same(metrics[name], value, name), f"{key}: {name} was {value}, now {metrics[name]}"
-        assert results[key]["options"] == _renamed(key, entry["options"]), key
+        options = {name: value for name, value in results[key]["options"].items() if name not in ADDED_OPTIONS}
+        assert options == _renamed(key, entry["options"]), key

@@ -55,3 +55,23 @@ def test_filtered_visibility_on_a_flat_receiver_is_fractional_only_near_shadow_e
     assert fractional.any()
     distance = shadow_boundary_distance(layers["truth:sun.visibility"], receivers)
     assert np.all(distance[fractional] <= 4), distance[fractional].max()
+
+
+@pytest.mark.gl
+def test_a_variance_map_bleeds_light_between_stacked_casters_and_exponential_moment_and_pcf_maps_do_not(run_scene):
+    """stacked-casters: on the ground where the plate's and the slab's shadows meet, Chebyshev's bound lets light through."""
+    bleeding = {}
+    for kind in ("pcf", "vsm", "evsm", "msm"):
+        analysis = run_scene("stacked-casters", (128, 96), shadow_map={"filter": kind, "size": 512, "filter_width": 9})
+        bleeding[kind] = analysis.document["results"]["shadow_map:sun"]["metrics"]["light_bleeding"]
+    assert bleeding["pcf"] == 0.0
+    assert bleeding["vsm"] > 0.001
+    assert bleeding["evsm"] < bleeding["vsm"] / 4 and bleeding["msm"] < bleeding["vsm"] / 4, bleeding
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("kind", ["vsm", "evsm", "msm"])
+def test_a_moment_map_stays_as_close_to_the_truth_as_pcf_where_casters_do_not_stack(run_scene, kind):
+    metrics = {k: run_scene("pillars", (128, 96), shadow_map={"filter": k}).document["results"]["shadow_map:sun"]["metrics"] for k in ("pcf", kind)}
+    assert metrics[kind]["misclassified"] <= metrics["pcf"]["misclassified"] + 0.001
+    assert metrics[kind]["light_bleeding"] == 0.0

@@ -10,7 +10,7 @@ pytestmark = pytest.mark.gl
 
 @pytest.mark.parametrize("scene_name", point_lit_scenes())
 def test_gbuffer_agrees_with_embree_primary_hits_on_995_permille(run_scene, scene_name):
-    analysis = run_scene(scene_name, (200, 150), shadow_map={"size": 256})
+    analysis = run_scene(scene_name, (200, 150), shadow_volume={})  # the one technique every point-like light has
     agreement = analysis.document["results"]["gbuffer"]["metrics"]["primary_agreement"]
     assert agreement >= 0.995, agreement
 

@@ -80,7 +80,7 @@ def class_fractions(classes, raster, truth, receivers):
     """
     count = int(receivers.sum())
     if count == 0:
-        keys = ("false_shadow", "false_light", "edge_aliasing", "bias_error", "misclassified", "mae", "rmse")
+        keys = ("false_shadow", "false_light", "edge_aliasing", "bias_error", "light_bleeding", "misclassified", "mae", "rmse")
         return {"receivers": 0, **{key: NO_RECEIVERS for key in keys}}
 
     def share(*members):
@@ -93,6 +93,9 @@ def class_fractions(classes, raster, truth, receivers):
         "false_light": share(FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE),
         "edge_aliasing": share(FALSE_SHADOW_EDGE, FALSE_LIGHT_EDGE),
         "bias_error": share(FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS),
+        # False light inside a shadow, away from its edges: a filterable map's bleeding between casters at two depths
+        # (a depth map puts light there only with a bias so large that shadows detach).
+        "light_bleeding": share(FALSE_LIGHT_BIAS),
         "misclassified": share(FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE),
         "mae": float(np.abs(error).mean()) if error.size else 0.0,
         "rmse": float(np.sqrt((error**2).mean())) if error.size else 0.0,

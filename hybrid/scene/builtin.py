@@ -86,6 +86,28 @@ def _point_room():
     return {**scene, "name": "point-room", "light": [{"name": "bulb", "type": "point", "position": spot["position"]}]}
 
 
+def _stacked_casters():
+    """A slab 1 above the ground and a plate 10 above it, their shadows meeting on the ground: moment shadow maps bleed light there.
+
+    In the sun's view (45 degrees) the plate's edge touches the slab's, so a
+    moment map's filter at the seam sees both depths; on the ground just
+    inside the slab's shadow, Chebyshev's bound for two depths so far apart
+    lets light through where both shadow it. The slab's shadow lies beside
+    it, in the camera's view.
+    """
+    meshes = [
+        _ground(24.0),
+        _box("slab", [3.0, 0.05, 3.0], [1.5, 1.0, 0.0]),
+        _box("plate", [3.0, 0.1, 3.0], [-4.5, 10.0, 0.0]),
+    ]
+    return {
+        "name": "stacked-casters",
+        "camera": {"eye": [4.5, 5.0, 6.0], "target": [4.0, 0.0, 0.0], "fov": 45, "resolution": [480, 360], "near": 0.1, "far": 60},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [1.0, -1.0, 0.0]}],
+    }
+
+
 def _long_field():
     """Poles from 2 to 450 units ahead, each bigger with distance, under a low sun from the side."""
     meshes = [_box("ground", [1200.0, 0.2, 1200.0], [0, -0.1, -500.0])]
@@ -209,6 +231,7 @@ BUILTIN_SCENES = {
     "sphere-over-plane": ("a sphere over a plane under a vertical sun: the shadow is a closed-form disk", _sphere_over_plane),
     "spot-room": ("a spot light in a room with a table, a ball and a column", _spot_room),
     "point-room": ("spot-room lit by a point light where its spot hangs: shadows on every wall", _point_room),
+    "stacked-casters": ("light bleeding: a high plate beside a low slab, the seam between them under the sun", _stacked_casters),
     "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
     "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
     "spheres-under-area-light": ("soft shadows: three spheres at three heights under a disk light; penumbrae widen with height", _spheres_under_area_light),

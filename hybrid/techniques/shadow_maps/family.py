@@ -11,7 +11,9 @@ the same pass; members differ only in how they fit their light frusta:
 Passes: :class:`ShadowMapFitPass` fits the frusta to the receivers the
 camera sees, :class:`ShadowMapRenderPass` renders the linear light depth;
 :class:`ShadowLookupPass` filters the comparisons (nearest, an NxN box, the
-hardware's 2x2 bilinear compare, or a rotated, seeded Poisson disk) and
+hardware's 2x2 bilinear compare, or a rotated, seeded Poisson disk; or, for
+a filterable map, reads its blurred moments: VSM, EVSM, MSM,
+``shaders/moments.glsl``) and
 writes, besides the visibility, each pixel's texel coordinates and map: a
 :class:`~hybrid.results.HardShadow` result with ``texels=True``, for which
 the comparison computes the sampling-error metric d.
@@ -40,13 +42,17 @@ from ...names import resource
 from ...pipeline.graph import METRICS, Accounting, Deferred, Pass
 from ...raster.gl import check_texture_size, deferred_read
 from ...raster.shader_loader import load_program
-from ...scene.transforms import gl_matrix
+from ...raster.light_space import box_corners
+from ...scene.transforms import gl_matrix, transform_points
 from ..hard_shadow import HardShadowTechnique
 from ..technique import option
 
 DEPTH_SHADER = "shadow_depth"
 LOOKUP_SHADER = "shadow_lookup"
-FILTERS = {"none": 0, "pcf": 1, "bilinear": 2, "poisson": 3, "pcss": 5}  # 4: a user's shader (user_shader.py)
+FILTERS = {"none": 0, "pcf": 1, "bilinear": 2, "poisson": 3, "pcss": 5, "vsm": 6, "evsm": 7, "msm": 8}  # 4: a user's shader (user_shader.py)
+#: The filterable maps, by the MOMENTS their maps store (shaders/moments.glsl).
+MOMENT_FILTERS = {"vsm": 1, "evsm": 2, "msm": 3}
+BLUR_SHADER = "moment_blur"
 MAX_SPLITS = 8
 MAX_POISSON_SAMPLES = 64
 # Cleared value of the map: farther than any geometry, so empty texels never shadow.
@@ -66,15 +72,28 @@ class ShadowMapOptions:
     slope_bias: float | None = option(None, "depth bias in texels per unit tan(alpha); None: per light type")
     normal_offset: float | None = option(None, "lookup point moved along the normal, in texels; None: per light type")
     max_slope: float = option(10.0, "tan(alpha) is clamped here in the slope bias (grazing light)")
-    filter: str = option("none", "none | pcf (NxN box) | bilinear (hardware 2x2 compare) | poisson (rotated disk) | pcss (area lights)")
-    filter_width: int = option(3, "PCF box width / Poisson disk diameter, in texels")
+    filter: str = option("none", "none | pcf (NxN box) | bilinear (hardware 2x2 compare) | poisson (rotated disk) | pcss (area lights) | vsm | evsm | msm (filterable moment maps)")
+    filter_width: int = option(3, "PCF box width / Poisson disk diameter / a moment map's blur, in texels")
     samples: int = option(16, f"Poisson disk taps (1 to {MAX_POISSON_SAMPLES})")
+    evsm_positive: float = option(40.0, "EVSM's positive exponent c+ (float32 overflows beyond about 42)")
+    evsm_negative: float = option(5.0, "EVSM's negative exponent c-")
+    min_variance: float = option(1e-5, "VSM/EVSM variance floor, in squared depth-range units")
+    moment_bias: float = option(3e-5, "MSM's moment bias alpha (Peters & Klein 2015)")
 
     def __post_init__(self):
         if self.filter not in FILTERS:
             raise ValueError(f"filter must be one of {', '.join(FILTERS)}, got '{self.filter}'")
         if self.size < 1 or self.filter_width < 1 or not 1 <= self.samples <= MAX_POISSON_SAMPLES:
             raise ValueError(f"size and filter_width must be >= 1 and samples in 1..{MAX_POISSON_SAMPLES}")
+        if not (0.0 < self.evsm_positive <= 42.0 and 0.0 < self.evsm_negative <= 42.0):
+            raise ValueError(f"evsm_positive and evsm_negative must lie in (0, 42] (exp(2 c) must fit float32), got {self.evsm_positive}, {self.evsm_negative}")
+        if not (0.0 <= self.min_variance < 1.0 and 0.0 <= self.moment_bias < 1.0):
+            raise ValueError("min_variance and moment_bias must lie in [0, 1)")
+
+    @property
+    def moments(self):
+        """0 for a depth map; 1, 2, 3 for the moments of VSM, EVSM, MSM."""
+        return MOMENT_FILTERS.get(self.filter, 0)
 
     def biases(self, light):
         """The three biases used for ``light``: given values, else the light type's defaults."""
@@ -89,6 +108,7 @@ class ShadowMapSet:
     color: object  # R32F linear light depth
     depth: object  # the depth attachment, for the hardware compare
     frusta: list
+    depth_ranges: list  # (near, far) light depths each map's moments normalise (filterable maps)
     tiles: list  # (x, y) texel offset of each tile
     split_far: list  # view depth where each split ends (inf for the last)
     size: int
@@ -172,29 +192,75 @@ class ShadowMapRenderPass(Pass):
         self.outputs = (resource(technique.name, "map", light.name),)
 
     def execute(self, frame, inputs):
-        ctx, size = frame.gl, self.technique.options.size
+        ctx, options = frame.gl, self.technique.options
+        size, moments = options.size, options.moments
         frusta, split_far = inputs[self.inputs[0]]
         atlas, tiles = atlas_layout(len(frusta), size)
         check_texture_size(ctx, *atlas, f"{self.technique.name} map atlas ({len(frusta)} maps of {size}^2)")
-        fbo = frame.gl_object(self, atlas, lambda: _atlas_framebuffer(ctx, atlas))
-        program = load_program(ctx, DEPTH_SHADER)
+        fbo = frame.gl_object(self, (atlas, moments), lambda: _atlas_framebuffer(ctx, atlas, 4 if moments else 1))
+        program = load_program(ctx, DEPTH_SHADER, {"MOMENTS": moments})
+        ranges = [light_depth_range(f.view, frame.scene.bounds()) for f in frusta]
         fbo.use()
-        fbo.clear(EMPTY_DEPTH, 0.0, 0.0, 0.0, depth=1.0)
+        fbo.clear(*(empty_moments(options) if moments else (EMPTY_DEPTH, 0.0, 0.0, 0.0)), depth=1.0)
         ctx.enable(ctx.DEPTH_TEST)
         ctx.disable(ctx.CULL_FACE)
         vao = frame.triangle_vao(program)
-        for frustum, tile in zip(frusta, tiles):
+        for frustum, tile, depth_range in zip(frusta, tiles, ranges):
             fbo.viewport = (*tile, size, size)
             program["light_view"].write(gl_matrix(frustum.view))
             program["light_projection"].write(gl_matrix(frustum.projection))
+            for name, value in (("depth_range", depth_range), ("evsm_exponents", (options.evsm_positive, options.evsm_negative))):
+                if name in program:  # the compiler drops what a kind of map does not use
+                    program[name].value = value
             vao.render()
         fbo.viewport = (0, 0, *atlas)
-        maps = ShadowMapSet(fbo.color_attachments[0], fbo.depth_attachment, frusta, tiles, list(split_far), size, atlas)
+        color = _blurred(frame, self, fbo.color_attachments[0], atlas, options) if moments else fbo.color_attachments[0]
+        maps = ShadowMapSet(color, fbo.depth_attachment, frusta, ranges, tiles, list(split_far), size, atlas)
         return {self.outputs[0]: maps}
 
 
-def _atlas_framebuffer(ctx, atlas):
-    color = ctx.texture(atlas, 1, dtype="f4")
+def light_depth_range(view, scene_bounds):
+    """The light depths (near, far) of a map whose view is ``view``: the scene box's, in front of the light, slightly padded."""
+    depths = -transform_points(view, box_corners(scene_bounds))[:, 2]
+    far = max(float(depths.max()) * 1.01, 1e-6)
+    return max(float(depths.min()) * 0.99, 0.0), far
+
+
+def empty_moments(options):
+    """The moments of a texel no geometry covers: those of the farthest depth, z = 1."""
+    if options.moments == 2:
+        positive, negative = math.exp(options.evsm_positive), -math.exp(-options.evsm_negative)
+        return positive, positive * positive, negative, negative * negative
+    return (1.0, 1.0, 0.0, 0.0) if options.moments == 1 else (1.0, 1.0, 1.0, 1.0)
+
+
+def _blurred(frame, owner, moments, atlas, options):
+    """``moments`` after the separable box pre-filter of ``filter_width`` texels, within each tile (shaders/moment_blur.glsl)."""
+    ctx = frame.gl
+    program = load_program(ctx, BLUR_SHADER, {"KERNEL": options.filter_width})
+    targets = [frame.gl_object(owner, ("blur", axis, atlas), lambda: _moment_framebuffer(ctx, atlas)) for axis in (0, 1)]
+    source = moments
+    for axis, target in enumerate(targets):
+        target.use()
+        source.use(0)
+        program["moments"].value = 0
+        program["axis"].value = (1, 0) if axis == 0 else (0, 1)
+        program["map_size"].value = float(options.size)
+        ctx.disable(ctx.DEPTH_TEST)
+        frame.fullscreen_vao(program).render(vertices=3)
+        source = target.color_attachments[0]
+    return source
+
+
+def _moment_framebuffer(ctx, atlas):
+    color = ctx.texture(atlas, 4, dtype="f4")
+    color.filter = (ctx.LINEAR, ctx.LINEAR)
+    color.repeat_x = color.repeat_y = False
+    return ctx.framebuffer(color_attachments=[color])
+
+
+def _atlas_framebuffer(ctx, atlas, components=1):
+    color = ctx.texture(atlas, components, dtype="f4")
     color.filter = (ctx.NEAREST, ctx.NEAREST)
     depth = ctx.depth_texture(atlas)
     depth.compare_func = "<="
@@ -256,6 +322,9 @@ class ShadowLookupPass(Pass):
             "max_slope": options.max_slope,
             "seed": seed % 2**32,
             "light_size": float(getattr(light, "extent", 0.0)),
+            "evsm_exponents": (options.evsm_positive, options.evsm_negative),
+            "min_variance": options.min_variance,
+            "moment_bias": options.moment_bias,
             **options.biases(light),
         }
         if light.kind == "directional":
@@ -272,6 +341,7 @@ class ShadowLookupPass(Pass):
             "split_matrix": b"".join(gl_matrix(m) for m in matrices),
             "split_tile": np.array(maps.tiles + [(0, 0)] * pad, dtype=np.float32).tobytes(),
             "split_far": np.array([min(f, EMPTY_DEPTH) for f in maps.split_far] + [EMPTY_DEPTH] * pad, dtype=np.float32).tobytes(),
+            "split_depth_range": np.array(list(maps.depth_ranges) + [(0.0, 1.0)] * pad, dtype=np.float32).tobytes(),
             "poisson_disk": poisson_disk(options.samples, seed).astype(np.float32).tobytes(),
         }
         for name, data in arrays.items():
