@@ -134,6 +134,8 @@ def test_every_builtin_scene_validates_and_has_closed_meshes():
         scene = builtin_scene(name)
         assert scene.name == name
         for mesh in scene.meshes:
+            if (name, mesh.name) == ("degenerate-triangles", "needles"):
+                continue  # open on purpose: needles and zero-area triangles (hybrid.scene.hard_cases)
             assert trimesh.Trimesh(mesh.vertices, mesh.faces, process=False).is_watertight, f"{name}: {mesh.name}"
 
 

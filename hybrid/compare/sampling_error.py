@@ -295,7 +295,7 @@ class SamplingErrorPass(Pass):
             **_agreement(d, d_meas, valid),
             "d_masked": float(1 - valid[geometry.mask].mean()) if geometry.mask.any() else 0.0,
             **explained_by_d(*(a[geometry.mask] for a in (classes, d, perspective, projective, valid))),
-            **map_edge_errors(classes[geometry.mask], texel[geometry.mask], maps.size),
+            **map_edge_errors(classes[geometry.mask], texel[geometry.mask], np.array([f.size for f in maps.frusta])[labels]),
         }
         return {**layers, self.outputs[4]: valid, METRICS: metrics}
 
@@ -327,12 +327,15 @@ MAP_EDGE_TEXELS = 1.0
 def map_edge_errors(classes, texel, size):
     """The misclassified shares of receivers within ``MAP_EDGE_TEXELS`` of their map's edge and of the others.
 
+    ``texel`` (N, 2) are the receivers' lookup texels and ``size`` (N,) the
+    texels per side of each one's map.
+
     A filter's taps beyond a map's edge read no occluder: a cube map's seams
     and a cascade's borders err there, which the whole image's share would
     dilute. ``near_map_edge`` is the share of receivers there; a share over
     no receiver is ``"no receivers"``.
     """
-    near = ((texel < MAP_EDGE_TEXELS) | (texel > size - MAP_EDGE_TEXELS)).any(axis=-1)
+    near = ((texel < MAP_EDGE_TEXELS) | (texel > np.asarray(size)[:, None] - MAP_EDGE_TEXELS)).any(axis=-1)
     wrong = np.isin(classes, (FALSE_SHADOW_EDGE, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS))
 
     def share(where):

@@ -3,7 +3,8 @@
 They pass through the same validation as a user's scene file, so a built-in
 scene is exactly what the equivalent TOML would give. All meshes are closed
 (the ground is a thin slab, not a single-sided quad) so that techniques that
-need closed casters, like shadow volumes, can use every built-in scene.
+need closed casters, like shadow volumes, can use every built-in scene; the
+one exception is the needles of the hard case ``degenerate-triangles``.
 The hard cases of scale (``pillars-far``, ``pillars-tiny``) are pillars
 transformed (:meth:`~hybrid.scene.model.Scene.transformed`); the other
 hard cases are in :mod:`hybrid.scene.hard_cases`.
