@@ -1,7 +1,7 @@
 """Hard cases: built-in scenes made to break naive implementations.
 
 Each scene's docstring says what makes it hard. They are built-ins like
-any other (``hybrid analyze --scene grazing-light``), listed by ``hybrid
+any other (``hybrid analyze grazing-light``), listed by ``hybrid
 scenes``; ``tests/test_hard_cases.py`` runs every technique that applies
 on each and holds what must stay true: every output finite, the truth
 invariant, small changes of the light giving small changes of the metrics.
