@@ -56,6 +56,11 @@
 #ifndef CUBE
 #define CUBE 0
 #endif
+// 1: the split is chosen by the depth in camera_view's camera, not the G-buffer's (a camera path
+// looks up the maps made for one camera at the points another sees: hybrid.pipeline.camera_path).
+#ifndef SPLIT_CAMERA
+#define SPLIT_CAMERA 0
+#endif
 // Stored value of texels no geometry covers: farther than anything (set from hybrid.shadow_maps).
 #ifndef EMPTY_DEPTH
 #define EMPTY_DEPTH 3.0e38
@@ -83,6 +88,7 @@ uniform vec2 poisson_disk[SAMPLES];  // unit-disk offsets, seeded on the CPU
 uniform uint seed;
 uniform float light_size;            // an area light's extent (world units): PCSS's penumbra scale
 uniform vec2 split_depth_range[MAX_SPLITS]; // a filterable map's depths (near, far) that its moments normalise
+uniform mat4 camera_view;            // SPLIT_CAMERA: the view whose depth picks the split
 uniform vec2 evsm_exponents;
 uniform float min_variance;
 uniform float moment_bias;
@@ -156,8 +162,13 @@ void main() {
     vec3 a = abs(from_light);
     split = a.x >= a.y && a.x >= a.z ? (from_light.x >= 0.0 ? 0 : 1) : a.y >= a.z ? (from_light.y >= 0.0 ? 2 : 3) : (from_light.z >= 0.0 ? 4 : 5);
 #else
+#if SPLIT_CAMERA
+    float view_depth = -(camera_view * vec4(p, 1.0)).z;
+#else
+    float view_depth = normal_depth.w;
+#endif
     for (int i = 0; i < split_count - 1; ++i) {
-        if (normal_depth.w > split_far[i]) split = i + 1;
+        if (view_depth > split_far[i]) split = i + 1;
     }
 #endif
     mat4 m = split_matrix[split];

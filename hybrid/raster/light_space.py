@@ -120,6 +120,26 @@ def fit_directional(direction, receivers, scene_bounds, size):
     return LightFrustum(view, projection, size)
 
 
+def fit_directional_stable(direction, corners, scene_bounds, size):
+    """Orthographic frustum of a directional light that does not shimmer as the camera moves (Valient 2008).
+
+    Its square is the bounding sphere of ``corners`` (a camera frustum
+    slice's 8 corners: their centroid and farthest distance), whose size is
+    the same wherever the camera stands and however it turns; its centre
+    moves in whole texels of the light's view, so a texel's footprint on
+    the ground stays put and the map samples the same points frame after
+    frame. The price: a square wider than a tight fit, so larger texels.
+    """
+    view = directional_view(direction, scene_bounds)
+    centre = corners.mean(axis=0)
+    radius = float(np.linalg.norm(corners - centre, axis=1).max())
+    texel = 2.0 * radius / size
+    mid = np.floor(transform_points(view, centre[None])[0, :2] / texel) * texel
+    near, far = depth_range(view, scene_bounds)
+    projection = orthographic(mid[0] - radius, mid[0] + radius, mid[1] - radius, mid[1] + radius, near, far)
+    return LightFrustum(view, projection, size)
+
+
 def fit_spot(position, axis, fov, scene_bounds, size):
     """Perspective frustum of a spot light with full cone angle ``fov`` degrees."""
     corners = box_corners(scene_bounds)

@@ -127,6 +127,15 @@ def _long_field():
     }
 
 
+def _long_field_walk():
+    """long-field with the camera walking 1.6 units ahead and half a unit aside while turning 5 degrees: cascades that refit every frame shimmer."""
+    scene = _long_field()
+    camera = scene["camera"]
+    eye, target = camera["eye"], camera["target"]
+    keyframes = [{"eye": eye, "target": target}, {"eye": [eye[0] + 0.6, eye[1], eye[2] - 1.6], "target": [target[0] + 4.0, target[1], target[2] - 1.6]}]
+    return {**scene, "name": "long-field-walk", "camera_path": {"frames": 16, "keyframes": keyframes}}
+
+
 def _corner_room():
     """Ambient occlusion's cases: creases, a resting sphere, thin slats, an overhang, edges over empty space."""
     meshes = [
@@ -234,6 +243,7 @@ BUILTIN_SCENES = {
     "point-room": ("spot-room lit by a point light where its spot hangs: shadows on every wall", _point_room),
     "stacked-casters": ("light bleeding: a high plate beside a low slab, the seam between them under the sun", _stacked_casters),
     "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
+    "long-field-walk": ("long-field along a 16-frame camera path: the shadow maps' flicker (stable cascades: pssm.stabilize)", _long_field_walk),
     "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
     "spheres-under-area-light": ("soft shadows: three spheres at three heights under a disk light; penumbrae widen with height", _spheres_under_area_light),
     "long-light-room": ("soft shadows: a room under a long thin ceiling panel; penumbrae wide across it, narrow along it", _long_light_room),

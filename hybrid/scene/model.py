@@ -194,6 +194,31 @@ class PenumbraProbe:
     plane: float = 0.0
 
 
+@dataclass(frozen=True)
+class CameraPath:
+    """A camera's way through the scene: keyframes ((eye, target) pairs) visited in ``frames`` frames, linearly between them."""
+
+    keyframes: tuple
+    frames: int
+
+    def __post_init__(self):
+        if len(self.keyframes) < 2 or self.frames < 2:
+            raise ValueError(f"a camera path needs at least 2 keyframes and 2 frames, got {len(self.keyframes)} and {self.frames}")
+
+    def cameras(self, camera):
+        """``camera`` at every frame of the path (its lens and resolution kept)."""
+        keys = np.asarray(self.keyframes, dtype=np.float64)  # (K, 2, 3)
+        at = np.linspace(0.0, len(keys) - 1, self.frames)
+        low = np.minimum(at.astype(int), len(keys) - 2)
+        t = (at - low)[:, None, None]
+        poses = keys[low] * (1.0 - t) + keys[low + 1] * t
+        return [replace(camera, eye=eye, target=target) for eye, target in poses]
+
+    def moved(self, place):
+        """The same path with every eye and target mapped by ``place``."""
+        return replace(self, keyframes=tuple((place(eye), place(target)) for eye, target in self.keyframes))
+
+
 #: A scene farther than this many times its size from the origin is made camera-relative.
 FAR_FROM_ORIGIN = 64.0
 
@@ -217,6 +242,8 @@ class Scene:
     penumbra_probes: tuple = ()
     albedo: float = 0.8
     ambient: float = 0.15
+    # Where the camera moves, for temporal stability (hybrid.pipeline.camera_path); None: it stands still.
+    camera_path: CameraPath | None = None
     # Where the scene's coordinates start in the world of its file: world = local + origin.
     origin: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
@@ -276,7 +303,8 @@ class Scene:
         camera = replace(world.camera, eye=placed(world.camera.eye), target=placed(world.camera.target), near=world.camera.near * scale, far=world.camera.far * scale)
         lights = tuple(_scaled_light(light, placed, scale) for light in world.lights)
         probes = tuple(replace(p, blocker=placed(p.blocker), plane=float(p.plane * scale + offset[1])) for p in world.penumbra_probes)
-        return replace(world, meshes=meshes, camera=camera, lights=lights, penumbra_probes=probes).camera_relative()
+        path = world.camera_path and world.camera_path.moved(placed)
+        return replace(world, meshes=meshes, camera=camera, lights=lights, penumbra_probes=probes, camera_path=path).camera_relative()
 
     def in_world(self):
         """The same scene in the coordinates of its file (``origin`` 0): for files other tools read."""
@@ -294,7 +322,8 @@ class Scene:
         camera = replace(self.camera, eye=moved(self.camera.eye), target=moved(self.camera.target))
         lights = tuple(_moved_light(light, moved) for light in self.lights)
         probes = tuple(replace(p, blocker=moved(p.blocker), plane=float(p.plane - shift[1])) for p in self.penumbra_probes)
-        return replace(self, meshes=meshes, camera=camera, lights=lights, penumbra_probes=probes, origin=self.origin + shift)
+        path = self.camera_path and self.camera_path.moved(moved)
+        return replace(self, meshes=meshes, camera=camera, lights=lights, penumbra_probes=probes, camera_path=path, origin=self.origin + shift)
 
 
 def _scaled_light(light, placed, scale):

@@ -33,6 +33,10 @@ Example::
     # an area light: type = "area", shape = "rect" | "disk" | "sphere", position (its centre),
     # normal (rect, disk: the side it emits to), size = [w, h] (rect) or radius, tangent (rect: along w)
 
+    [camera_path]                        # optional: the camera moves; shadow maps report their flicker
+    frames = 16
+    keyframes = [{eye = [0, 2, 8], target = [0, 0, 0]}, {eye = [2, 2, 7], target = [1, 0, 0]}]
+
     [[penumbra_probe]]                   # optional: measure the 10-90% penumbra of a round blocker's shadow
     light = "disk"                       # a disk area light of the scene, facing the plane
     blocker = [0, 1.2, 0]                # the blocker's centre
@@ -52,7 +56,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from ..errors import HybridError
 from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS
-from .model import AreaLight, Camera, DirectionalLight, Mesh, PenumbraProbe, PointLight, Scene, SpotLight
+from .model import AreaLight, Camera, CameraPath, DirectionalLight, Mesh, PenumbraProbe, PointLight, Scene, SpotLight
 
 Vec3 = tuple[float, float, float]
 MAX_RESOLUTION = 16384
@@ -160,6 +164,20 @@ class ProbeSpec(_Strict):
     _check_finite = field_validator("blocker")(lambda v: _finite(v))
 
 
+class KeyframeSpec(_Strict):
+    eye: Vec3
+    target: Vec3
+
+    _check_finite = field_validator("eye", "target")(_finite)
+
+
+class CameraPathSpec(_Strict):
+    """A camera path (hybrid.scene.model.CameraPath): keyframes visited in ``frames`` frames."""
+
+    frames: int = Field(16, ge=2, le=1000)
+    keyframes: tuple[KeyframeSpec, ...] = Field(min_length=2)
+
+
 class SceneSpec(_Strict):
     # A scene's name names its report folder (reports/NAME): no path separators, no "..".
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$")] = "scene"
@@ -171,6 +189,7 @@ class SceneSpec(_Strict):
     mesh: tuple[MeshSpec, ...] = Field(min_length=1)
     light: tuple[LightSpec, ...] = Field(min_length=1)
     penumbra_probe: tuple[ProbeSpec, ...] = ()
+    camera_path: CameraPathSpec | None = None
 
 
 def load_scene_file(path):
@@ -198,6 +217,9 @@ def scene_from_dict(data, *, source, base_dir=None):
     _check_unique_light_names(lights, source)
     camera = _build_camera(spec.camera, source)
     extra = {"ambient": spec.ambient} if spec.ambient is not None else {}
+    if spec.camera_path is not None:
+        keys = tuple((np.array(k.eye, dtype=np.float64), np.array(k.target, dtype=np.float64)) for k in spec.camera_path.keyframes)
+        extra["camera_path"] = CameraPath(keys, spec.camera_path.frames)
     truth = spec.truth.model_dump(exclude_none=True)
     probes = tuple(_build_probe(probe, i, lights, source) for i, probe in enumerate(spec.penumbra_probe))
     scene = Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, effects=_effects(spec), truth=truth, penumbra_probes=probes, **extra)

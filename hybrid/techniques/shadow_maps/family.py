@@ -146,6 +146,41 @@ class ShadowMapFamily(HardShadowTechnique):
     def light_outputs(self, light):
         return (resource(self.name, "split", light.name),)
 
+    def passes(self, scene, settings):
+        # A scene with a camera path: the flicker of this technique's maps along it, per directional light.
+        path = [PathFlickerPass(self, light, scene.camera_path) for light in self.lights(scene) if scene.camera_path and not self.cube]
+        return super().passes(scene, settings) + path
+
+    def outputs(self, scene):
+        flicker = [resource(self.name, "flicker", light.name) for light in self.lights(scene) if scene.camera_path and not self.cube]
+        return super().outputs(scene) + flicker
+
+
+class PathFlickerPass(Pass):
+    """The technique's flicker along the scene's camera path (:mod:`hybrid.pipeline.camera_path`): analysis, not cost."""
+
+    accounting = Accounting.ANALYSIS
+
+    def __init__(self, technique, light, path):
+        self.technique, self.light, self.path = technique, light, path
+        self.name = resource(technique.name, "path", light.name)
+        self.result = names.result_key(technique.name, light.name)
+        self.description = f"refit the {technique.name} maps of '{light.name}' at each of {path.frames} frames of the camera path; count what flickers"
+        self.inputs = ()
+        self.outputs = (resource(technique.name, "flicker", light.name),)
+
+    def execute(self, frame, inputs):
+        from ...pipeline.camera_path import along_path
+
+        measured = along_path(frame.scene, self.technique, self.path, self.light)
+        metrics = {
+            "flicker_total": measured["flicker_total"],
+            "flicker_max": max(measured["flicker"]),
+            "path_frames": measured["frames"],
+            "path_misclassified_mean": float(np.mean(measured["misclassified"])),
+        }
+        return {self.outputs[0]: measured["flips"], METRICS: metrics}
+
 
 def atlas_layout(count, size):
     """((width, height) of an atlas of ``count`` square maps of ``size``, [(x, y) of each tile])."""
@@ -269,10 +304,17 @@ def _atlas_framebuffer(ctx, atlas, components=1):
 
 
 class ShadowLookupPass(Pass):
+    """Look the maps up at every G-buffer point.
+
+    ``split_camera``, if given, is the camera whose view depth picks a
+    point's split, where the maps were made for another camera than the
+    G-buffer's (a camera path: :mod:`hybrid.pipeline.camera_path`).
+    """
+
     accounting = Accounting.RENDER
 
-    def __init__(self, technique, light):
-        self.technique, self.light = technique, light
+    def __init__(self, technique, light, split_camera=None):
+        self.technique, self.light, self.split_camera = technique, light, split_camera
         name = technique.name
         self.name = resource(name, "lookup", light.name)
         self.result = names.result_key(name, light.name)
@@ -292,11 +334,14 @@ class ShadowLookupPass(Pass):
             "SAMPLES": options.samples,
             "DIRECTIONAL": int(self.light.kind == "directional"),
             "CUBE": int(self.technique.cube),
+            "SPLIT_CAMERA": int(self.split_camera is not None),
             "MAX_SPLITS": MAX_SPLITS,
             "EMPTY_DEPTH": EMPTY_DEPTH,
         }
         program = self.technique.lookup_program(ctx, defines)
         self._set_uniforms(program, maps, frame.seed)
+        if self.split_camera is not None and "camera_view" in program:  # one split: nothing to pick
+            program["camera_view"].write(gl_matrix(self.split_camera.view_matrix()))
         fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _lookup_framebuffer(ctx, camera))
         fbo.use()
         for unit, texture in enumerate((textures.position, textures.normal, maps.color, maps.depth)):

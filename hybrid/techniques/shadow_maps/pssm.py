@@ -4,6 +4,10 @@ The view depth range [near, far] of the camera is cut at the split positions
 of :mod:`hybrid.split_schemes`; each slice gets its own map, fitted tightly to
 the receivers in that slice (to the slice's frustum corners where it holds
 none). A pixel uses the map of its own slice, and d uses that map's texels.
+With ``stabilize`` each slice's map is its bounding sphere moved in whole
+texels (:func:`~hybrid.raster.light_space.fit_directional_stable`), so the
+cascades do not shimmer as the camera moves (``hybrid.pipeline.camera_path``
+measures the flicker).
 
 Options: the family's (:class:`.family.ShadowMapOptions`, with
 ``size`` per split) and those of :class:`PSSMOptions`.
@@ -13,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...raster.light_space import fit_directional, frustum_slice_corners
+from ...raster.light_space import fit_directional, fit_directional_stable, frustum_slice_corners
 from .family import MAX_SPLITS, ShadowMapFamily, ShadowMapOptions
 from .split_schemes import SCHEMES, split_positions
 from ..technique import option, register
@@ -28,6 +32,7 @@ class PSSMOptions(ShadowMapOptions):
     scheme: str = option("practical", "split scheme: uniform | log | practical")
     lambda_: float = option(0.5, "weight of the log scheme in 'practical' (0: uniform, 1: log)")
     depth_range: str = option("receivers", "range the splits divide: receivers (nearest to farthest visible) | camera (near to far plane)")
+    stabilize: bool = option(False, "no shimmer as the camera moves: each split a bounding sphere moved in whole texels, splits over the camera's planes")
 
     def __post_init__(self):
         super().__post_init__()
@@ -53,10 +58,14 @@ class PSSMTechnique(ShadowMapFamily):
 
     def fit(self, frame, light, positions, coverage, depth):
         camera, options = frame.scene.camera, self.options
-        near, far = split_range(camera, depth[coverage], options.depth_range)
+        # A stable fit may not follow what the camera happens to see: the splits divide its planes.
+        near, far = split_range(camera, depth[coverage], "camera" if options.stabilize else options.depth_range)
         bounds = split_positions(near, far, options.splits, options.scheme, options.lambda_)
         frusta = []
         for near, far in zip(bounds[:-1], bounds[1:]):
+            if options.stabilize:
+                frusta.append(fit_directional_stable(light.direction, frustum_slice_corners(camera, near, far), frame.scene.bounds(), options.size))
+                continue
             in_slice = coverage & (depth >= near) & (depth <= far)
             points = positions[in_slice] if in_slice.any() else frustum_slice_corners(camera, near, far)
             frusta.append(fit_directional(light.direction, points, frame.scene.bounds(), options.size))
