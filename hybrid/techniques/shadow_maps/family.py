@@ -148,12 +148,15 @@ class ShadowMapFamily(HardShadowTechnique):
 
     def passes(self, scene, settings):
         # A scene with a camera path: the flicker of this technique's maps along it, per directional light.
-        path = [PathFlickerPass(self, light, scene.camera_path) for light in self.lights(scene) if scene.camera_path and not self.cube]
+        path = [PathFlickerPass(self, light, scene.camera_path) for light in self._path_lights(scene)]
         return super().passes(scene, settings) + path
 
     def outputs(self, scene):
-        flicker = [resource(self.name, "flicker", light.name) for light in self.lights(scene) if scene.camera_path and not self.cube]
-        return super().outputs(scene) + flicker
+        return super().outputs(scene) + [resource(self.name, "flicker", light.name) for light in self._path_lights(scene)]
+
+    def _path_lights(self, scene):
+        """The lights whose maps follow the camera (directional: fitted to what it sees), where the scene has a camera path."""
+        return [light for light in self.lights(scene) if scene.camera_path and light.kind == "directional"]
 
 
 class PathFlickerPass(Pass):
