@@ -21,30 +21,26 @@ import numpy as np
 
 from .. import names
 from ..raster.gbuffer import GBufferPass
-from ..truth.hard_shadow import HardShadowTruthPass
-from ..truth.receivers import receivers
 from .frame import Frame
 from .graph import run_pass
 
 
-def along_path(scene, technique, path, light=None):
-    """The flicker of ``technique`` (a shadow-map family member) along ``path``, and each frame's error.
+def along_path(frame, technique, light, path, textures, mask, truth):
+    """The flicker of ``technique`` (a shadow-map family member) for ``light`` along ``path``, and each frame's error.
 
-    Returns a dict: ``flicker`` (per pair of frames, the share of receivers
-    whose visibility changed), ``flicker_total`` (their sum),
-    ``misclassified`` (per frame, against the truth), ``frames``,
-    ``receivers`` and ``flips`` (per pixel, the pairs of frames where it
-    changed: an (H, W) float32 image).
+    ``frame`` is the analysis' own (the scene's camera), ``textures`` its
+    G-buffer textures, ``mask`` the light's receivers there and ``truth``
+    their ray-traced visibility (bool, lit): the fixed points every frame's
+    maps are looked up at. Returns a dict: ``flicker`` (per pair of frames,
+    the share of receivers whose visibility changed), ``flicker_total``
+    (their sum), ``misclassified`` (per frame, against the truth),
+    ``frames``, ``receivers`` and ``flips`` (per pixel, the pairs of frames
+    where it changed: an (H, W) float32 image).
     """
     from ..techniques.shadow_maps.family import ShadowLookupPass, ShadowMapFitPass, ShadowMapRenderPass
 
-    light = light or next(iter(technique.lights(scene)))
-    fixed = Frame(scene)
-    seen = run_pass(GBufferPass(), fixed, {})
-    mask = receivers(light, seen[names.POSITION], seen[names.COVERAGE], seen[names.NORMAL])
-    truth_pass = HardShadowTruthPass(light)
-    truth = run_pass(truth_pass, fixed, {**seen, names.receivers(light.name): mask})[truth_pass.outputs[0]][mask] >= 0.5
-    moving = Frame(scene)
+    scene = frame.scene
+    moving = Frame(scene)  # its own G-buffer and maps, for each frame's camera
     fit, render = ShadowMapFitPass(technique, light), ShadowMapRenderPass(technique, light)
     visibilities = []
     for camera in path.cameras(scene.camera):
@@ -53,7 +49,7 @@ def along_path(scene, technique, path, light=None):
         frusta = run_pass(fit, moving, gbuffer)[fit.outputs[0]]
         maps = run_pass(render, moving, {render.inputs[0]: frusta})[render.outputs[0]]
         lookup = ShadowLookupPass(technique, light, split_camera=camera)
-        looked_up = run_pass(lookup, fixed, {names.TEXTURES: seen[names.TEXTURES], lookup.inputs[1]: maps})
+        looked_up = run_pass(lookup, frame, {names.TEXTURES: textures, lookup.inputs[1]: maps})
         visibilities.append(looked_up[lookup.outputs[0]][mask] >= 0.5)
     lit = np.array(visibilities)
     changed = lit[1:] != lit[:-1]

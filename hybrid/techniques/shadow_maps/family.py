@@ -169,13 +169,14 @@ class PathFlickerPass(Pass):
         self.name = resource(technique.name, "path", light.name)
         self.result = names.result_key(technique.name, light.name)
         self.description = f"refit the {technique.name} maps of '{light.name}' at each of {path.frames} frames of the camera path; count what flickers"
-        self.inputs = ()
+        self.inputs = (names.TEXTURES, names.receivers(light.name), names.truth_visibility(light.name))
         self.outputs = (resource(technique.name, "flicker", light.name),)
 
     def execute(self, frame, inputs):
         from ...pipeline.camera_path import along_path
 
-        measured = along_path(frame.scene, self.technique, self.path, self.light)
+        textures, mask, truth = (inputs[name] for name in self.inputs)
+        measured = along_path(frame, self.technique, self.light, self.path, textures, mask, truth[mask] >= 0.5)
         metrics = {
             "flicker_total": measured["flicker_total"],
             "flicker_max": max(measured["flicker"]),
@@ -319,7 +320,8 @@ class ShadowLookupPass(Pass):
     def __init__(self, technique, light, split_camera=None):
         self.technique, self.light, self.split_camera = technique, light, split_camera
         name = technique.name
-        self.name = resource(name, "lookup", light.name)
+        # A lookup for another camera is a pass of its own: its render target is not the technique's.
+        self.name = resource(name, "lookup" if split_camera is None else "path_lookup", light.name)
         self.result = names.result_key(name, light.name)
         self.description = f"filter the depth comparisons of every G-buffer point ({technique.options.filter})"
         self.inputs = (names.TEXTURES, resource(name, "map", light.name))
