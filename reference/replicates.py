@@ -11,9 +11,10 @@ and the measured calibration: the docstring of :mod:`reference.ambient_occlusion
 
 The shifts come from a counter-based generator, SplitMix64 (G. Steele,
 D. Lea, C. Flood, "Fast splittable pseudorandom number generators",
-OOPSLA 2014) evaluated at each (row, dimension): a row's shift depends on
-its index and the seed alone, so any chunk of rows can draw its own on a
-worker thread, in any order, and get the same bits.
+OOPSLA 2014) evaluated once per row, its output split into the row's two
+24-bit shifts: a row's shifts depend on its index and the seed alone, so
+any chunk of rows can draw its own on a worker thread, in any order, and
+get the same bits.
 """
 
 from __future__ import annotations
@@ -119,7 +120,7 @@ def row_shifts(points, key, out):  # pragma: no cover - compiled
     """Shifts of the rows ``points[i] * R + j`` into ``out[k, j, i]`` (``out`` (2, R, P)): two independent uniforms in [0, 1) per row.
 
     Float32 with 24 random bits each, the top and the next 24 bits of
-    SplitMix64's output at counter ``row`` of the stream ``key``.
+    SplitMix64's output at counter ``row + 1`` of the stream ``key``.
     """
     replicates = out.shape[1]
     for j in range(replicates):

@@ -58,8 +58,10 @@ float moment_visibility(vec4 m, float z, vec2 exponents, float min_variance, flo
     float warped = 2.0 * z - 1.0;
     float positive = exp(exponents.x * warped);
     float negative = -exp(-exponents.y * warped);
-    float floor_positive = min_variance * pow(2.0 * exponents.x * positive, 2.0);
-    float floor_negative = min_variance * pow(2.0 * exponents.y * negative, 2.0);
+    float slope_positive = 2.0 * exponents.x * positive;
+    float slope_negative = 2.0 * exponents.y * negative;  // negative: squared by hand (GLSL's pow is undefined below 0)
+    float floor_positive = min_variance * slope_positive * slope_positive;
+    float floor_negative = min_variance * slope_negative * slope_negative;
     return min(chebyshev(m.xy, positive, floor_positive), chebyshev(m.zw, negative, floor_negative));
 #else
     return 1.0 - msm_shadow(m, z, moment_bias);
