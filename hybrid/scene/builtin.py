@@ -14,6 +14,7 @@ from dataclasses import replace
 
 from .hard_cases import HARD_CASES
 from .model import Scene
+from .primitives import box, ground, sphere
 from .scene_file import SceneError, scene_from_dict
 
 # sphere-over-plane has nothing within an AO radius of its receivers: it calls for hard shadows only.
@@ -22,25 +23,12 @@ AO_AND_SHADOWS = ["hard_shadows", "ambient_occlusion"]
 DEFAULT_SCENE = "pillars"
 
 
-def _box(name, size, translate):
-    return {"name": name, "shape": "box", "size": size, "translate": translate}
-
-
-def _sphere(name, radius, translate, subdivisions=4):
-    return {"name": name, "shape": "sphere", "radius": radius, "translate": translate, "subdivisions": subdivisions}
-
-
-def _ground(extent, thickness=0.2):
-    """A slab whose top face is the plane y = 0."""
-    return _box("ground", [extent, thickness, extent], [0, -thickness / 2, 0])
-
-
 def _pillars():
-    meshes = [_ground(24.0)]
+    meshes = [ground(24.0)]
     for i, (x, z, h) in enumerate([(-4, -3, 3.0), (-1.5, -5, 4.5), (2.5, -2.5, 2.0), (5, -6, 5.0), (-6, -7, 2.5)]):
-        meshes.append(_box(f"pillar{i}", [0.8, h, 0.8], [x, h / 2, z]))
+        meshes.append(box(f"pillar{i}", [0.8, h, 0.8], [x, h / 2, z]))
     for i, (x, z, r) in enumerate([(0.5, 1.0, 0.8), (-3.0, 1.5, 0.6), (3.5, 1.5, 1.0)]):
-        meshes.append(_sphere(f"ball{i}", r, [x, r + 0.25, z], subdivisions=3))
+        meshes.append(sphere(f"ball{i}", r, [x, r + 0.25, z], subdivisions=3))
     return {
         "name": "pillars",
         "effects": AO_AND_SHADOWS,
@@ -54,7 +42,7 @@ def _sphere_over_plane():
     return {
         "name": "sphere-over-plane",
         "camera": {"eye": [0, 5, 7], "target": [0, 0.5, 0], "fov": 40, "resolution": [512, 384], "near": 0.1, "far": 50},
-        "mesh": [_ground(10.0), _sphere("sphere", 1.0, [0, 2, 0], subdivisions=5)],
+        "mesh": [ground(10.0), sphere("sphere", 1.0, [0, 2, 0], subdivisions=5)],
         "light": [{"name": "sun", "type": "directional", "direction": [0, -1, 0]}],
     }
 
@@ -62,14 +50,14 @@ def _sphere_over_plane():
 def _spot_room():
     wall = 0.2
     meshes = [
-        _box("floor", [8, wall, 8], [0, -wall / 2, 0]),
-        _box("ceiling", [8, wall, 8], [0, 4 + wall / 2, 0]),
-        _box("back-wall", [8, 4, wall], [0, 2, -4 - wall / 2]),
-        _box("left-wall", [wall, 4, 8], [-4 - wall / 2, 2, 0]),
-        _box("right-wall", [wall, 4, 8], [4 + wall / 2, 2, 0]),
-        _box("table", [2.0, 0.9, 1.2], [0.3, 0.45, -1.0]),
-        _sphere("ball", 0.5, [-1.6, 0.5, 0.2], subdivisions=4),
-        _box("column", [0.5, 2.6, 0.5], [1.9, 1.3, 0.6]),
+        box("floor", [8, wall, 8], [0, -wall / 2, 0]),
+        box("ceiling", [8, wall, 8], [0, 4 + wall / 2, 0]),
+        box("back-wall", [8, 4, wall], [0, 2, -4 - wall / 2]),
+        box("left-wall", [wall, 4, 8], [-4 - wall / 2, 2, 0]),
+        box("right-wall", [wall, 4, 8], [4 + wall / 2, 2, 0]),
+        box("table", [2.0, 0.9, 1.2], [0.3, 0.45, -1.0]),
+        sphere("ball", 0.5, [-1.6, 0.5, 0.2], subdivisions=4),
+        box("column", [0.5, 2.6, 0.5], [1.9, 1.3, 0.6]),
     ]
     return {
         "name": "spot-room",
@@ -97,9 +85,9 @@ def _stacked_casters():
     it, in the camera's view.
     """
     meshes = [
-        _ground(24.0),
-        _box("slab", [3.0, 0.05, 3.0], [1.5, 1.0, 0.0]),
-        _box("plate", [3.0, 0.1, 3.0], [-4.5, 10.0, 0.0]),
+        ground(24.0),
+        box("slab", [3.0, 0.05, 3.0], [1.5, 1.0, 0.0]),
+        box("plate", [3.0, 0.1, 3.0], [-4.5, 10.0, 0.0]),
     ]
     return {
         "name": "stacked-casters",
@@ -111,12 +99,12 @@ def _stacked_casters():
 
 def _long_field():
     """Poles from 2 to 450 units ahead, each bigger with distance, under a low sun from the side."""
-    meshes = [_box("ground", [1200.0, 0.2, 1200.0], [0, -0.1, -500.0])]
+    meshes = [box("ground", [1200.0, 0.2, 1200.0], [0, -0.1, -500.0])]
     distance = 2.0
     for i in range(60):
         width, height = 0.1 + 0.01 * distance, 0.6 + 0.04 * distance
         x = (((i * 0.618034) % 1.0) - 0.5) * 0.9 * distance  # spread across the view (golden-ratio sequence)
-        meshes.append(_box(f"pole{i}", [width, height, width], [x, height / 2, -distance]))
+        meshes.append(box(f"pole{i}", [width, height, width], [x, height / 2, -distance]))
         distance *= 1.1
     return {
         "name": "long-field",
@@ -139,15 +127,15 @@ def _long_field_walk():
 def _corner_room():
     """Ambient occlusion's cases: creases, a resting sphere, thin slats, an overhang, edges over empty space."""
     meshes = [
-        _box("floor", [7.0, 0.2, 6.0], [0.5, -0.1, 0.0]),  # ends in mid-air at x = 4 and z = 3
-        _box("back-wall", [7.0, 3.5, 0.2], [0.5, 1.75, -3.1]),
-        _box("left-wall", [0.2, 3.5, 6.0], [-3.1, 1.75, 0.0]),
-        _box("shelf", [1.8, 0.08, 0.45], [1.6, 1.5, -2.775]),  # an overhang on the back wall
-        _sphere("ball", 0.6, [-1.4, 0.6, -0.9], subdivisions=4),  # resting on the floor
-        _box("block", [0.8, 1.6, 0.8], [3.1, 0.8, 0.4]),  # near the floor's edge: empty space behind
+        box("floor", [7.0, 0.2, 6.0], [0.5, -0.1, 0.0]),  # ends in mid-air at x = 4 and z = 3
+        box("back-wall", [7.0, 3.5, 0.2], [0.5, 1.75, -3.1]),
+        box("left-wall", [0.2, 3.5, 6.0], [-3.1, 1.75, 0.0]),
+        box("shelf", [1.8, 0.08, 0.45], [1.6, 1.5, -2.775]),  # an overhang on the back wall
+        sphere("ball", 0.6, [-1.4, 0.6, -0.9], subdivisions=4),  # resting on the floor
+        box("block", [0.8, 1.6, 0.8], [3.1, 0.8, 0.4]),  # near the floor's edge: empty space behind
     ]
     for i in range(8):  # a screen of thin slats, gaps narrower than the AO radius
-        meshes.append(_box(f"slat{i}", [0.05, 1.3, 0.4], [0.3 + 0.15 * i, 0.65, -1.6]))
+        meshes.append(box(f"slat{i}", [0.05, 1.3, 0.4], [0.3 + 0.15 * i, 0.65, -1.6]))
     return {
         "name": "corner-room",
         "effects": AO_AND_SHADOWS,
@@ -167,9 +155,9 @@ AREA_LIGHT_RADIUS = 1.0
 
 def _spheres_under_area_light():
     """Three equal spheres at three heights under a disk light: penumbrae that widen with the blocker's height."""
-    meshes = [_ground(14.0)]
+    meshes = [ground(14.0)]
     for i, height in enumerate(BLOCKER_HEIGHTS):
-        meshes.append(_sphere(f"ball{i}", 0.3, [(i - 1) * 1.6, height, 0.0], subdivisions=5))
+        meshes.append(sphere(f"ball{i}", 0.3, [(i - 1) * 1.6, height, 0.0], subdivisions=5))
     return {
         "name": "spheres-under-area-light",
         "effects": ["soft_shadows"],
@@ -184,12 +172,12 @@ def _long_light_room():
     """A room lit by a long, thin ceiling panel: penumbrae wide across the panel, narrow along it."""
     wall = 0.2
     meshes = [
-        _box("floor", [8, wall, 8], [0, -wall / 2, 0]),
-        _box("back-wall", [8, 3.5, wall], [0, 1.75, -4 - wall / 2]),
-        _box("left-wall", [wall, 3.5, 8], [-4 - wall / 2, 1.75, 0]),
-        _box("table", [1.6, 0.1, 1.0], [0.0, 0.9, -0.8]),
-        _box("leg", [0.1, 0.9, 0.1], [0.0, 0.45, -0.8]),
-        _box("block", [0.5, 1.2, 0.5], [-1.8, 0.6, 0.6]),
+        box("floor", [8, wall, 8], [0, -wall / 2, 0]),
+        box("back-wall", [8, 3.5, wall], [0, 1.75, -4 - wall / 2]),
+        box("left-wall", [wall, 3.5, 8], [-4 - wall / 2, 1.75, 0]),
+        box("table", [1.6, 0.1, 1.0], [0.0, 0.9, -0.8]),
+        box("leg", [0.1, 0.9, 0.1], [0.0, 0.45, -0.8]),
+        box("block", [0.5, 1.2, 0.5], [-1.8, 0.6, 0.6]),
     ]
     return {
         "name": "long-light-room",
@@ -209,12 +197,12 @@ THIN = 0.0125
 def _thin_walls():
     """A shed with a roof and a back wall far thinner than a voxel, and a thin pole: where scene approximations leak."""
     meshes = [
-        _ground(12.0),
-        _box("roof", [3.0, THIN, 3.0], [0.0, 1.6, 0.0]),
-        _box("back-wall", [3.0, 1.6, THIN], [0.0, 0.8, -1.5]),
-        _box("side-wall", [THIN, 1.6, 3.0], [-1.5, 0.8, 0.0]),
-        _box("pole", [2 * THIN, 2.0, 2 * THIN], [2.6, 1.0, 0.8]),
-        _box("block", [0.6, 0.6, 0.6], [0.4, 0.3, -0.6]),
+        ground(12.0),
+        box("roof", [3.0, THIN, 3.0], [0.0, 1.6, 0.0]),
+        box("back-wall", [3.0, 1.6, THIN], [0.0, 0.8, -1.5]),
+        box("side-wall", [THIN, 1.6, 3.0], [-1.5, 0.8, 0.0]),
+        box("pole", [2 * THIN, 2.0, 2 * THIN], [2.6, 1.0, 0.8]),
+        box("block", [0.6, 0.6, 0.6], [0.4, 0.3, -0.6]),
     ]
     return {
         "name": "thin-walls",

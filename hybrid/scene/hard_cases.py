@@ -16,18 +16,11 @@ from dataclasses import replace
 import numpy as np
 
 from .model import Mesh
+from .primitives import box, ground
 from .scene_file import scene_from_dict
 
 #: The grazing light's elevation above the ground, in degrees.
 GRAZING_ELEVATION = 0.5
-
-
-def _box(name, size, translate):
-    return {"name": name, "shape": "box", "size": size, "translate": translate}
-
-
-def _ground(extent, thickness=0.2):
-    return _box("ground", [extent, thickness, extent], [0, -thickness / 2, 0])
 
 
 def _camera(eye, target, *, near=0.1, far=100.0, fov=45):
@@ -36,7 +29,7 @@ def _camera(eye, target, *, near=0.1, far=100.0, fov=45):
 
 def _posts():
     """Five posts on a 24-unit ground: the casters most hard cases share."""
-    return [_ground(24.0)] + [_box(f"post{i}", [0.6, h, 0.6], [x, h / 2, z]) for i, (x, z, h) in enumerate([(-4, -3, 3.0), (-1.5, -5, 4.5), (2.5, -2.5, 2.0), (0.5, 1.0, 1.2), (-3, 1.5, 0.8)])]
+    return [ground(24.0)] + [box(f"post{i}", [0.6, h, 0.6], [x, h / 2, z]) for i, (x, z, h) in enumerate([(-4, -3, 3.0), (-1.5, -5, 4.5), (2.5, -2.5, 2.0), (0.5, 1.0, 1.2), (-3, 1.5, 0.8)])]
 
 
 def sun(elevation_degrees, azimuth_degrees=35.0):
@@ -73,8 +66,8 @@ def near_far():
     beyond the first metres; G-buffer positions and the shadow maps' fit
     must not follow the near plane into it.
     """
-    posts = [_box(f"post{i}", [0.2 * d**0.5, 0.5 * d**0.5, 0.2 * d**0.5], [0.3 * d**0.5, 0.25 * d**0.5, -d]) for i, d in enumerate([0.5, 5, 50, 500, 5000])]
-    return {"name": "near-far", "camera": _camera([0, 0.4, 0], [0, 0.3, -10], near=1e-3, far=1e4, fov=60), "mesh": [_ground(12000.0, 1.0)] + posts,
+    posts = [box(f"post{i}", [0.2 * d**0.5, 0.5 * d**0.5, 0.2 * d**0.5], [0.3 * d**0.5, 0.25 * d**0.5, -d]) for i, d in enumerate([0.5, 5, 50, 500, 5000])]
+    return {"name": "near-far", "camera": _camera([0, 0.4, 0], [0, 0.3, -10], near=1e-3, far=1e4, fov=60), "mesh": [ground(12000.0, 1.0)] + posts,
             "light": [{"name": "sun", "type": "directional", "direction": [0.4, -1.0, 0.3]}]}  # fmt: skip
 
 
@@ -84,7 +77,7 @@ def coplanar():
     Two surfaces at the same depth z-fight in the G-buffer and in every
     shadow map; the truth must agree on either (both are lit alike).
     """
-    return {"name": "coplanar", "camera": _camera([0, 5, 9], [0, 0, -1]), "mesh": [_ground(16.0), _box("decal", [4.0, 0.3, 4.0], [0, -0.15, 0]), _box("block", [1.0, 1.0, 1.0], [1.0, 0.5, 0.5])],
+    return {"name": "coplanar", "camera": _camera([0, 5, 9], [0, 0, -1]), "mesh": [ground(16.0), box("decal", [4.0, 0.3, 4.0], [0, -0.15, 0]), box("block", [1.0, 1.0, 1.0], [1.0, 0.5, 0.5])],
             "light": [{"name": "sun", "type": "directional", "direction": [0.5, -1.0, 0.35]}]}  # fmt: skip
 
 
@@ -96,7 +89,7 @@ def degenerate_triangles():
     turn into NaN, and the needles, too thin for the raster, must not make
     the truth disagree with itself.
     """
-    scene = scene_from_dict({"name": "degenerate-triangles", "camera": _camera([0, 3, 7], [0, 0.6, -1]), "mesh": [_ground(12.0), _box("block", [0.8, 0.8, 0.8], [-2.0, 0.4, -1.0])],
+    scene = scene_from_dict({"name": "degenerate-triangles", "camera": _camera([0, 3, 7], [0, 0.6, -1]), "mesh": [ground(12.0), box("block", [0.8, 0.8, 0.8], [-2.0, 0.4, -1.0])],
                              "light": [{"name": "sun", "type": "directional", "direction": [0.3, -1.0, -0.6]}]}, source="builtin:degenerate-triangles")  # fmt: skip
     # A scene file cannot spell these triangles: they are added as a mesh.
     return replace(scene, meshes=scene.meshes + (_degenerate_mesh(),))
@@ -123,7 +116,7 @@ def camera_in_shadow():
     for every volume around the eye, inverting the whole image; counting
     those behind (z-fail, Carmack's reverse) is not.
     """
-    return {"name": "camera-in-shadow", "camera": _camera([0, 1.6, 4], [0, 0.8, -3]), "mesh": [_ground(24.0), _box("roof", [10.0, 0.2, 10.0], [0, 4.0, 1.0]), _box("block", [1.0, 1.2, 1.0], [1.5, 0.6, -4.5])],
+    return {"name": "camera-in-shadow", "camera": _camera([0, 1.6, 4], [0, 0.8, -3]), "mesh": [ground(24.0), box("roof", [10.0, 0.2, 10.0], [0, 4.0, 1.0]), box("block", [1.0, 1.2, 1.0], [1.5, 0.6, -4.5])],
             "light": [{"name": "sun", "type": "directional", "direction": [0.0, -1.0, 0.25]}]}  # fmt: skip
 
 
@@ -133,7 +126,7 @@ def light_inside_object():
     A light inside a caster sees only the caster's inside; a method that
     culls back faces, or clamps depth at the light, lets light out.
     """
-    return {"name": "light-inside-object", "camera": _camera([0, 4, 8], [0, 0.5, 0]), "mesh": [_ground(16.0), _box("lantern", [1.0, 1.0, 1.0], [0, 1.0, 0])],
+    return {"name": "light-inside-object", "camera": _camera([0, 4, 8], [0, 0.5, 0]), "mesh": [ground(16.0), box("lantern", [1.0, 1.0, 1.0], [0, 1.0, 0])],
             "light": [{"name": "bulb", "type": "point", "position": [0.0, 1.0, 0.0]}]}  # fmt: skip
 
 
@@ -143,7 +136,7 @@ def receiver_at_near_plane():
     The table top is lit at N.L = 1 a hair from the light and the floor far
     below; both must stay free of acne.
     """
-    return {"name": "receiver-at-near-plane", "camera": _camera([0, 3, 5], [0, 0.5, 0]), "mesh": [_ground(12.0), _box("table", [2.0, 0.1, 2.0], [0, 0.95, 0]), _box("cup", [0.2, 0.3, 0.2], [0.4, 1.15, 0.2])],
+    return {"name": "receiver-at-near-plane", "camera": _camera([0, 3, 5], [0, 0.5, 0]), "mesh": [ground(12.0), box("table", [2.0, 0.1, 2.0], [0, 0.95, 0]), box("cup", [0.2, 0.3, 0.2], [0.4, 1.15, 0.2])],
             "light": [{"name": "lamp", "type": "spot", "position": [0.0, 1.02, 0.0], "target": [0.3, 0.0, 0.3], "fov": 150.0}]}  # fmt: skip
 
 
