@@ -106,6 +106,12 @@ def depth_range(view, scene_bounds):
     return depths.min() * 0.99, depths.max() * 1.01
 
 
+def light_depth_range(view, scene_bounds):
+    """:func:`depth_range` kept in front of the light (a perspective map's eye may stand inside the box): what a filterable map's moments normalise."""
+    near, far = depth_range(view, scene_bounds)
+    return max(float(near), 0.0), max(float(far), 1e-6)
+
+
 def fit_directional(direction, receivers, scene_bounds, size):
     """Orthographic frustum of a directional light, tight around ``receivers`` (N, 3)."""
     view = directional_view(direction, scene_bounds)
@@ -176,13 +182,10 @@ def fit_cube(position, scene_bounds, size):
     """The six 90-degree perspective frusta of a cube map around a point light, one per face of :data:`CUBE_FACES`.
 
     A point belongs to the face of its direction's largest component, so
-    the faces tile every direction once; the near plane is that of a spot
-    (``SPOT_NEAR_FRACTION`` of the farthest geometry).
+    the faces tile every direction once; each face is a 90-degree spot's
+    frustum (:func:`fit_spot`).
     """
-    corners = box_corners(scene_bounds)
-    far = max(np.linalg.norm(corners - position, axis=1).max(), 1e-6)
-    projection = perspective(90.0, 1.0, far * SPOT_NEAR_FRACTION, far)
-    return [LightFrustum(look_at(position, position + axis, any_up(axis)), projection, size) for axis in CUBE_FACES]
+    return [fit_spot(position, axis, 90.0, scene_bounds, size) for axis in CUBE_FACES]
 
 
 def fit_light(light, receivers, scene_bounds, size):

@@ -42,8 +42,8 @@ from ...names import resource
 from ...pipeline.graph import METRICS, Accounting, Deferred, Pass
 from ...raster.gl import check_texture_size, deferred_read
 from ...raster.shader_loader import load_program
-from ...raster.light_space import box_corners
-from ...scene.transforms import gl_matrix, transform_points
+from ...raster.light_space import light_depth_range
+from ...scene.transforms import gl_matrix
 from ..hard_shadow import HardShadowTechnique
 from ..technique import option
 
@@ -256,13 +256,6 @@ class ShadowMapRenderPass(Pass):
         color = _blurred(frame, self, fbo.color_attachments[0], atlas, options) if moments else fbo.color_attachments[0]
         maps = ShadowMapSet(color, fbo.depth_attachment, frusta, ranges, tiles, list(split_far), size, atlas)
         return {self.outputs[0]: maps}
-
-
-def light_depth_range(view, scene_bounds):
-    """The light depths (near, far) of a map whose view is ``view``: the scene box's, in front of the light, slightly padded."""
-    depths = -transform_points(view, box_corners(scene_bounds))[:, 2]
-    far = max(float(depths.max()) * 1.01, 1e-6)
-    return max(float(depths.min()) * 0.99, 0.0), far
 
 
 def empty_moments(options):
