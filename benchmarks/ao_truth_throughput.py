@@ -14,9 +14,9 @@ noise hits all of them), after one warm-up each:
 - ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='DISTANCE')`` call on
   the same rays prepared up front (``reference.ambient_occlusion_rays``):
   Embree alone, on one thread;
-- ``raw run, threaded (baseline)``: the prepared rays in chunks on a
-  persistent, warm pool of the same thread count: what Embree alone does
-  with every core busy. The ratio column is against it.
+- ``raw run, threaded``: the prepared rays in chunks on a persistent, warm
+  pool of the same thread count, in two chunkings: what Embree alone does
+  with every core busy. The ratio column is against the faster of the two.
 
 Goal: truth >= 0.9 of the baseline. The AO of ``truth`` and of
 ``raw run`` must be identical, or the script exits non-zero.
@@ -37,9 +37,9 @@ from hybrid.pipeline.frame import Frame
 from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
 from hybrid.pipeline.graph import run_pass
 from hybrid.scene.source import parse_resolution
-from reference import REPLICATES, TraceScene, ambient_occlusion, ambient_occlusion_rays
+from reference import TraceScene, ambient_occlusion, ambient_occlusion_rays
 
-from throughput_table import RAW_THREADED, print_throughput_table, time_side_by_side  # benchmarks/, beside this script
+from throughput_table import print_throughput_table, raw_threaded, time_side_by_side  # benchmarks/, beside this script
 
 SCENE = "corner-room"
 RADIUS = 1.0
@@ -62,23 +62,22 @@ def main(argv=None):
     gbuf = run_pass(GBufferPass(), Frame(scene), {})
     points, normals = gbuf[POSITION][gbuf[COVERAGE]], gbuf[NORMAL][gbuf[COVERAGE]]
     seed = 0
-    origins, directions, tfar, ray_point = ambient_occlusion_rays(trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed)
+    origins, directions, _, ray_point = ambient_occlusion_rays(trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed)
     n_rays = len(origins)
     embree = trace._scene
 
     pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
-    def raw_threaded():
-        bounds = np.linspace(0, n_rays, 4 * trace.threads + 1).astype(int)
-        slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-        return np.concatenate(list(pool.map(lambda s: embree.run(origins[s], directions[s], dists=tfar[s], query="DISTANCE"), slices)))
-
+    # A DISTANCE query writes each hit into its ray's tfar, so every call gets fresh ones (filled where
+    # the rays are traced, as the truth fills its own): reused, they would shorten the next run's rays.
+    reach = np.float32(RADIUS)
+    baselines = raw_threaded(pool, trace.threads, n_rays, lambda s: embree.run(origins[s], directions[s], dists=np.full(s.stop - s.start, reach), query="DISTANCE"))
     methods = {
         "truth (ambient_occlusion)": lambda: ambient_occlusion(
             trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed
         ),
-        "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=tfar, query="DISTANCE"),
-        RAW_THREADED: raw_threaded,
+        "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=np.full(n_rays, reach), query="DISTANCE"),
+        **baselines,
     }
     results, times, cpu = time_side_by_side(methods, args.repeats)
 
@@ -89,7 +88,7 @@ def main(argv=None):
     occlusion = np.bincount(ray_point, hit / (0.5 + cos_theta), minlength=len(points)) / args.samples
     raw_ao = 1.0 - occlusion
     same = np.allclose(results["truth (ambient_occlusion)"].ao, raw_ao, atol=1e-5)
-    same = same and np.array_equal(results[RAW_THREADED], results["raw run (1 call, 1 thread)"])
+    same = same and all(np.array_equal(results[name], results["raw run (1 call, 1 thread)"]) for name in baselines)
 
     print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {len(points)} points x {args.samples} "
           f"AO rays (uniform, no falloff, r = {RADIUS:g}) = {n_rays} rays")

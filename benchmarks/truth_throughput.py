@@ -14,10 +14,10 @@ interleaved (so machine noise hits all of them), after one warm-up each:
   float32 arrays: Embree alone, on one thread. This is the baseline;
 - ``occluded``: ``TraceScene.occluded`` on the prepared rays: threaded, with
   its ray validation but without the offset;
-- ``raw run, threaded (baseline)``: the prepared rays split into chunks,
-  each one ``EmbreeScene.run`` call, on a persistent, warm pool of the same
-  thread count: what Embree alone does with every core busy. The ratio
-  column is against it.
+- ``raw run, threaded``: the prepared rays split into chunks, each one
+  ``EmbreeScene.run`` call, on a persistent, warm pool of the same thread
+  count, in two chunkings: what Embree alone does with every core busy. The
+  ratio column is against the faster of the two.
 
 Goal: ``truth`` >= 0.9 of the baseline. The gap is what validation,
 conversion and the offset cost; rays/s per thread and CPU time say where. The visibilities of
@@ -42,7 +42,7 @@ from hybrid.scene.source import parse_resolution
 from hybrid.truth.receivers import receivers
 from reference import TraceScene, directional_visibility, offset_ray_origin
 
-from throughput_table import RAW_THREADED, print_throughput_table, time_side_by_side  # benchmarks/, beside this script
+from throughput_table import print_throughput_table, raw_threaded, time_side_by_side  # benchmarks/, beside this script
 
 
 
@@ -77,17 +77,12 @@ def main(argv=None):
 
     pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
-    def raw_threaded():
-        bounds = np.linspace(0, n, 4 * trace.threads + 1).astype(int)
-        slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-        parts = pool.map(lambda s: embree.run(origins[s], dirs[s], dists=tfar[s], query="OCCLUDED"), slices)
-        return np.concatenate(list(parts))
-
+    baselines = raw_threaded(pool, trace.threads, n, lambda s: embree.run(origins[s], dirs[s], dists=tfar[s], query="OCCLUDED"))
     methods = {
         "truth (directional_visibility)": lambda: directional_visibility(trace, points, normals, to_light),
         "raw run (1 call, 1 thread)": lambda: embree.run(origins, dirs, dists=tfar, query="OCCLUDED"),
         "occluded (prepared rays)": lambda: trace.occluded(origins, dirs, np.inf),
-        RAW_THREADED: raw_threaded,
+        **baselines,
     }
     results, times, cpu = time_side_by_side(methods, args.repeats)
 
@@ -95,7 +90,7 @@ def main(argv=None):
     raw_lit = results["raw run (1 call, 1 thread)"] != 0
     same = np.array_equal(truth_lit, raw_lit)
     same = same and np.array_equal(~results["occluded (prepared rays)"], raw_lit)
-    same = same and np.array_equal(results[RAW_THREADED] != 0, raw_lit)
+    same = same and all(np.array_equal(results[name] != 0, raw_lit) for name in baselines)
     same = same and bool(np.all(np.isinf(tfar)))  # embreex left the shared tfar alone
 
     print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {n} receiver rays to '{light.name}'")
@@ -103,7 +98,7 @@ def main(argv=None):
     base = print_throughput_table(times, cpu, n, trace.threads)
     truth_ms = statistics.median(times["truth (directional_visibility)"])
     print(f"ratio truth / raw run threaded on {trace.threads} threads = {base / truth_ms:.2f} (goal >= 0.9)")
-    print(f"visibility identical in all four (truth == raw run): {'yes' if same else 'NO'} "
+    print(f"visibility identical in every method (truth == raw run): {'yes' if same else 'NO'} "
           f"({int(raw_lit.sum())} lit, {int((~raw_lit).sum())} shadowed)")
     return 0 if same else 1
 
