@@ -188,7 +188,7 @@ class TraceScene:
         t = _validate_tfar(tfar, len(o))
         return self._occluded_map(lambda s: (o[s], d[s], t[s]), len(o), threads)
 
-    def occluded_chunked(self, n: int, rays: Callable[[slice], tuple], *, threads: int | None = None) -> np.ndarray:
+    def occluded_chunked(self, n: int, rays: Callable[[slice], tuple], *, prepared: bool = False, threads: int | None = None) -> np.ndarray:
         """:meth:`occluded` of ``n`` rays that ``rays`` builds chunk by chunk on the worker threads.
 
         ``rays(s)`` returns ``(origins, directions, tfar)`` of the rays in the
@@ -199,7 +199,14 @@ class TraceScene:
         parallel with Embree instead of before it. The result equals
         :meth:`occluded` of all the rays at once, bit for bit. ``rays`` runs
         on the scene's threads, so it must not query the scene itself.
+
+        With ``prepared``, ``rays(s)`` returns the chunk in Embree's form
+        already, as :meth:`occluded_prepared` takes it, and nothing is checked
+        again: for a builder that validates its own output (the offset kernel
+        checks every origin it writes), which saves a pass over the rays.
         """
+        if prepared:
+            return self._occluded_map(rays, n, threads)
 
         def valid_rays(s: slice):
             origins, directions, tfar = rays(s)

@@ -106,6 +106,7 @@ _INPUT_ERRORS = {
     2: "normals contain NaN or infinite values",
     3: "directions contain NaN or infinite values",
     4: "normals contain zero-length vectors; a surface point needs a normal",
+    5: "points so close to float32's largest value that the offset carries them past it",
 }
 
 
@@ -124,24 +125,22 @@ def _offset_kernel(p32, normals, directions, scale, out_bits):  # pragma: no cov
     (no fast-math), so the origins agree with it bit for bit. Rays go in
     blocks, transposed to a row per coordinate so that the arithmetic runs
     on SIMD registers; nothing branches on the data (a bad value is noted
-    and reported at the end), which is what lets it.
+    and reported at the end), which is what lets it. An origin that the move
+    carries past float32's range is reported too (code 5), so every origin
+    returned with 0 is finite.
     """
-    shared_normal, shared_direction = normals.shape[0] == 1, directions.shape[0] == 1
     p = np.empty((3, _BLOCK), np.float32)
     n = np.empty((3, _BLOCK), np.float64)
     d = np.empty((3, _BLOCK), np.float64)
     moved = np.empty((3, _BLOCK), np.int32)
-    bad = np.zeros(4, np.bool_)  # point, normal, direction not finite; normal zero
+    bad = np.zeros(5, np.bool_)  # point, normal, direction not finite; normal zero; origin overflowed
     for start in range(0, p32.shape[0], _BLOCK):
         rays = min(_BLOCK, p32.shape[0] - start)
-        for r in range(rays):
-            i = start + r
-            k = 0 if shared_normal else i
-            j = 0 if shared_direction else i
-            for a in range(3):
-                p[a, r], n[a, r], d[a, r] = p32[i, a], normals[k, a], directions[j, a]
+        _block_rows(p32, start, rays, p)
+        _block_rows(normals, start, rays, n)
+        _block_rows(directions, start, rays, d)
         # Per block, so that the loop below reduces into locals (which it vectorises).
-        bad_point = bad_normal = bad_direction = zero_normal = False
+        bad_point = bad_normal = bad_direction = zero_normal = overflow = False
         for r in range(rays):
             x, y, z = n[0, r], n[1, r], n[2, r]
             dx, dy, dz = d[0, r], d[1, r], d[2, r]
@@ -160,17 +159,41 @@ def _offset_kernel(p32, normals, directions, scale, out_bits):  # pragma: no cov
             # on a row of three (its SIMD reduction on x86), which the textbook
             # formulation uses, so the two agree even on the side of a grazing ray.
             sign = np.float32(-1.0) if (x * dx + z * dz) + y * dy < 0.0 else np.float32(1.0)
-            moved[0, r] = _moved(p[0, r], sign * np.float32(x), scale)
-            moved[1, r] = _moved(p[1, r], sign * np.float32(y), scale)
-            moved[2, r] = _moved(p[2, r], sign * np.float32(z), scale)
+            mx = _moved(p[0, r], sign * np.float32(x), scale)
+            my = _moved(p[1, r], sign * np.float32(y), scale)
+            mz = _moved(p[2, r], sign * np.float32(z), scale)
+            # All exponent bits set: the move overflowed to inf (or NaN).
+            overflow |= ((mx & _EXPONENT) == _EXPONENT) | ((my & _EXPONENT) == _EXPONENT) | ((mz & _EXPONENT) == _EXPONENT)
+            moved[0, r], moved[1, r], moved[2, r] = mx, my, mz
         bad[0] |= bad_point
         bad[1] |= bad_normal
         bad[2] |= bad_direction
         bad[3] |= zero_normal
+        bad[4] |= overflow
         for r in range(rays):
-            for a in range(3):
-                out_bits[start + r, a] = moved[a, r]
-    return 1 if bad[0] else 2 if bad[1] else 3 if bad[2] else 4 if bad[3] else 0
+            i = start + r
+            out_bits[i, 0], out_bits[i, 1], out_bits[i, 2] = moved[0, r], moved[1, r], moved[2, r]
+    return 1 if bad[0] else 2 if bad[1] else 3 if bad[2] else 4 if bad[3] else 5 if bad[4] else 0
+
+
+#: The exponent bits of a float32.
+_EXPONENT = np.int32(0x7F800000)
+
+
+@njit(nogil=True, cache=True)
+def _block_rows(rows, start, count, block):  # pragma: no cover - compiled
+    """Rows ``start .. start + count`` of the (N, 3) ``rows`` (or its single row, repeated) into ``block``'s columns, one row of ``block`` per coordinate.
+
+    One loop body reads a row's three coordinates together, which LLVM
+    vectorises as interleaved loads; a single row is branched on once, outside it.
+    """
+    if rows.shape[0] == 1:
+        for a in range(3):
+            block[a, :count] = rows[0, a]
+        return
+    for r in range(count):
+        i = start + r
+        block[0, r], block[1, r], block[2, r] = rows[i, 0], rows[i, 1], rows[i, 2]
 
 
 @njit(nogil=True, cache=True, error_model="numpy")

@@ -20,9 +20,11 @@ nothing does. Shading (``max(dot(n, l), 0)``) is the caller's business.
 
 Both queries build their rays chunk by chunk on the scene's worker threads
 (:meth:`TraceScene.occluded_chunked`): each chunk is offset and then traced,
-so the offset, plain numpy that releases the GIL, runs in parallel with
+so the offset, a compiled loop that releases the GIL, runs in parallel with
 Embree. The visibilities equal those of offsetting every point first and
-tracing all rays in one call, bit for bit.
+tracing all rays in one call, bit for bit. The directional query's chunks
+skip the second validation pass: the offset checks every origin it writes,
+and the shared direction and unbounded ``tfar`` are valid by construction.
 """
 
 from __future__ import annotations
@@ -82,10 +84,13 @@ def directional_visibility(scene: TraceScene, points, normals, to_light) -> np.n
     l = (l / norm).astype(np.float32)
     n = broadcast_rows("normals", normals, len(p))
 
-    def rays(s: slice):
-        return offset_ray_origin(p[s], n[s], l, scale=scene.offset_scale), l, np.inf
+    shared = np.broadcast_to(l, (len(p), 3))
 
-    blocked = scene.occluded_chunked(len(p), rays)
+    def rays(s: slice):  # offset_ray_origin checks what it writes; l and tfar are valid by construction
+        origins = offset_ray_origin(p[s], n[s], l, scale=scene.offset_scale)
+        return origins, shared[s], np.full(len(origins), np.inf, np.float32)
+
+    blocked = scene.occluded_chunked(len(p), rays, prepared=True)
     return (~blocked).astype(np.float32)
 
 

@@ -245,6 +245,14 @@ def test_offset_rejects_zero_normals_and_non_finite_points():
         offset_ray_origin(np.zeros((2, 2)), [0.0, 1.0, 0.0], [0.0, 1.0, 0.0])
 
 
+def test_an_origin_carried_past_float32s_range_is_rejected_not_returned_as_inf():
+    largest = np.finfo(np.float32).max
+    with pytest.raises(ValueError, match="past"):
+        offset_ray_origin([[largest, 1.0, 1.0]], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0])
+    inward = offset_ray_origin([[largest, 1.0, 1.0]], [-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0])
+    assert np.all(np.isfinite(inward)) and inward[0, 0] < largest
+
+
 def test_a_scale_multiplies_the_absolute_offset_of_every_small_coordinate_after_a_large_one():
     scale = 2.0**-10
     points = np.array([[1.0, 1e-6, -1e-6]], np.float32)  # the first coordinate takes the ULP path, the others the absolute one
