@@ -102,6 +102,15 @@ def truth_visibility(light):
     return resource(TRUTH, "visibility", light)
 
 
+#: Subject of the transmittance truth through translucent casters (one per point-like light).
+TRANSMITTANCE_TRUTH = "truth.transmittance"
+
+
+def truth_transmittance(light):
+    """``truth.transmittance:<name>.visibility``: the ray-traced fraction of ``light`` that passes the translucent casters."""
+    return resource(TRANSMITTANCE_TRUTH, "visibility", light)
+
+
 def image(subject):
     """``<subject>.image``: the shaded preview of a producer or a truth."""
     return resource(subject, "image")

@@ -18,6 +18,9 @@ kind                        what the producer writes
                             (what the sampling-error metric d needs)
 :class:`SoftShadow`         ``<producer>:<light>.visibility`` (H, W) in [0, 1]:
                             the visible fraction of an area light
+:class:`Transmittance`      ``<producer>:<light>.visibility`` (H, W) in [0, 1]:
+                            the fraction of a point-like light that reaches
+                            a pixel through translucent casters
 :class:`AmbientOcclusion`   ``<producer>.ao`` (H, W) in [0, 1] under a named
                             :class:`Definition`
 ==========================  ==================================================
@@ -33,7 +36,8 @@ from . import names
 HARD_SHADOWS = "hard_shadows"
 SOFT_SHADOWS = "soft_shadows"
 AMBIENT_OCCLUSION = "ambient_occlusion"
-EFFECTS = (HARD_SHADOWS, SOFT_SHADOWS, AMBIENT_OCCLUSION)
+TRANSLUCENT_SHADOWS = "translucent_shadows"
+EFFECTS = (HARD_SHADOWS, SOFT_SHADOWS, AMBIENT_OCCLUSION, TRANSLUCENT_SHADOWS)
 
 DEFAULT_AO_RADIUS = 1.0
 WEIGHTINGS = ("uniform", "cosine")
@@ -135,3 +139,13 @@ class SoftShadow(PerLight):
     light: str
 
     effect = SOFT_SHADOWS
+
+
+@dataclass(frozen=True)
+class Transmittance(PerLight):
+    """The fraction of a point-like light reaching every G-buffer pixel through translucent casters (opaque ones block it)."""
+
+    producer: str
+    light: str
+
+    effect = TRANSLUCENT_SHADOWS

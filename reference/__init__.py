@@ -18,6 +18,8 @@ ambient_occlusion
     Hemisphere-sampled ambient occlusion with per-point standard errors.
 area_light
     Soft shadows: an area light's visible fraction and shadowed irradiance.
+transmittance
+    Translucent-shadow truth: the product of (1 - opacity) over every surface crossed.
 replicates
     Randomised QMC with independent replicates: the error bars both share.
 """
@@ -27,6 +29,7 @@ from .area_light import AreaLightEstimate, AreaLightGeometry, adaptive_area_ligh
 from .embree_scene import TraceScene, embree_rays
 from .primary import primary_hits
 from .ray_offset import offset_ray_origin
+from .transmittance import transmittance
 from .visibility import directional_visibility, point_visibility
 
 __all__ = [
@@ -46,4 +49,5 @@ __all__ = [
     "offset_ray_origin",
     "point_visibility",
     "primary_hits",
+    "transmittance",
 ]

@@ -13,19 +13,9 @@
 #define MOMENTS 0
 #endif
 
-#if defined VERTEX_SHADER
-uniform mat4 light_view;
-uniform mat4 light_projection;
-in vec3 in_position;
-out float v_light_depth;
+#include "light_view.glsl"
 
-void main() {
-    vec4 view_position = light_view * vec4(in_position, 1.0);
-    v_light_depth = -view_position.z;
-    gl_Position = light_projection * view_position;
-}
-
-#elif defined FRAGMENT_SHADER
+#if defined FRAGMENT_SHADER
 #include "moments.glsl"
 in float v_light_depth;
 #if MOMENTS

@@ -62,6 +62,9 @@
 #define SPLIT_CAMERA 0
 #endif
 // Stored value of texels no geometry covers: farther than anything (set from hybrid.shadow_maps).
+#ifndef LAYERS
+#define LAYERS 0  // a deep shadow map's translucent layers (deep_shadow_map.py); 0: none
+#endif
 #ifndef EMPTY_DEPTH
 #define EMPTY_DEPTH 3.0e38
 #endif
@@ -92,6 +95,10 @@ uniform mat4 camera_view;            // SPLIT_CAMERA: the view whose depth picks
 uniform vec2 evsm_exponents;
 uniform float min_variance;
 uniform float moment_bias;
+#if LAYERS
+uniform sampler2D layer_atlas;       // RG32F per translucent layer: its linear light depth, its transmittance
+uniform vec2 layer_tile[LAYERS];     // texel offset of each layer's tile
+#endif
 out vec4 result;
 
 #ifdef MOMENTS
@@ -124,12 +131,20 @@ vec2 texel_of(mat4 m, vec3 p) {
     return (clip.xy / clip.w * 0.5 + 0.5) * map_size;
 }
 
-// 1 where the receiver at `depth` is in front of the occluder in the split's texel.
+// 1 where the receiver at `depth` is in front of the occluder in the split's texel
+// (with LAYERS, times the transmittance of every translucent layer in front of it).
 float compare(vec2 tile, vec2 texel, float depth) {
     ivec2 index = clamp(ivec2(floor(texel)), ivec2(0), ivec2(map_size) - 1);
     bool inside = all(greaterThanEqual(texel, vec2(0.0))) && all(lessThan(texel, vec2(map_size)));
     float occluder = inside ? texelFetch(shadow_atlas, ivec2(tile) + index, 0).r : EMPTY_DEPTH;
-    return depth <= occluder ? 1.0 : 0.0;
+    float lit = depth <= occluder ? 1.0 : 0.0;
+#if LAYERS
+    for (int k = 0; k < LAYERS; ++k) {
+        vec2 layer = inside ? texelFetch(layer_atlas, ivec2(layer_tile[k]) + index, 0).rg : vec2(EMPTY_DEPTH, 1.0);
+        lit *= depth > layer.r ? layer.g : 1.0;
+    }
+#endif
+    return lit;
 }
 
 #if FILTER == FILTER_USER

@@ -196,6 +196,8 @@ def test_unknown_key_error_names_its_key_path(tmp_path, crate_obj):
         (lambda d: d["mesh"][0].update(translate=[0, float("nan"), 0]), r"mesh\[0\]\.translate"),
         (lambda d: d["mesh"][0].update(file="a.obj"), r"mesh\[0\]: give exactly one of 'file' or 'shape'"),
         (lambda d: d["mesh"][0].update(shape="teapot"), r"mesh\[0\]\.shape"),
+        (lambda d: d["mesh"][0].update(opacity=1.5), r"mesh\[0\]\.opacity"),
+        (lambda d: d["mesh"][0].update(opacity=float("nan")), r"mesh\[0\]\.opacity"),
         (lambda d: d["light"][0].update(type="laser"), r"light\[0\]\.type"),
         (lambda d: d["light"][0].update(intensity=float("inf")), r"light\[0\]\.intensity"),
         (lambda d: d["light"][0].update(name="a/b"), r"light\[0\]\.name"),
@@ -212,6 +214,16 @@ def test_invalid_value_error_names_the_source_and_the_key_path(change, key):
     assert "\n" not in message
     assert re.search(key, message), message
     assert "Value error," not in message
+
+
+def test_a_translucent_mesh_keeps_its_opacity_per_triangle_and_calls_for_translucent_shadows():
+    data = valid_dict()
+    data["mesh"][0]["opacity"] = 0.25
+    scene = scene_from_dict(data, source="s.toml")
+    assert scene.translucent and "translucent_shadows" in scene.effects
+    opacity = scene.triangle_opacity()
+    assert opacity.shape == (len(scene.triangles()[1]),) and 0.25 in opacity
+    assert not scene_from_dict(valid_dict(), source="s.toml").translucent
 
 
 def test_spot_light_without_target_is_an_error_naming_light_target():

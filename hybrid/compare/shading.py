@@ -95,10 +95,14 @@ def request_preview(producer, graph):
 
 
 def request_truth_preview(graph):
-    """Once: the truth's preview, every light with its ray-traced visibility."""
+    """Once: the truth's preview, every light with its ray-traced visibility (a point-like light's transmittance where casters are translucent)."""
+
+    def truth(light):
+        translucent = graph.scene.translucent and light.kind != "area"
+        return graph.truth_transmittance(light) if translucent else graph.truth_visibility(light)
 
     def make():
-        shade = ShadePass(names.TRUTH, graph.scene, [graph.truth_visibility(light) for light in graph.scene.lights])
+        shade = ShadePass(names.TRUTH, graph.scene, [truth(light) for light in graph.scene.lights])
         graph.request(*shade.outputs)
         return [shade]
 

@@ -19,12 +19,13 @@ from ..compare import comparison_for, request_truths
 from ..compare.error_classes import DEFAULT_EDGE_WIDTH
 from ..errors import HybridError
 from ..raster.gbuffer import GBufferPass
-from ..results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS
+from ..results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from ..techniques import TECHNIQUES, registered
 from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
 from ..truth.hard_shadow import HardShadowTruthPass
 from ..truth.primary import PrimaryVisibilityPass
 from ..truth.soft_shadow import SoftShadowTruthPass
+from ..truth.transmittance import TransmittanceTruthPass
 from ..truth.receivers import ReceiversPass
 from .frame import Frame
 from .graph import PlanError, execute, plan
@@ -91,7 +92,7 @@ class GraphBuilder:
 
     Comparisons (:mod:`hybrid.compare`) receive the builder: they :meth:`add`
     passes, :meth:`request` layers, add shared passes :meth:`once`, and ask
-    for truths with :meth:`truth_visibility` and :meth:`ao_truth`.
+    for truths with :meth:`truth_visibility`, :meth:`truth_transmittance` and :meth:`ao_truth`.
     """
 
     def __init__(self, scene, settings, results):
@@ -149,6 +150,13 @@ class GraphBuilder:
                 self.add(HardShadowTruthPass(light), effect=HARD_SHADOWS)
             self._truths[light.name] = names.truth_visibility(light.name)
         return self._truths[light.name]
+
+    def truth_transmittance(self, light):
+        """The resource of a point-like ``light``'s ray-traced transmittance through the translucent casters, its pass added on first use."""
+        truth = TransmittanceTruthPass(light)
+        if truth.name not in self.passes:
+            self.add(truth, effect=TRANSLUCENT_SHADOWS)
+        return truth.outputs[0]
 
     def ao_truth(self, definition):
         """The resources (ao, stderr, spread, samples, selection) of the AO truth of ``definition``.

@@ -49,27 +49,42 @@ class Frame:
 
         return TraceScene(*self.scene.triangles())
 
-    @cached_property
-    def triangle_buffer(self):
-        """The scene's triangles, unindexed, as interleaved float32 (position, face normal) per vertex."""
-        vertices, faces = self.scene.triangles()
-        corners = vertices[faces]  # (F, 3, 3)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            face_normals = normalize(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]))
-        face_normals = np.nan_to_num(face_normals)  # degenerate triangles rasterise to nothing anyway
-        normals = np.repeat(face_normals[:, None, :], 3, axis=1)
-        interleaved = np.concatenate([corners, normals], axis=-1).astype(np.float32)
-        return self.gl.buffer(interleaved.tobytes())
+    def triangle_buffer(self, casters="all"):
+        """The scene's triangles, unindexed, as interleaved float32 (position, face normal, opacity) per vertex.
 
-    def triangle_vao(self, program):
-        """A vertex array drawing the scene's triangles with ``program`` (inputs in_position, in_normal), made once per program."""
+        ``casters`` picks the triangles: ``"all"`` (in the order of
+        ``Scene.triangles``, so a primitive's index is its face's), or only
+        the ``"opaque"`` (opacity 1) or ``"translucent"`` ones. Made once each.
+        """
 
         def create():
-            names = [name for name in ("in_position", "in_normal") if name in program]
-            layout = " ".join("3f" if n in names else "12x" for n in ("in_position", "in_normal"))
-            return self.gl.vertex_array(program, [(self.triangle_buffer, layout, *names)])
+            vertices, faces = self.scene.triangles()
+            opacity = self.scene.triangle_opacity()
+            keep = {"all": slice(None), "opaque": opacity >= 1.0, "translucent": opacity < 1.0}[casters]
+            corners = vertices[faces[keep]]  # (F, 3, 3)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                face_normals = normalize(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]))
+            face_normals = np.nan_to_num(face_normals)  # degenerate triangles rasterise to nothing anyway
+            normals = np.repeat(face_normals[:, None, :], 3, axis=1)
+            alpha = np.repeat(opacity[keep][:, None, None], 3, axis=1)
+            interleaved = np.concatenate([corners, normals, alpha], axis=-1).astype(np.float32)
+            return self.gl.buffer(interleaved.tobytes()) if len(interleaved) else None
 
-        return self._shared(("triangles", id(program)), create)
+        return self._shared(("triangle_buffer", casters), create)
+
+    def triangle_vao(self, program, casters="all"):
+        """A vertex array drawing the scene's ``casters`` (:meth:`triangle_buffer`) with ``program`` (inputs in_position, in_normal, in_opacity), made once per program; None where there are no such triangles."""
+
+        def create():
+            buffer = self.triangle_buffer(casters)
+            if buffer is None:
+                return None
+            attributes = {"in_position": ("3f", "12x"), "in_normal": ("3f", "12x"), "in_opacity": ("1f", "4x")}  # (read, skipped)
+            names = [name for name in attributes if name in program]
+            layout = " ".join(attributes[n][0 if n in names else 1] for n in attributes)
+            return self.gl.vertex_array(program, [(buffer, layout, *names)])
+
+        return self._shared(("triangles", casters, id(program)), create)
 
     def fullscreen_vao(self, program):
         """A buffer-less vertex array for a full-screen triangle (shaders/fullscreen.glsl), made once per program."""

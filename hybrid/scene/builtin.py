@@ -97,6 +97,28 @@ def _stacked_casters():
     }
 
 
+def _translucent_panes():
+    """Three tinted panes stacked over the ground, a glass ball and an opaque post under the sun.
+
+    The panes overlap by half, so a light ray crosses up to six translucent
+    surfaces (each pane is a closed slab: a top and a bottom) before it
+    reaches the ground; the camera sees the panes' tops, which lie *between*
+    layers. A deep shadow map with fewer layers than surfaces above a
+    receiver merges the rest into its last layer and darkens the receiver
+    with surfaces below it: the error falls with the layer count.
+    """
+    panes = [("pane-low", 1.0, -0.8, 0.3), ("pane-mid", 1.8, 0.0, 0.5), ("pane-high", 2.6, 0.8, 0.4)]
+    meshes = [ground(16.0)]
+    meshes += [{**box(name, [2.5, 0.05, 2.5], [x, y, 0.0]), "opacity": alpha} for name, y, x, alpha in panes]
+    meshes += [{**sphere("glass-ball", 0.6, [2.8, 0.6, 1.8]), "opacity": 0.35}, box("post", [0.5, 1.6, 0.5], [-2.8, 0.8, 1.2])]
+    return {
+        "name": "translucent-panes",
+        "camera": {"eye": [0.5, 7.0, 8.0], "target": [0.0, 1.0, 0.0], "fov": 45, "resolution": [480, 360], "near": 0.1, "far": 60},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [0.3, -1.0, 0.2]}],
+    }
+
+
 def _long_field():
     """Poles from 2 to 450 units ahead, each bigger with distance, under a low sun from the side."""
     meshes = [box("ground", [1200.0, 0.2, 1200.0], [0, -0.1, -500.0])]
@@ -230,6 +252,7 @@ BUILTIN_SCENES = {
     "spot-room": ("a spot light in a room with a table, a ball and a column", _spot_room),
     "point-room": ("spot-room lit by a point light where its spot hangs: shadows on every wall", _point_room),
     "stacked-casters": ("light bleeding: a high plate beside a low slab, the seam between them under the sun", _stacked_casters),
+    "translucent-panes": ("translucent casters: three tinted panes stacked over the ground, a glass ball; deep shadow maps' layers", _translucent_panes),
     "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
     "long-field-walk": ("long-field along a 16-frame camera path: the shadow maps' flicker (stable cascades: pssm.stabilize)", _long_field_walk),
     "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),

@@ -19,11 +19,17 @@ from .transforms import look_at, normalize, perspective
 
 @dataclass(frozen=True)
 class Mesh:
-    """A named triangle mesh in world space."""
+    """A named triangle mesh in world space.
+
+    ``opacity`` is the fraction of light each of its surfaces stops where a
+    shadow ray crosses it: 1 opaque, 0 casting nothing. A ray through a
+    closed translucent mesh crosses two surfaces and keeps (1 - opacity)^2.
+    """
 
     name: str
     vertices: np.ndarray  # (V, 3) float64
     faces: np.ndarray  # (F, 3) int64
+    opacity: float = 1.0
 
     @property
     def triangle_count(self):
@@ -253,6 +259,15 @@ class Scene:
         vertices = np.concatenate([m.vertices for m in self.meshes])
         faces = np.concatenate([m.faces + o for m, o in zip(self.meshes, offsets)])
         return vertices, faces
+
+    def triangle_opacity(self):
+        """(F,) float64: the opacity of each triangle of :meth:`triangles`, its mesh's."""
+        return np.concatenate([np.full(len(m.faces), float(m.opacity)) for m in self.meshes])
+
+    @property
+    def translucent(self):
+        """True if some mesh lets part of the light through (opacity < 1)."""
+        return any(m.opacity < 1.0 for m in self.meshes)
 
     def bounds(self):
         """Axis-aligned bounding box of all geometry: (min (3,), max (3,))."""

@@ -4,7 +4,7 @@ Example::
 
     name = "two-boxes"
     techniques = ["shadow_map"]          # optional: default every technique of the scene's effects
-    effects = ["hard_shadows", "ambient_occlusion"]   # optional: default hard shadows, plus AO if `ambient` is set
+    effects = ["hard_shadows", "ambient_occlusion"]   # optional: default hard shadows, plus AO if `ambient` is set, translucent shadows if a mesh has opacity < 1
     ambient = 0.15                       # the ambient term of the previews' shading; setting it calls for AO
 
     [truth]                              # optional: how the AO truth samples (see hybrid.truth.ambient_occlusion)
@@ -25,6 +25,7 @@ Example::
     shape = "sphere"                     # or a primitive: box (size), sphere (radius, subdivisions)
     radius = 1.0
     translate = [0, 2, 0]
+    opacity = 0.5                        # optional: each surface stops half the light (default 1, opaque)
 
     [[light]]
     name = "sun"
@@ -55,7 +56,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from ..errors import HybridError
-from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS
+from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from .model import AreaLight, Camera, CameraPath, DirectionalLight, Mesh, PenumbraProbe, PointLight, Scene, SpotLight
 
 Vec3 = tuple[float, float, float]
@@ -120,6 +121,7 @@ class MeshSpec(_Strict):
     subdivisions: int = Field(3, ge=0, le=6)
     translate: Vec3 = (0.0, 0.0, 0.0)
     scale: float = Field(1.0, gt=0.0)
+    opacity: float = Field(1.0, ge=0.0, le=1.0)  # per surface a shadow ray crosses; below 1 calls for translucent shadows
 
     _check_finite = field_validator("size", "translate")(_finite)
     _check_size = field_validator("size")(_positive)
@@ -244,7 +246,8 @@ def _effects(spec):
         return tuple(spec.effects)
     kinds = {light.type for light in spec.light}
     effects = ((HARD_SHADOWS,) if kinds - {"area"} else ()) + ((SOFT_SHADOWS,) if "area" in kinds else ())
-    return effects + ((AMBIENT_OCCLUSION,) if spec.ambient else ())
+    translucent = kinds - {"area"} and any(mesh.opacity < 1.0 for mesh in spec.mesh)
+    return effects + ((AMBIENT_OCCLUSION,) if spec.ambient else ()) + ((TRANSLUCENT_SHADOWS,) if translucent else ())
 
 
 def _message(error):
@@ -289,7 +292,7 @@ def _build_mesh(spec, index, source, base_dir):
     vertices = np.asarray(tm.vertices, dtype=np.float64) * spec.scale + np.array(spec.translate)
     faces = np.asarray(tm.faces, dtype=np.int64)
     name = spec.name or (Path(spec.file).stem if spec.file else f"{spec.shape}{index}")
-    return Mesh(name=name, vertices=vertices, faces=faces)
+    return Mesh(name=name, vertices=vertices, faces=faces, opacity=spec.opacity)
 
 
 def _load_mesh_file(file, key, source, base_dir):

@@ -127,6 +127,8 @@ class ShadowMapFamily(HardShadowTechnique):
 
     map_count = 1  # maps per light in the atlas (PSSM: its splits)
     cube = False  # True: the lookup picks a map by the direction from the light (a cube map's faces), not by view depth
+    casters = "all"  # the triangles the depth map holds (Frame.triangle_buffer): a deep shadow map's are the opaque ones
+    layer_count = 0  # translucent layers the lookup multiplies in (a deep shadow map's); their resource is <t>:<light>.layers
 
     def atlas_shape(self):
         """(width, height) in texels of the atlas that holds this technique's maps of one light."""
@@ -243,8 +245,8 @@ class ShadowMapRenderPass(Pass):
         fbo.clear(*(empty_moments(options) if moments else (EMPTY_DEPTH, 0.0, 0.0, 0.0)), depth=1.0)
         ctx.enable(ctx.DEPTH_TEST)
         ctx.disable(ctx.CULL_FACE)
-        vao = frame.triangle_vao(program)
-        for frustum, tile, depth_range in zip(frusta, tiles, ranges):
+        vao = frame.triangle_vao(program, self.technique.casters)
+        for frustum, tile, depth_range in zip(frusta, tiles, ranges if vao is not None else ()):
             fbo.viewport = (*tile, size, size)
             program["light_view"].write(gl_matrix(frustum.view))
             program["light_projection"].write(gl_matrix(frustum.projection))
@@ -317,7 +319,8 @@ class ShadowLookupPass(Pass):
         self.name = resource(name, "lookup" if split_camera is None else "path_lookup", light.name)
         self.result = names.result_key(name, light.name)
         self.description = f"filter the depth comparisons of every G-buffer point ({technique.options.filter})"
-        self.inputs = (names.TEXTURES, resource(name, "map", light.name))
+        layers = (resource(name, "layers", light.name),) if technique.layer_count else ()
+        self.inputs = (names.TEXTURES, resource(name, "map", light.name), *layers)
         self.outputs = tuple(resource(name, what, light.name) for what in ("visibility", "texel", "split"))
 
     def options(self):
@@ -335,6 +338,7 @@ class ShadowLookupPass(Pass):
             "SPLIT_CAMERA": int(self.split_camera is not None),
             "MAX_SPLITS": MAX_SPLITS,
             "EMPTY_DEPTH": EMPTY_DEPTH,
+            "LAYERS": self.technique.layer_count,
         }
         program = self.technique.lookup_program(ctx, defines)
         self._set_uniforms(program, maps, frame.seed)
@@ -342,8 +346,12 @@ class ShadowLookupPass(Pass):
             program["camera_view"].write(gl_matrix(self.split_camera.view_matrix()))
         fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _lookup_framebuffer(ctx, camera))
         fbo.use()
-        for unit, texture in enumerate((textures.position, textures.normal, maps.color, maps.depth)):
+        layers = [inputs[self.inputs[2]]] if self.technique.layer_count else []
+        for unit, texture in enumerate((textures.position, textures.normal, maps.color, maps.depth, *(layer.texture for layer in layers))):
             texture.use(unit)
+        for layer in layers:
+            program["layer_atlas"].value = 4
+            program["layer_tile"].write(np.array(layer.tiles, dtype=np.float32).tobytes())
         ctx.disable(ctx.DEPTH_TEST)
         frame.fullscreen_vao(program).render(vertices=3)
         result = deferred_read(fbo.color_attachments[0], 4)  # read back after timing: analysis, not the technique
