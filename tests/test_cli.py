@@ -104,6 +104,15 @@ def test_default_report_layers_are_float32_at_the_scene_resolution(default_layer
 
 
 @pytest.mark.gl
+def test_default_report_exr_header_holds_every_results_effective_options_and_no_null(default_report, default_metrics):
+    _, metadata = read_exr(default_report[0] / "report.exr")
+    options = json.loads(metadata["options"])
+    assert options == {key: result["options"] for key, result in default_metrics["results"].items()}
+    assert "null" not in metadata["options"] and options["shadow_map:sun"]["constant_bias"] == 0.5
+    assert json.loads(metadata["error_classes"])["0"] == "not a receiver"
+
+
+@pytest.mark.gl
 def test_default_report_exr_has_no_nan(default_layers):
     with_nan = [name for name, layer in default_layers.items() if np.isnan(layer).any()]
     assert not with_nan

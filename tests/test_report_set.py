@@ -28,7 +28,7 @@ def _consistent(out):
     assert all((out / name).is_file() for name in files), files
     seed = json.loads((out / "metrics.json").read_text())["seed"]
     _, metadata = read_exr(out / "report.exr")
-    assert json.loads(metadata["options"])["seed"] == seed
+    assert json.loads(metadata["run"])["seed"] == seed
     return seed
 
 

@@ -8,7 +8,7 @@ file               content
 ``scene.glb``      the scene's triangles (one mesh, faces in hybrid's order; glTF is y up, right-handed, metres as scene units)
 ``scene.ply``      the same triangles with float64 vertices (the scene's own precision: the round trip is exact)
 ``camera.json``    camera and lights: view and projection matrices, viewport, and the conventions below
-``gbuffer.exr``    hybrid's G-buffer: ``position.X/Y/Z``, ``normal.X/Y/Z``, ``depth.Y``, ``coverage.Y``
+``gbuffer.exr``    hybrid's G-buffer: ``position.X/Y/Z``, ``normal.X/Y/Z``, depth as ``Z``, ``coverage.Y``
 ``scene.toml``     a scene file that rebuilds this scene from ``scene.ply`` (the round trip)
 =================  ==============================================================
 
@@ -97,7 +97,7 @@ def export_scene(scene, out, gbuffer):
         "depth": gbuffer[names.DEPTH],
         "coverage": gbuffer[names.COVERAGE].astype(np.float32),
     }
-    write_exr(out / "gbuffer.exr", layers, {"scene": scene.name, "conventions": json.dumps(CONVENTIONS)})
+    write_exr(out / "gbuffer.exr", layers, {"scene": scene.name, "conventions": json.dumps(CONVENTIONS)}, depth="depth")
     atomic_write_text(out / "scene.toml", scene_toml(scene))
     return [out / name for name in ("scene.ply", "scene.glb", "camera.json", "gbuffer.exr", "scene.toml")]
 

@@ -207,11 +207,20 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
         "resolution": [scene.camera.width, scene.camera.height],
         "seed": settings.seed,
         "origin": [float(v) for v in scene.origin],  # positions (gbuffer.position) are relative to it: world = position + origin
+        "camera": camera_matrices(scene),
         "versions": _versions(frame),
         "results": _results(the_plan, run, techniques),
     }
     layers = {name: np.asarray(run.resources[name]).astype(np.float32) for name in graph.requested}
     return Analysis(document=document, layers=layers)
+
+
+def camera_matrices(scene):
+    """The camera's 4x4 matrices in the scene file's (world) coordinates, acting on column vectors: ``world_to_camera`` (the view) and ``world_to_ndc`` (projection @ view)."""
+    to_local = np.eye(4)
+    to_local[:3, 3] = -np.asarray(scene.origin, dtype=np.float64)  # world = local + origin
+    view = scene.camera.view_matrix() @ to_local
+    return {"world_to_camera": view.tolist(), "world_to_ndc": (scene.camera.projection_matrix() @ view).tolist()}
 
 
 def _results(the_plan, run, techniques):

@@ -1,22 +1,32 @@
-"""Multi-layer float32 EXR reports.
+"""Multi-layer EXR reports, in the conventions tev, Nuke, Blender and OpenImageIO read.
 
-A report is one single-part scanline EXR holding named *layers* of equal
-size, each stored as one or more FLOAT channels named ``<layer>.<component>``:
+A report is one single-part scanline EXR of named *layers* of equal size.
+Each layer's channels are named ``<layer>.<pass>.<channel>`` as viewers
+split them: the layer is the result's subject and light, the pass what it
+holds, the channel its component, and nothing else has a dot or a colon
+(:func:`exr_layer`):
 
-============================  ==========================
-array shape                   channels
-============================  ==========================
-(H, W)                        ``<layer>.Y``
-(H, W, 3)                     ``<layer>.X``, ``.Y``, ``.Z``
-(H, W, 3), name ends "image"  ``<layer>.R``, ``.G``, ``.B``
-(H, W, 4)                     ``<layer>.R``, ``.G``, ``.B``, ``.A``
-============================  ==========================
+==========================================  ======================================
+hybrid's name                               EXR channels
+==========================================  ======================================
+``shadow_map:sun.visibility`` (H, W)        ``shadow_map-sun.visibility.Y``
+``gbuffer.position`` (H, W, 3)              ``gbuffer.position.X``, ``.Y``, ``.Z``
+``truth.ao.cosine.stderr`` (H, W)           ``truth_ao_cosine.stderr.Y``
+``shadow_map.image`` (H, W, 3)              ``shadow_map.image.R``, ``.G``, ``.B``
+an (H, W, 4) layer                          ``.R``, ``.G``, ``.B``, ``.A``
+the ``depth`` layer                         ``Z`` (top level: every viewer's depth)
+the ``rgb`` layer, again                    ``R``, ``G``, ``B`` (top level: what a simple viewer shows)
+==========================================  ======================================
 
-Layer names may themselves contain dots and colons
-(``shadow_map:sun.visibility``): a channel name is split at its *last* dot.
+The header attribute ``hybrid/layers`` maps each EXR layer back to hybrid's
+name (JSON), so :func:`read_exr` returns the names the analysis used. Images
+(layers named ``...image``) are stored as HALF, as is every layer that HALF
+holds exactly (integer codes, masks, 0/1 visibilities); the rest stay FLOAT.
+The standard attributes ``worldToCamera`` and ``worldToNDC`` hold the
+camera's matrices in Imath's row-vector convention (a point ``p``, as a row,
+maps to ``p M``: the transpose of hybrid's column-vector matrices). Other
+metadata are strings stored as header attributes named ``hybrid/<key>``.
 Row 0 of every array is the top row of the image (EXR's data-window order).
-Metadata are strings stored as header attributes named ``hybrid/<key>``, so
-they never clash with the standard EXR attributes.
 
 NaN is refused (no NaN may reach a report); +inf is kept, since it marks
 masked pixels (e.g. the sampling-error metric d where the light grazes).
@@ -25,14 +35,20 @@ masked pixels (e.g. the sampling-error metric d where the light grazes).
 from __future__ import annotations
 
 import io
+import json
 import os
 
 import numpy as np
 import OpenEXR
 
+from hybrid import names
 from hybrid.report.atomic import atomic_write_bytes
 
 METADATA_PREFIX = "hybrid/"
+LAYERS_ATTRIBUTE = METADATA_PREFIX + "layers"
+DEFAULT_RGB_ATTRIBUTE = METADATA_PREFIX + "default_rgb"
+DEPTH_CHANNEL = "Z"
+MATRICES = ("worldToCamera", "worldToNDC")
 
 _SCALAR = ("Y",)
 _VECTOR = ("X", "Y", "Z")
@@ -41,23 +57,51 @@ _COLOUR_ALPHA = ("R", "G", "B", "A")
 _LAYOUTS = (_SCALAR, _VECTOR, _COLOUR, _COLOUR_ALPHA)
 
 
+def exr_layer(name: str) -> str:
+    """The EXR layer of one of hybrid's resource names: ``subject[-light].what``, the subject's dots as ``_``.
+
+    ``shadow_map:sun.visibility`` -> ``shadow_map-sun.visibility``;
+    ``truth.ao.cosine.stderr`` -> ``truth_ao_cosine.stderr``.
+    """
+    parsed = names.parse(name)
+    layer = parsed.subject.replace(".", "_").replace(":", "-") + (f"-{parsed.light}" if parsed.light is not None else "")
+    return layer if parsed.what is None else f"{layer}.{parsed.what}"
+
+
 def write_exr(
     path: str | os.PathLike,
     layers: dict[str, np.ndarray],
     metadata: dict[str, str],
+    *,
+    rgb: str | None = None,
+    depth: str | None = None,
+    matrices: dict[str, np.ndarray] | None = None,
 ) -> None:
     """Write ``layers`` and string ``metadata`` to ``path`` atomically.
 
+    ``rgb`` names an (H, W, 3) layer written again as the top-level R, G, B
+    channels; ``depth`` an (H, W) layer written as the top-level ``Z``
+    channel instead of its own; ``matrices`` holds 4x4 ``worldToCamera``
+    and ``worldToNDC`` (column-vector convention; stored transposed).
+
     Raises ValueError for an empty layer dict, layers of different sizes,
-    unsupported shapes or NaN values (naming the layer), and TypeError for a
-    metadata value that is not a string.
+    unsupported shapes, NaN values or two names that meet in one EXR layer
+    (naming the layer), and TypeError for a metadata value that is not a string.
     """
-    channels = _channels(layers)
+    channels, origin = _channels(layers, depth)
+    if rgb is not None:
+        image = _checked_layer(rgb, layers[rgb])
+        if image.shape[2:] != (3,):
+            raise ValueError(f"EXR default RGB {rgb!r}: expected an (H, W, 3) layer, got {image.shape}")
+        channels.update({c: np.ascontiguousarray(image[..., i], dtype=np.float16) for i, c in enumerate(_COLOUR)})
     header = {
         "compression": OpenEXR.ZIP_COMPRESSION,
         "type": OpenEXR.scanlineimage,
         "lineOrder": OpenEXR.INCREASING_Y,
         **_metadata_attributes(metadata),
+        LAYERS_ATTRIBUTE: json.dumps(origin, sort_keys=True),
+        **({DEFAULT_RGB_ATTRIBUTE: rgb} if rgb is not None else {}),
+        **{key: np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype=np.float32) for key, m in (matrices or {}).items()},
     }
     buffer = io.BytesIO()
     OpenEXR.File(header, channels).write(buffer)
@@ -67,43 +111,61 @@ def write_exr(
 def read_exr(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, str]]:
     """Read a report written by :func:`write_exr`: ``(layers, metadata)``.
 
-    Layers come back as float32 arrays of the shapes they were written with;
-    metadata holds only the ``hybrid/`` attributes, without the prefix.
+    Layers come back under hybrid's names, as float32 arrays of the shapes
+    they were written with (the default RGB copy is not a layer of its own);
+    metadata holds the other ``hybrid/`` attributes, without the prefix.
     """
     with open(path, "rb") as handle:
         exr = OpenEXR.File(handle, separate_channels=True)
-        components = _group_channels(exr.channels())
+        channels = exr.channels()
         header = exr.header()
-    layers = {name: _assemble(name, parts) for name, parts in components.items()}
-    metadata = {
-        key[len(METADATA_PREFIX) :]: value
-        for key, value in header.items()
-        if key.startswith(METADATA_PREFIX)
-    }
+    origin = json.loads(header.get(LAYERS_ATTRIBUTE, "{}"))
+    if DEFAULT_RGB_ATTRIBUTE in header:
+        channels = {name: c for name, c in channels.items() if name not in _COLOUR}
+    layers = {}
+    for layer, parts in _group_channels(channels).items():
+        layers[origin.get(layer, layer)] = _assemble(layer, parts)
+    skipped = (LAYERS_ATTRIBUTE, DEFAULT_RGB_ATTRIBUTE)
+    metadata = {key[len(METADATA_PREFIX) :]: value for key, value in header.items() if key.startswith(METADATA_PREFIX) and key not in skipped}
     return layers, metadata
 
 
-def _channels(layers: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Split every layer into named 2-D float32 channels."""
+def _channels(layers: dict[str, np.ndarray], depth: str | None) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """Every layer split into named 2-D channels, and each EXR layer's hybrid name."""
     if not layers:
         raise ValueError("EXR report: no layers to write")
     channels: dict[str, np.ndarray] = {}
+    origin: dict[str, str] = {}
     size = None
     for name, array in layers.items():
         pixels = _checked_layer(name, array)
-        layout = _layout(name, pixels.shape)
         if size is None:
             size = pixels.shape[:2]
         elif pixels.shape[:2] != size:
-            raise ValueError(
-                f"EXR layer {name!r}: size {pixels.shape[:2]} differs from {size} of the other layers"
-            )
+            raise ValueError(f"EXR layer {name!r}: size {pixels.shape[:2]} differs from {size} of the other layers")
+        layer = DEPTH_CHANNEL if name == depth else exr_layer(name)
+        if layer in origin:
+            raise ValueError(f"EXR layers {origin[layer]!r} and {name!r} would both be written as {layer!r}")
+        origin[layer] = name
+        stored = np.float16 if name.endswith("image") or _exact_in_half(pixels) else np.float32
+        if name == depth:
+            if pixels.ndim != 2:
+                raise ValueError(f"EXR depth {name!r}: expected an (H, W) layer, got {pixels.shape}")
+            channels[DEPTH_CHANNEL] = np.ascontiguousarray(pixels)
+            continue
+        layout = _layout(name, pixels.shape)
         for index, component in enumerate(layout):
             # The binding reads the buffer as C-ordered: a strided view would
             # be written scrambled without any error.
             plane = pixels if pixels.ndim == 2 else pixels[..., index]
-            channels[f"{name}.{component}"] = np.ascontiguousarray(plane)
-    return channels
+            channels[f"{layer}.{component}"] = np.ascontiguousarray(plane, dtype=stored)
+    return channels, origin
+
+
+def _exact_in_half(pixels: np.ndarray) -> bool:
+    """True where HALF holds every value exactly (small integers, masks, 0/1 visibilities, inf)."""
+    with np.errstate(over="ignore"):
+        return bool(np.array_equal(pixels.astype(np.float16).astype(np.float32), pixels))
 
 
 def _checked_layer(name: str, array: np.ndarray) -> np.ndarray:
@@ -134,9 +196,12 @@ def _metadata_attributes(metadata: dict[str, str]) -> dict[str, str]:
 
 
 def _group_channels(channels: dict) -> dict[str, dict[str, np.ndarray]]:
-    """``{layer: {component: pixels}}``, splitting names at their last dot."""
+    """``{layer: {component: pixels}}``, splitting names at their last dot (a top-level ``Z`` is a layer of its own)."""
     grouped: dict[str, dict[str, np.ndarray]] = {}
     for channel_name, channel in channels.items():
+        if channel_name == DEPTH_CHANNEL:
+            grouped[DEPTH_CHANNEL] = {"Y": channel.pixels}
+            continue
         layer, dot, component = channel_name.rpartition(".")
         if not dot:
             raise ValueError(f"EXR channel {channel_name!r} has no '<layer>.<component>' name")
@@ -145,7 +210,7 @@ def _group_channels(channels: dict) -> dict[str, dict[str, np.ndarray]]:
 
 
 def _assemble(name: str, parts: dict[str, np.ndarray]) -> np.ndarray:
-    """Stack a layer's channels back into one array, in layout order."""
+    """Stack a layer's channels back into one float32 array, in layout order."""
     for layout in _LAYOUTS:
         if set(parts) == set(layout):
             planes = [np.asarray(parts[component], dtype=np.float32) for component in layout]

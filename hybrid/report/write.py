@@ -31,12 +31,16 @@ def write_report(analysis, out_dir, *, source, options):
         "scene": document["scene"],
         "source": source,
         "origin": json.dumps(document.get("origin", [0.0, 0.0, 0.0])),
-        "options": json.dumps(options, sort_keys=True),
+        "run": json.dumps(options, sort_keys=True),
+        "options": json.dumps({key: r["options"] for key, r in document["results"].items()}, sort_keys=True),
+        "error_classes": json.dumps({str(code): name for code, (name, _) in sorted(CLASS_LABELS.items())}),
         "versions": json.dumps(document["versions"], sort_keys=True),
         "time_ms": json.dumps({key: r["time_ms"] for key, r in document["results"].items()}, sort_keys=True),
     }
     written = [out / EXR_NAME, out / METRICS_NAME]
-    write_exr(written[0], layers, metadata)
+    camera = document.get("camera", {})
+    matrices = {"worldToCamera": camera["world_to_camera"], "worldToNDC": camera["world_to_ndc"]} if camera else None
+    write_exr(written[0], layers, metadata, rgb=default_rgb(layers), depth=names.DEPTH if names.DEPTH in layers else None, matrices=matrices)
     write_metrics_json(written[1], document)
     previews = _previews(out, layers)
     if plot_penumbrae(out / PENUMBRA_PNG, document["results"]):
@@ -44,6 +48,13 @@ def write_report(analysis, out_dir, *, source, options):
     written += previews
     written.append(write_html_report(out, document, previews))
     return written
+
+
+def default_rgb(layers):
+    """The layer a simple EXR viewer shows: the first producer's preview, else the truth's, else none."""
+    images = [name for name in layers if names.parse(name).what == "image"]
+    producers = [name for name in images if not names.is_truth(name)]
+    return (producers or images or [None])[0]
 
 
 def _previews(out, layers):
