@@ -113,6 +113,24 @@ def test_default_report_exr_header_holds_every_results_effective_options_and_no_
 
 
 @pytest.mark.gl
+def test_the_error_class_png_shows_exactly_the_misclassified_pixels_metrics_json_counts(default_report, default_metrics):
+    from matplotlib.colors import to_rgb
+    from PIL import Image
+
+    from hybrid.compare.error_classes import CLASS_LABELS, MISCLASSIFIED
+
+    png = Image.open(default_report[0] / "shadow_map-sun.error_class.png")
+    zoom = int(png.text["Zoom"])
+    pixels = np.asarray(png.convert("RGB"))[: 480 * zoom, : 640 * zoom]  # the map: the PNG's top-left corner
+    wrong = np.zeros(pixels.shape[:2], bool)
+    for code in MISCLASSIFIED:
+        wrong |= np.all(pixels == np.round(np.array(to_rgb(CLASS_LABELS[code][1])) * 255).astype(np.uint8), axis=-1)
+    metrics = default_metrics["results"]["shadow_map:sun"]["metrics"]
+    assert wrong.sum() // zoom**2 == metrics["misclassified_pixels"] > 0
+    assert metrics["misclassified_pixels"] == round(metrics["misclassified"] * metrics["receivers"])
+
+
+@pytest.mark.gl
 def test_default_report_exr_has_no_nan(default_layers):
     with_nan = [name for name, layer in default_layers.items() if np.isnan(layer).any()]
     assert not with_nan

@@ -53,6 +53,25 @@ def test_error_class_png(tmp_path):
     _assert_png(path)
 
 
+def test_a_maps_pixels_fill_the_pngs_corner_unresampled_at_a_whole_zoom(tmp_path):
+    from matplotlib.colors import to_rgb
+    from PIL import Image
+
+    from hybrid.report.previews import map_zoom
+
+    rng = np.random.default_rng(1)
+    classes = rng.integers(0, 3, size=(H, W))
+    labels = {0: ("a", "white"), 1: ("b", "tab:red"), 2: ("c", (0.2, 0.8, 0.2))}
+    path = tmp_path / "e.png"
+    save_error_class_png(path, classes, labels, receivers=classes > 0)
+    png = Image.open(path)
+    zoom = int(png.text["Zoom"])
+    assert zoom == map_zoom(W) > 1
+    corner = np.asarray(png.convert("RGB"))[: H * zoom, : W * zoom]
+    colours = np.round(np.array([to_rgb(labels[c][1]) for c in range(3)]) * 255).astype(np.uint8)
+    np.testing.assert_array_equal(corner, colours[classes].repeat(zoom, axis=0).repeat(zoom, axis=1))
+
+
 def test_error_class_png_refuses_unlabelled_class(tmp_path):
     classes = np.full((H, W), 7)
     with pytest.raises(ValueError, match="7"):

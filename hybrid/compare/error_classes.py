@@ -70,6 +70,8 @@ def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH):
 
 
 NO_RECEIVERS = "no receivers"
+#: The classes of a receiver the technique got wrong.
+MISCLASSIFIED = (FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE)
 
 
 def class_fractions(classes, raster, truth, receivers):
@@ -81,7 +83,7 @@ def class_fractions(classes, raster, truth, receivers):
     count = int(receivers.sum())
     if count == 0:
         keys = ("false_shadow", "false_light", "edge_aliasing", "bias_error", "light_bleeding", "misclassified", "mae", "rmse")
-        return {"receivers": 0, **{key: NO_RECEIVERS for key in keys}}
+        return {"receivers": 0, "misclassified_pixels": 0, **{key: NO_RECEIVERS for key in keys}}
 
     def share(*members):
         return float(np.isin(classes, members).sum()) / count
@@ -97,6 +99,7 @@ def class_fractions(classes, raster, truth, receivers):
         # (a depth map puts light there only with a bias so large that shadows detach).
         "light_bleeding": share(FALSE_LIGHT_BIAS),
         "misclassified": share(FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE),
+        "misclassified_pixels": int(np.isin(classes, MISCLASSIFIED).sum()),
         "mae": float(np.abs(error).mean()) if error.size else 0.0,
         "rmse": float(np.sqrt((error**2).mean())) if error.size else 0.0,
     }

@@ -1,15 +1,20 @@
 """PNG previews of report layers, for people rather than scripts.
 
-Three kinds: a colour image (pixel for pixel), an error-class map with a
-legend of class shares, and a heat map with a colour bar. Figures are built
-with :class:`matplotlib.figure.Figure` on an Agg canvas, never through
-pyplot, so no global backend or figure registry is touched. Every file is
-rendered to memory first and then written atomically.
+Three kinds: a colour image, an error-class map with a legend of class
+shares, and a heat map with a colour bar. Every one keeps each pixel: an
+image is written pixel for pixel, and a map fills its PNG's top-left corner
+at a whole zoom (1 from 320 pixels wide up), with its legend or colour bar
+drawn *beside* it, so nothing is resampled and a count of pixels in the PNG
+is the count in the map. Legends and colour bars are built with
+:class:`matplotlib.figure.Figure` on an Agg canvas, never through pyplot, so
+no global backend or figure registry is touched. Every file is rendered to
+memory first and then written atomically.
 """
 
 from __future__ import annotations
 
 import io
+import math
 import os
 
 import matplotlib
@@ -17,13 +22,17 @@ import matplotlib.colors as mcolors
 import matplotlib.image as mimage
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from hybrid.report.atomic import atomic_write_bytes
 
 DPI = 100
-MIN_FIGURE_WIDTH_PX = 400  # small test renders still get a readable legend
+MIN_MAP_WIDTH_PX = 320  # a smaller map (a test render) is zoomed by a whole factor, never resampled
+MIN_PANEL_HEIGHT_PX = 240  # room for a legend of seven classes beside a short map
+LEGEND_WIDTH_PX = 340
+COLORBAR_WIDTH_PX = 170
 MASKED_GREY = "0.6"
 
 
@@ -53,16 +62,27 @@ def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
     )
 
 
+def map_zoom(width: int) -> int:
+    """The integer zoom of a map ``width`` pixels wide in its PNG: 1 from ``MIN_MAP_WIDTH_PX`` up, so every pixel stays one."""
+    return max(1, math.ceil(MIN_MAP_WIDTH_PX / width))
+
+
 def save_error_class_png(
     path: str | os.PathLike,
     classes: np.ndarray,
     labels: dict[int, tuple[str, object]],
+    *,
+    receivers: np.ndarray | None = None,
 ) -> None:
-    """Save an (H, W) integer class map, one colour per class, with a legend.
+    """Save an (H, W) integer class map, one exact colour per class, with a legend beside it.
 
-    ``labels`` maps each class value to ``(name, colour)``, the colour in any
-    matplotlib notation. The legend gives every class's share of the image's
-    pixels. A class value without a label is a ValueError.
+    The map fills the PNG's top-left W x H pixels (times :func:`map_zoom`,
+    recorded in the PNG's ``Zoom`` text), never resampled, so a pixel count
+    in the PNG is the count in the map. ``labels`` maps each class value to
+    ``(name, colour)``, the colour in any matplotlib notation. The legend
+    gives each class's share of ``receivers`` (the pixels metrics.json's
+    shares count; default every pixel) and its pixel count; a class outside
+    them gets its count alone. A class value without a label is a ValueError.
     """
     classes = np.asarray(classes)
     if classes.ndim != 2 or not np.issubdtype(classes.dtype, np.integer):
@@ -72,21 +92,17 @@ def save_error_class_png(
     unlabelled = sorted(set(np.unique(classes).tolist()) - set(labels))
     if unlabelled:
         raise ValueError(f"error-class preview: classes {unlabelled} have no label")
-
-    figure, axes = _figure(classes.shape)
-    axes.imshow(_class_colours(classes, labels), interpolation="nearest")
-    handles = [
-        Patch(color=colour, label=f"{name}: {100.0 * np.mean(classes == value):.2f} %")
-        for value, (name, colour) in sorted(labels.items())
-    ]
-    figure.legend(
-        handles=handles,
-        title="share of image pixels",
-        loc="outside lower center",
-        ncol=min(2, len(handles)),
-        frameon=False,
-    )
-    _save(path, figure)
+    receivers = np.ones(classes.shape, bool) if receivers is None else np.asarray(receivers, dtype=bool)
+    total = max(int(receivers.sum()), 1)
+    handles = []
+    for value, (name, colour) in sorted(labels.items()):
+        count = int(np.count_nonzero(classes == value))
+        inside = np.any(receivers & (classes == value)) or not np.any(~receivers & (classes == value))
+        share = f"{100.0 * count / total:.2f} %, " if inside else ""
+        handles.append(Patch(color=colour, label=f"{name}: {share}{count} px"))
+    panel = _panel(classes.shape, LEGEND_WIDTH_PX)
+    panel.legend(handles=handles, title=f"share of {int(receivers.sum())} receivers", loc="upper left", frameon=False, fontsize="small")
+    _save_map(path, _class_colours(classes, labels), panel)
 
 
 def save_heatmap_png(
@@ -100,14 +116,16 @@ def save_heatmap_png(
     vmax: float | None = None,
     center: float | None = None,
 ) -> None:
-    """Save an (H, W) heat map of ``values`` with a colour bar named ``label``.
+    """Save an (H, W) heat map of ``values`` with a colour bar named ``label`` beside it.
 
-    Only pixels inside ``mask`` with a finite value (and, on a log scale, a
-    positive one) are coloured; the rest are grey, and the caption says how
-    many. Without ``center`` the colormap is sequential over [vmin, vmax]
-    (the shown data's range where not given). With ``center`` it is diverging
-    and symmetric about it, on a log scale in ratio: ``center=1.0`` puts
-    d = 1 in the middle, so d = 2 and d = 0.5 are equally strong.
+    The map fills the PNG's top-left pixels as :func:`save_error_class_png`'s
+    does. Only pixels inside ``mask`` with a finite value (and, on a log
+    scale, a positive one) are coloured; the rest are grey, and the caption
+    says how many. Without ``center`` the colormap is sequential over
+    [vmin, vmax] (the shown data's range where not given). With ``center`` it
+    is diverging and symmetric about it (on a log scale in ratio:
+    ``center=1.0`` puts d = 1 in the middle, so d = 2 and d = 0.5 are equally
+    strong; on a linear one in difference: a signed error about 0).
     """
     values = np.asarray(values, dtype=np.float64)
     mask = np.asarray(mask, dtype=bool)
@@ -120,18 +138,16 @@ def save_heatmap_png(
         shown &= values > 0.0
     norm = _norm(values[shown], log=log, vmin=vmin, vmax=vmax, center=center)
     colormap = matplotlib.colormaps["viridis" if center is None else "RdBu_r"]
-
-    figure, axes = _figure(values.shape)
-    image = axes.imshow(
-        np.ma.masked_array(values, mask=~shown),
-        cmap=colormap.with_extremes(bad=MASKED_GREY),
-        norm=norm,
-        interpolation="nearest",
-    )
-    colorbar = figure.colorbar(image, ax=axes, extend=_extend(values[shown], norm))
-    colorbar.set_label(label)
-    figure.supxlabel(_grey_caption(np.count_nonzero(~shown), values.size, log), fontsize="small")
-    _save(path, figure)
+    rgb = np.empty((*values.shape, 3))
+    rgb[:] = mcolors.to_rgb(MASKED_GREY)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rgb[shown] = colormap(norm(values[shown]))[..., :3]
+    panel = _panel(values.shape, COLORBAR_WIDTH_PX)
+    bar = panel.add_axes((0.08, 0.18, 0.12, 0.74))
+    colorbar = panel.colorbar(ScalarMappable(norm=norm, cmap=colormap), cax=bar, extend=_extend(values[shown], norm))
+    colorbar.set_label(label, fontsize="small")
+    panel.text(0.02, 0.02, _grey_caption(np.count_nonzero(~shown), values.size, log), fontsize="x-small", wrap=True)
+    _save_map(path, rgb, panel)
 
 
 def _class_colours(classes: np.ndarray, labels: dict[int, tuple[str, object]]) -> np.ndarray:
@@ -190,22 +206,23 @@ def _grey_caption(grey: int, total: int, log: bool) -> str:
     return f"grey: {grey} px ({100.0 * grey / total:.1f} %), {reasons}"
 
 
-def _figure(shape: tuple[int, ...]) -> tuple[Figure, object]:
-    """A figure on an Agg canvas whose axes show an image of this shape."""
-    height, width = shape[:2]
-    scale = max(1.0, MIN_FIGURE_WIDTH_PX / width)
-    # Constrained layout makes room for the colour bar, legend and caption.
-    figure = Figure(figsize=(width * scale / DPI, height * scale / DPI), dpi=DPI, layout="constrained")
+def _panel(shape: tuple[int, ...], width_px: int) -> Figure:
+    """The figure beside a map: ``width_px`` wide and as tall as the map (at least ``MIN_PANEL_HEIGHT_PX``), on an Agg canvas."""
+    height = max(shape[0] * map_zoom(shape[1]), MIN_PANEL_HEIGHT_PX)
+    figure = Figure(figsize=(width_px / DPI, height / DPI), dpi=DPI)
     FigureCanvasAgg(figure)
-    axes = figure.add_subplot()
-    axes.set_xticks([])
-    axes.set_yticks([])
-    return figure, axes
+    return figure
 
 
-def _save(path: str | os.PathLike, figure: Figure) -> None:
-    """Render ``figure`` to PNG in memory, then write it atomically."""
+def _save_map(path: str | os.PathLike, rgb: np.ndarray, panel: Figure) -> None:
+    """The map's exact pixels (8-bit, at :func:`map_zoom`) at the top left, ``panel`` beside it, written atomically."""
+    zoom = map_zoom(rgb.shape[1])
+    pixels = np.round(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8).repeat(zoom, axis=0).repeat(zoom, axis=1)
+    panel.canvas.draw()
+    side = np.asarray(panel.canvas.buffer_rgba())[..., :3]
+    canvas = np.full((max(pixels.shape[0], side.shape[0]), pixels.shape[1] + side.shape[1], 3), 255, np.uint8)
+    canvas[: pixels.shape[0], : pixels.shape[1]] = pixels
+    canvas[: side.shape[0], pixels.shape[1] :] = side
     buffer = io.BytesIO()
-    # "tight" grows the canvas where the layout alone cannot fit everything.
-    figure.savefig(buffer, format="png", dpi=DPI, bbox_inches="tight")
+    mimage.imsave(buffer, canvas, format="png", metadata={"Zoom": str(zoom)})
     atomic_write_bytes(path, buffer.getvalue())

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import names
-from ..compare.error_classes import CLASS_LABELS
+from ..compare.error_classes import CLASS_LABELS, NOT_RECEIVER
 from .exr import write_exr
 from .html import write_html_report
 from .metrics_json import write_metrics_json
@@ -68,7 +68,16 @@ def _previews(out, layers):
             written.append(path)
         elif what == "error_class":
             path = out / f"{names.file_stem(name)}.png"
-            save_error_class_png(path, image.astype(np.int64), CLASS_LABELS)
+            classes = image.astype(np.int64)
+            save_error_class_png(path, classes, CLASS_LABELS, receivers=classes != NOT_RECEIVER)
+            written.append(path)
+        elif what == "error":  # AO, soft shadows, transmittance: technique - truth, 0 off the compared pixels
+            path = out / f"{names.file_stem(name)}.png"
+            save_heatmap_png(path, image, coverage, label=f"{_quantity(name)} error, technique - truth", log=False, center=0.0)
+            written.append(path)
+        elif what == "stderr" and names.is_truth(name):
+            path = out / f"{names.file_stem(name)}.png"
+            save_heatmap_png(path, image, coverage & (image > 0), label=f"truth's standard error ({_quantity(name)})", log=True)
             written.append(path)
         elif what == "d":
             path = out / f"{names.file_stem(name)}.png"
@@ -77,3 +86,8 @@ def _previews(out, layers):
             save_heatmap_png(path, image, valid, label="d: shadow-map texel size in screen pixels", log=True, center=1.0)
             written.append(path)
     return written
+
+
+def _quantity(name):
+    """What an error or error-bar layer measures, in its own units: AO or visibility (both in [0, 1])."""
+    return "visibility" if names.parse(name).light is not None else "AO"
