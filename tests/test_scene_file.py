@@ -2,6 +2,7 @@
 
 import re
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -216,6 +217,34 @@ def test_invalid_value_error_names_the_source_and_the_key_path(change, key):
     assert "Value error," not in message
 
 
+def test_a_mesh_is_scaled_then_rotated_then_translated_or_placed_by_one_matrix():
+    data = valid_dict()
+    data["mesh"] = [{"shape": "box", "size": [2, 1, 1], "scale": 2.0, "rotate": [0, 90, 0], "translate": [0, 1, 0]}]
+    vertices = scene_from_dict(data, source="s.toml").meshes[0].vertices
+    np.testing.assert_allclose(vertices.min(axis=0), [-1.0, 0.0, -2.0], atol=1e-12)  # x and z swap places
+    data["mesh"] = [{"shape": "box", "size": [2, 1, 1], "matrix": [[-1, 0, 0, 5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}]
+    mesh = scene_from_dict(data, source="s.toml").meshes[0]
+    np.testing.assert_allclose(mesh.vertices.min(axis=0), [4.0, -0.5, -0.5], atol=1e-12)
+    corners = mesh.vertices[mesh.faces]
+    outward = np.einsum("ij,ij->i", np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), corners.mean(axis=1) - [5.0, 0.0, 0.0])
+    assert np.all(outward > 0)  # the mirror kept every face's front outward
+
+
+@pytest.mark.parametrize(
+    ("mesh", "message"),
+    [
+        ({"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]}, r"mesh\[0\]\.matrix: .*4 rows"),
+        ({"matrix": [[0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}, r"mesh\[0\]\.matrix: .*invertible"),
+        ({"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], "translate": [1, 0, 0]}, r"either matrix or"),
+        ({"rotate": [0, float("nan"), 0]}, r"mesh\[0\]\.rotate"),
+    ],
+)
+def test_a_bad_placement_is_one_line_naming_the_key(mesh, message):
+    data = valid_dict()
+    data["mesh"] = [{"shape": "box", **mesh}]
+    assert re.search(message, error_of(data)), error_of(data)
+
+
 def test_a_translucent_mesh_keeps_its_opacity_per_triangle_and_calls_for_translucent_shadows():
     data = valid_dict()
     data["mesh"][0]["opacity"] = 0.25
@@ -262,3 +291,14 @@ def test_a_scene_far_from_the_origin_is_made_relative_to_its_camera_and_remember
     np.testing.assert_allclose(far.origin, near.camera.eye + [3e6, 0.0, -2e6])
     for local, placed in zip(far.meshes, near.meshes):
         np.testing.assert_allclose(local.vertices + far.origin - [3e6, 0.0, -2e6], placed.vertices, rtol=0, atol=1e-9)
+
+
+def test_the_readme_scene_example_is_the_example_file_and_it_loads():
+    root = Path(__file__).parents[1]
+    readme = (root / "README.md").read_text()
+    section = readme[readme.index("### Scene files") :]
+    block = section[section.index("```toml\n") + len("```toml\n") : section.index("```", section.index("```toml") + 7)]
+    example = root / "examples" / "scenes" / "two-boxes.toml"
+    assert block == example.read_text()
+    scene = load_scene_file(example)
+    assert scene.translucent and scene.options == {"shadow_map": {"size": 1024}}

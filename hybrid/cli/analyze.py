@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import HybridError
-from .common import SceneArg, TruthOption, analysis_settings, app, check_settings_apply, overrides
+from .common import SceneArg, TruthOption, analysis_settings, app, check_settings_apply, overrides, say
 
 
 def options_epilog():
@@ -78,6 +78,8 @@ def analyze(
     from ..techniques import resolve
 
     loaded = load_scene(scene, resolution)
+    for note in loaded.notes:
+        say(quiet or json, f"note: {note}")
     if technique:
         loaded = replace(loaded, techniques=tuple(resolve(technique)))
     techniques = select_techniques(loaded, overrides(setting or [], shadow_map_size))

@@ -62,9 +62,11 @@ def select_techniques(scene, overrides=None):
     The scene's ``techniques`` if it names them; otherwise every registered
     technique of an effect the scene calls for (``scene.effects``) that
     supports one of its lights. ``techniques = ("truth",)`` selects none: a
-    truth-only run.
+    truth-only run. Options are the scene file's (``scene.options``), each
+    replaced where ``overrides`` (``--set``) gives it too.
     """
-    overrides = overrides or {}
+    given = overrides or {}
+    overrides = {name: {**scene.options.get(name, {}), **given.get(name, {})} for name in {*scene.options, *given}}
     if scene.techniques == (TRUTH_ONLY,):
         return {}
     registry = {cls.name: cls for cls in registered()}

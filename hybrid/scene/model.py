@@ -243,6 +243,7 @@ class Scene:
     camera: Camera
     lights: tuple
     techniques: tuple = ()
+    options: dict = field(default_factory=dict)  # technique name -> {option: value}, as the scene file sets them
     effects: tuple = ("hard_shadows",)
     truth: dict = field(default_factory=dict)
     penumbra_probes: tuple = ()
@@ -252,6 +253,8 @@ class Scene:
     camera_path: CameraPath | None = None
     # Where the scene's coordinates start in the world of its file: world = local + origin.
     origin: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    # What the loader assumed where the file said nothing (a glTF without a camera or light): shown to the user.
+    notes: tuple = ()
 
     def triangles(self):
         """All meshes concatenated: vertices (V, 3) float64, faces (F, 3) int64."""

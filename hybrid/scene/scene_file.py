@@ -4,6 +4,7 @@ Example::
 
     name = "two-boxes"
     techniques = ["shadow_map"]          # optional: default every technique of the scene's effects
+    options = { shadow_map = { size = 1024, filter = "pcf" } }   # optional: technique options (--set wins)
     effects = ["hard_shadows", "ambient_occlusion"]   # optional: default hard shadows, plus AO if `ambient` is set, translucent shadows if a mesh has opacity < 1
     ambient = 0.15                       # the ambient term of the previews' shading; setting it calls for AO
 
@@ -25,6 +26,8 @@ Example::
     shape = "sphere"                     # or a primitive: box (size), sphere (radius, subdivisions)
     radius = 1.0
     translate = [0, 2, 0]
+    rotate = [0, 30, 0]                  # optional: degrees about x, then y, then z (after scale, before translate)
+    # matrix = [[1, 0, 0, 0], [0, 1, 0, 2], [0, 0, 1, 0], [0, 0, 0, 1]]   # or one 4x4 affine matrix instead
     opacity = 0.5                        # optional: each surface stops half the light (default 1, opaque)
 
     [[light]]
@@ -121,10 +124,24 @@ class MeshSpec(_Strict):
     subdivisions: int = Field(3, ge=0, le=6)
     translate: Vec3 = (0.0, 0.0, 0.0)
     scale: float = Field(1.0, gt=0.0)
+    rotate: Vec3 = (0.0, 0.0, 0.0)  # degrees about x, then y, then z (after scale, before translate)
+    matrix: tuple[tuple[float, float, float, float], ...] | None = None  # 4x4, rows, acting on column vectors: instead of scale/rotate/translate
     opacity: float = Field(1.0, ge=0.0, le=1.0)  # per surface a shadow ray crosses; below 1 calls for translucent shadows
 
-    _check_finite = field_validator("size", "translate")(_finite)
+    _check_finite = field_validator("size", "translate", "rotate")(_finite)
     _check_size = field_validator("size")(_positive)
+
+    @field_validator("matrix")
+    @classmethod
+    def _check_matrix(cls, rows):
+        if rows is None:
+            return rows
+        m = np.asarray(rows, dtype=np.float64)
+        if m.shape != (4, 4) or not np.isfinite(m).all():
+            raise ValueError("must be 4 rows of 4 finite numbers")
+        if not np.array_equal(m[3], [0.0, 0.0, 0.0, 1.0]) or abs(np.linalg.det(m[:3, :3])) < 1e-12:
+            raise ValueError("must be an affine transform: last row [0, 0, 0, 1], an invertible 3x3 part")
+        return rows
 
 
 class LightSpec(_Strict):
@@ -184,6 +201,7 @@ class SceneSpec(_Strict):
     # A scene's name names its report folder (reports/NAME): no path separators, no "..".
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$")] = "scene"
     techniques: tuple[str, ...] = ()
+    options: dict[str, dict[str, bool | int | float | str]] = {}  # technique -> option -> value; --set wins
     effects: tuple[Literal[EFFECTS], ...] | None = None
     ambient: float | None = Field(None, ge=0.0)
     truth: TruthSpec = TruthSpec()
@@ -224,7 +242,7 @@ def scene_from_dict(data, *, source, base_dir=None):
         extra["camera_path"] = CameraPath(keys, spec.camera_path.frames)
     truth = spec.truth.model_dump(exclude_none=True)
     probes = tuple(_build_probe(probe, i, lights, source) for i, probe in enumerate(spec.penumbra_probe))
-    scene = Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, effects=_effects(spec), truth=truth, penumbra_probes=probes, **extra)
+    scene = Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, options=spec.options, effects=_effects(spec), truth=truth, penumbra_probes=probes, **extra)
     return scene.camera_relative()
 
 
@@ -289,10 +307,25 @@ def _build_mesh(spec, index, source, base_dir):
         tm = trimesh.creation.icosphere(subdivisions=spec.subdivisions, radius=spec.radius)
     else:
         tm = _load_mesh_file(spec.file, key, source, base_dir)
-    vertices = np.asarray(tm.vertices, dtype=np.float64) * spec.scale + np.array(spec.translate)
     faces = np.asarray(tm.faces, dtype=np.int64)
+    vertices = _placed(np.asarray(tm.vertices, dtype=np.float64), spec, key, source)
+    if spec.matrix is not None and np.linalg.det(np.asarray(spec.matrix)[:3, :3]) < 0:
+        faces = faces[:, ::-1]  # a mirroring matrix turns the winding: keep the faces' fronts outward
     name = spec.name or (Path(spec.file).stem if spec.file else f"{spec.shape}{index}")
     return Mesh(name=name, vertices=vertices, faces=faces, opacity=spec.opacity)
+
+
+def _placed(vertices, spec, key, source):
+    """The mesh's vertices in the scene: its ``matrix``, else scaled, rotated (x, y, z, degrees), translated."""
+    if spec.matrix is not None:
+        if spec.scale != 1.0 or any(spec.rotate) or any(spec.translate):
+            raise SceneError(f"{source}: {key}.matrix: give either matrix or scale/rotate/translate, not both")
+        m = np.asarray(spec.matrix, dtype=np.float64)
+        return vertices @ m[:3, :3].T + m[:3, 3]
+    from scipy.spatial.transform import Rotation
+
+    rotation = Rotation.from_euler("xyz", spec.rotate, degrees=True).as_matrix()
+    return (vertices * spec.scale) @ rotation.T + np.array(spec.translate)
 
 
 def _load_mesh_file(file, key, source, base_dir):

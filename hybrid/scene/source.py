@@ -1,4 +1,4 @@
-"""Where a scene comes from on the command line: a built-in name or a .toml file, at an optional resolution."""
+"""Where a scene comes from on the command line: a built-in name, a .toml file or a glTF file, at an optional resolution."""
 
 from pathlib import Path
 
@@ -12,9 +12,13 @@ class ResolutionError(HybridError, ValueError):
 def load_scene(source, resolution=None):
     """The scene ``source`` names (built-in or file); ``resolution`` is "WxH", (W, H) or None."""
     from .builtin import builtin_scene
+    from .gltf import is_gltf, load_gltf
     from .scene_file import load_scene_file
 
-    scene = load_scene_file(source) if source.endswith(".toml") or Path(source).is_file() else builtin_scene(source)
+    if is_gltf(source):
+        scene = load_gltf(source)
+    else:
+        scene = load_scene_file(source) if source.endswith(".toml") or Path(source).is_file() else builtin_scene(source)
     if resolution:
         width, height = parse_resolution(resolution) if isinstance(resolution, str) else resolution
         scene = scene.with_resolution(width, height)
