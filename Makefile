@@ -12,10 +12,12 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# The story: where a uniform map aliases and what PSSM and LiSPSM do about it (long-field), and AO against the truth (corner-room).
 demo: $(STAMP)
-	$(BIN)/hybrid analyze pillars --out reports/demo
-	$(BIN)/hybrid sweep pillars --out reports/demo --param shadow_map.size=256,512,1024,2048,4096 --param pssm.splits=1,2,4
-	@echo "open reports/demo/index.html"
+	$(BIN)/hybrid analyze long-field -t shadow_map -t pssm -t lispsm -t shadow_volume --out reports/demo
+	$(BIN)/hybrid sweep long-field --out reports/demo --param shadow_map.size=256,512,1024,2048,4096 --param pssm.splits=1,2,4
+	$(BIN)/hybrid analyze corner-room -t ssao -t hbao -t gtao --out reports/demo-ao
+	@echo "open reports/demo/index.html (shadows) and reports/demo-ao/index.html (AO)"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -41,4 +43,4 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/truth_throughput.py
 
 clean:
-	rm -rf $(VENV) dist build reports/demo
+	rm -rf $(VENV) dist build reports/demo reports/demo-ao

@@ -3,6 +3,7 @@
 import shutil
 from dataclasses import replace
 from html.parser import HTMLParser
+from pathlib import Path
 from urllib.parse import quote
 
 import numpy as np
@@ -117,7 +118,7 @@ def test_each_result_shows_its_image_the_truth_and_its_maps(tmp_path):
     ]
     assert page.sources("ssao") == ["ssao.png", "truth.ao.cosine.png"]
     assert page.sources("truth:sun") == ["truth.png"]
-    assert page.sources(None) == ["extra.png"]  # under "Other previews"
+    assert page.sources(None) == ["shadow_map-sun.error_class.png", "extra.png"]  # "At a glance", then "Other previews"
     for images in page.images.values():
         for image in images:
             assert image["alt"] and image["width"] == "6" and image["height"] == "4"
@@ -220,3 +221,51 @@ def test_the_page_renders_in_headless_chromium_with_every_image_and_no_console_e
     assert [src for src, loaded in images if not loaded] == []
     assert problems == []
     assert all(url.startswith("file://") for url in requests), requests
+
+
+SCREENSHOTS = "HYBRID_SCREENSHOTS"  # set to a folder (docs/) to keep the screenshots the README shows
+
+
+@pytest.fixture(scope="module")
+def demo_like_report(tmp_path_factory, gl_ctx):
+    """long-field with three shadow maps, as `make demo` analyses it, at 640x360: (folder, document)."""
+    from hybrid.pipeline.analysis import analyze, select_techniques
+    from hybrid.report.write import write_report
+    from hybrid.scene.builtin import builtin_scene
+
+    scene = replace(builtin_scene("long-field").with_resolution(640, 360), techniques=("shadow_map", "pssm", "lispsm"))
+    analysis = analyze(scene, select_techniques(scene), repeats=0)
+    out = tmp_path_factory.mktemp("demo-like")
+    write_report(analysis, out, source="long-field", options={})
+    return out, analysis.document
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium binary (Debian: apt-get install chromium; .ci/run does)")
+@pytest.mark.parametrize("width", [1024, 1600])
+def test_the_page_never_scrolls_sideways_and_opens_on_every_techniques_error_map(demo_like_report, width, tmp_path):
+    import os
+
+    from PIL import Image
+    from playwright.sync_api import sync_playwright
+
+    out, document = demo_like_report
+    folder = os.environ.get(SCREENSHOTS)
+    shot, first_screen = tmp_path / "page.png", (Path(folder) if folder else tmp_path) / f"report-{width}.png"
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, timeout=60_000)
+        try:
+            page = browser.new_page(viewport={"width": width, "height": 900})
+            page.goto((out / HTML_NAME).as_uri(), wait_until="load")
+            page.screenshot(path=str(shot), full_page=True)
+            page.screenshot(path=str(first_screen))  # what a reader sees on opening it (the README shows these)
+            scroll_width = page.evaluate("document.documentElement.scrollWidth")
+            glance = page.eval_on_selector_all(".glance img", "all => all.map(i => i.getBoundingClientRect().top)")
+            shown = page.eval_on_selector_all(".glance .map-only", "all => all.map(d => d.getBoundingClientRect().width)")
+        finally:
+            browser.close()
+    assert Image.open(shot).width == width  # a page wider than the window would make a wider full-page screenshot
+    assert scroll_width <= width
+    assert len(glance) == 3 and min(glance) < 900  # the three error maps start on the first screen
+    assert all(w == document["resolution"][0] + 2 for w in shown)  # each at its own pixels, plus its border

@@ -80,14 +80,17 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: now
 td.source { color: var(--muted); font-size: 12px; }
 section.result { border: 1px solid var(--line); border-radius: 8px; padding: 16px; margin: 0 0 20px; }
 .result-body { display: grid; grid-template-columns: minmax(0, 1fr) 360px; gap: 20px; align-items: start; }
-.figures { display: grid; grid-template-columns: repeat(2, minmax(0, 1fr)); gap: 14px; }  /* image | truth, error | d */
-figure { margin: 0; }
-figure img { display: block; width: 100%; height: auto; border: 1px solid var(--line); background: var(--panel); }
+/* Every image at its own size, never resampled (a map's pixel is a pixel); a figure wider than the page scrolls inside itself. */
+.figures, .glance { display: flex; flex-wrap: wrap; gap: 14px; align-items: flex-start; }
+figure { margin: 0; max-width: 100%; overflow-x: auto; }
+figure img { display: block; max-width: none; height: auto; image-rendering: pixelated; border: 1px solid var(--line); background: var(--panel); }
+.map-only { overflow: hidden; }  /* an error map's left part: the map itself, without its legend */
+.scroll { max-width: 100%; overflow-x: auto; }
 figcaption { font-size: 13px; color: var(--muted); margin-top: 3px; }
 p.options { font-size: 12.5px; color: var(--muted); margin: 0 0 12px; display: flex; flex-wrap: wrap; gap: 4px; }
 p.options code { background: var(--panel); border-radius: 3px; padding: 0 4px; margin-right: 4px; white-space: nowrap; }
 .charts { display: grid; grid-template-columns: repeat(auto-fill, minmax(420px, 1fr)); gap: 14px; }
-@media (max-width: 1000px) { .result-body, .figures { grid-template-columns: 1fr; } }
+@media (max-width: 1500px) { .result-body { grid-template-columns: minmax(0, 1fr); } }
 """
 
 
@@ -113,6 +116,7 @@ def render_page(out: Path, document: Mapping, names: list[str]) -> str:
     anchors = {key: f"result-{index}" for index, key in enumerate(results)}
     body = [
         _summary(results, techniques, anchors),
+        _glance(out, document, techniques, groups, anchors),
         _pareto(out),
         _penumbra(out),
         _section("Techniques", [_result(out, key, results, groups, anchors) for key in techniques]),
@@ -242,7 +246,33 @@ def _summary(results: Mapping, techniques: list[str], anchors: Mapping[str, str]
         rows.append(
             f'<tr><td><a href="#{anchors[key]}">{_e(key)}</a></td>{cells}<td class="num">{_e(_ms(wall))}</td></tr>'
         )
-    return _section("Summary", [f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"])
+    return _section("Summary", [f'<div class="scroll"><table><thead><tr>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table></div>'])
+
+
+def _glance(out: Path, document: Mapping, techniques: list[str], groups: Mapping, anchors: Mapping[str, str]) -> str:
+    """Every technique's error map side by side, each at its own pixels (the legend is in the technique's section)."""
+    from hybrid.report.previews import map_zoom
+
+    width, height = document["resolution"]
+    zoom = map_zoom(width)
+    figures = []
+    for key in techniques:
+        name = groups[key].get("error_class")
+        if name is None:
+            continue
+        share = document["results"][key]["metrics"].get("misclassified")
+        caption = f"{key}: {format_metric('misclassified', share)} misclassified" if share is not None else key
+        png_width, png_height = _image_size(out / name)
+        figures.append(
+            f'<figure><a href="#{anchors[key]}"><div class="map-only" style="width:{width * zoom + 2}px">'
+            f'<img src="{_url(name)}" alt="{_e("error classes of " + key)}" width="{png_width}" height="{png_height}"></div></a>'
+            f"<figcaption>{_e(caption)}</figcaption></figure>"
+        )
+    if not figures:
+        return ""
+    note = ('<p class="note">Where each technique is wrong, pixel for pixel: red false shadow (dark: bias, light: edge aliasing), '
+            "blue false light, greys correct; each section below has the legend with every class's share of receivers.</p>")  # fmt: skip
+    return _section("At a glance", [note, f'<div class="glance">{"".join(figures)}</div>'])
 
 
 def _pareto(out: Path) -> str:
