@@ -416,3 +416,22 @@ def test_results_go_to_stdout_as_a_table_or_as_json_and_progress_to_stderr(tmp_p
         return [line for line in text.splitlines() if re.match(r"\s*shadow_map:sun\s+[\d.]+%", line)]
 
     assert rows(table.stdout) and not rows(table.stderr) and "wrote" in table.stderr
+
+
+def test_verbose_progress_says_what_each_pass_does_on_stderr(tmp_path):
+    done = run_hybrid("analyze", "sphere-over-plane", "--resolution", "48x36", "-t", "shadow_map", "-v", "--out", tmp_path / "r", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert re.search(r"\] gbuffer \(t=[\d.]+s\): rasterise the scene", done.stderr)
+    assert "rasterise" not in done.stdout
+
+
+def test_the_shell_completion_can_be_shown_and_installed():
+    done = invoke("--help")
+    assert "--install-completion" in done.output and "--show-completion" in done.output
+
+
+def test_local_sweep_workers_are_warned_that_they_share_the_cores():
+    from hybrid.cli.sweep import shared_cores_warning
+
+    line = shared_cores_warning(4, cores=2)
+    assert "4 sweep workers share this machine's 2 cores" in line and "\n" not in line

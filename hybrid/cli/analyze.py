@@ -22,12 +22,12 @@ def options_epilog():
 class _Progress:
     """Pass-by-pass progress on stderr: a live bar on a terminal, plain lines otherwise (CI)."""
 
-    def __init__(self, quiet):
+    def __init__(self, quiet, verbose=False):
         from rich.console import Console
 
         self.console = Console(stderr=True)
-        self.quiet = quiet
-        self.live = self.console.is_terminal and not quiet
+        self.quiet, self.verbose = quiet, verbose
+        self.live = self.console.is_terminal and not quiet and not verbose
         self.start = time.perf_counter()
         self.bar = None
 
@@ -45,7 +45,8 @@ class _Progress:
             self.bar.update(self.task, total=total, completed=index, description=f"[{index + 1}/{total}] {pass_.name}")
         elif not self.quiet:
             elapsed = time.perf_counter() - self.start
-            print(f"[{index + 1}/{total}] {pass_.name} (t={elapsed:.1f}s)", file=sys.stderr, flush=True)
+            what = f": {pass_.description}" if self.verbose and getattr(pass_, "description", "") else ""
+            print(f"[{index + 1}/{total}] {pass_.name} (t={elapsed:.1f}s){what}", file=sys.stderr, flush=True)
 
     def __exit__(self, *exc):
         if self.bar is not None:
@@ -67,6 +68,7 @@ def analyze(
     truth: Annotated[Optional[list[str]], TruthOption] = None,
     json: Annotated[bool, typer.Option("--json", help="Print the results as JSON on stdout (each result's metrics and times) instead of the table.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+    verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Progress lines (never a live bar) that say what each pass does.")] = False,
 ):
     """Render every technique the scene calls for, trace the truth, and write the report.
 
@@ -85,7 +87,7 @@ def analyze(
     techniques = select_techniques(loaded, overrides(setting or [], shadow_map_size))
     check_settings_apply(setting or [], techniques)
     settings = analysis_settings(loaded, edge_width=edge_width, seed=seed, truth=truth)
-    analysis = run_and_report(loaded, techniques, settings, source=scene, out=out, repeats=repeats, quiet=quiet or json)
+    analysis = run_and_report(loaded, techniques, settings, source=scene, out=out, repeats=repeats, quiet=quiet or json, verbose=verbose)
     if json:
         from ..report.metrics_json import dumps
 
@@ -93,7 +95,7 @@ def analyze(
         print(dumps({key: document[key] for key in ("scene", "resolution", "seed", "results")}))
 
 
-def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, check=None):
+def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, check=None, verbose=False):
     """Check limits, analyse ``loaded`` with ``producers``, ``check(analysis)`` if given, write the report, summarise.
 
     Shared by ``analyze`` and ``compare``: the report is written only when
@@ -120,7 +122,7 @@ def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, 
         **{name: producer.options_dict() for name, producer in producers.items()},
     }
     with hold(out):
-        with _Progress(quiet) as progress:
+        with _Progress(quiet, verbose) as progress:
             analysis = run_analysis(loaded, producers, settings=settings, repeats=repeats, on_step=progress)
         if check is not None:
             check(analysis)

@@ -11,7 +11,7 @@ app = typer.Typer(
     help="Measure real-time shadow and ambient-occlusion techniques against ray-traced (Embree) truth, pixel by pixel.",
     no_args_is_help=True,
     rich_markup_mode=None,  # help texts say "[default: ...]" literally
-    add_completion=False,
+    add_completion=True,  # --install-completion / --show-completion for bash, zsh, fish, PowerShell
     pretty_exceptions_enable=False,
 )
 
@@ -30,7 +30,7 @@ def _options(version: Annotated[bool, typer.Option("--version", callback=_versio
 
 SceneArg = Annotated[
     str,
-    typer.Argument(help="A built-in scene name (see 'hybrid scenes') or a .toml scene file."),
+    typer.Argument(help="A built-in scene name (see 'hybrid scenes'), a .toml scene file, or a glTF file (.gltf, .glb)."),
 ]
 
 

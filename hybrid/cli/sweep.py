@@ -67,6 +67,8 @@ def sweep(
     with store.hold():
         pending = [c for c in todo if not store.done(c)]
         say(quiet, f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
+        if workers > 1 and not scheduler:
+            say(False, shared_cores_warning(workers))
         run = partial(run_configuration, scene, tuple(size), settings, repeats)
         with _SweepProgress(quiet, len(pending)) as progress, _dask_client(workers, scheduler) as client:
             run_sweep(store, pending, run, client=client, on_done=progress)
@@ -137,6 +139,15 @@ class _SweepProgress:
     def __exit__(self, *exc):
         if self.bar is not None:
             self.bar.__exit__(*exc)
+
+
+def shared_cores_warning(workers, cores=None):
+    """The line said when local sweep workers share one machine: their timings distort each other, their errors do not."""
+    import os
+
+    cores = cores or os.cpu_count() or 1
+    return (f"warning: {workers} sweep workers share this machine's {cores} cores: each configuration's times are "
+            "measured while others run, so compare them only within this sweep (errors and d are unaffected)")  # fmt: skip
 
 
 class _dask_client:
