@@ -24,7 +24,7 @@ CHROMIUM_ARGS = [
 PAGE_TAGS = {
     "html", "head", "meta", "link", "title", "style", "body", "header", "main", "div", "h1", "h2", "h3",
     "dl", "dt", "dd", "p", "code", "a", "table", "thead", "tbody", "tr", "th", "td", "section", "figure",
-    "img", "figcaption",
+    "img", "figcaption", "em",
 }  # fmt: skip
 
 
@@ -269,3 +269,16 @@ def test_the_page_never_scrolls_sideways_and_opens_on_every_techniques_error_map
     assert scroll_width <= width
     assert len(glance) == 3 and min(glance) < 900  # the three error maps start on the first screen
     assert all(w == document["resolution"][0] + 2 for w in shown)  # each at its own pixels, plus its border
+
+
+def test_metrics_are_grouped_and_the_glossary_explains_only_what_the_page_shows(tmp_path):
+    from hybrid.report.html import metric_group
+
+    assert [metric_group(m) for m in ("misclassified", "mae_occluded", "d_median", "rays", "receivers")] == ["error", "error", "sampling error d", "cost", "where"]
+    results = {"shadow_map:sun": _result({"misclassified": 0.25, "d_median": 1.5, "receivers": 10})}
+    _write(tmp_path, _document(results), ["shadow_map.png"])
+    text = (tmp_path / HTML_NAME).read_text(encoding="utf-8")
+    assert '<th colspan="2">error</th>' in text and '<th colspan="2">sampling error d</th>' in text
+    glossary = text[text.index("<h2>Glossary</h2>") :]
+    assert "<code>misclassified</code>" in glossary and "<code>d_median</code>" in glossary
+    assert "flicker_total" not in glossary

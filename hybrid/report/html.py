@@ -57,6 +57,32 @@ FRACTION_SUFFIXES = ("_fraction", "_above_1", "_dominated")
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
+#: Groups of a result's metrics table, in page order: (heading, does a metric name belong).
+METRIC_GROUPS = (
+    ("error", lambda n: n.startswith(("misclassified", "false_", "edge_aliasing", "bias_error", "light_bleeding", "mae", "rmse",
+                                      "mean_error", "max_error", "large_error", "ssim", "flip", "flicker", "path_", "definitional"))),
+    ("sampling error d", lambda n: n == "d" or n.startswith("d_")),
+    ("cost", lambda n: n.startswith(("rays", "samples", "pilot", "memory", "setup", "build", "stderr"))),
+    ("where", lambda n: True),  # receivers, region shares, exclusions: what the errors are shares of
+)
+#: One line per metric family, shown in the page's glossary where the page has one of its metrics (docs/design.md, *Metrics*, has the formulas).
+GLOSSARY = {
+    "misclassified": "share of receivers whose binary visibility differs from the truth (edge_aliasing + bias_error); misclassified_pixels counts them",
+    "edge_aliasing": "misclassified receivers within edge_width pixels of a truth shadow boundary",
+    "bias_error": "misclassified receivers away from every boundary: acne (false shadow) or a leak (false light)",
+    "light_bleeding": "false light inside a shadow, away from its edges: a filterable map's bleeding between casters",
+    "mae": "mean absolute error against the truth (AO, soft shadows: the truth's noise taken out, with a 95% interval)",
+    "rmse": "root-mean-square error against the truth (as mae)",
+    "mean_error": "signed mean error: > 0 too bright (too little occlusion or shadow)",
+    "large_error": "share of receivers off by more than 0.05 (transmittance)",
+    "ssim": "structural similarity of the technique's values to the truth's (1: the same structure)",
+    "flip": "FLIP perceptual difference of the shaded previews (0: indistinguishable)",
+    "d_median": "median sampling-error metric d: shadow-map texel size in screen pixels (> 1: under-sampled)",
+    "flicker_total": "along the camera path: summed share of receivers whose visibility changed between frames",
+    "receivers": "pixels the light can reach and the G-buffer check confirmed: what shares are of",
+    "excluded_primary_disagreement": "receivers left out where Embree's primary hit disagrees with the G-buffer",
+}
+
 STYLE = """
 :root { color-scheme: light; --ink: #1d2430; --muted: #5d6878; --line: #dde2ea; --panel: #f5f7fa; --accent: #2456a6; }
 * { box-sizing: border-box; }
@@ -122,6 +148,7 @@ def render_page(out: Path, document: Mapping, names: list[str]) -> str:
         _section("Techniques", [_result(out, key, results, groups, anchors) for key in techniques]),
         _section("Reference", [_result(out, key, results, groups, anchors) for key in references]),
         _section("Other previews", [_figures(out, [(name, name, name) for name in unmatched])] if unmatched else []),
+        _glossary(results),
     ]
     title = f"hybrid report: {document['scene']}"
     return (
@@ -337,13 +364,28 @@ def _flatten(mapping: Mapping, prefix: str = "") -> list[tuple[str, object]]:
     return flat
 
 
+def metric_group(name: str) -> str:
+    """The heading of the metrics-table group ``name`` belongs to (:data:`METRIC_GROUPS`)."""
+    return next(heading for heading, belongs in METRIC_GROUPS if belongs(name))
+
+
 def _metrics_table(result: Mapping) -> str:
-    rows = [
-        f'<tr><td>{_e(name)}</td><td class="num">{_e(format_metric(name, value))}</td></tr>'
-        for name, value in sorted(result["metrics"].items())
-    ]
-    rows += _time_rows(result["time_ms"])
-    return f"<table><thead><tr><th>metric</th><th>value</th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    grouped: dict[str, list[str]] = {heading: [] for heading, _ in METRIC_GROUPS}
+    for name, value in sorted(result["metrics"].items()):
+        grouped[metric_group(name)].append(f'<tr><td>{_e(name)}</td><td class="num">{_e(format_metric(name, value))}</td></tr>')
+    grouped["cost"] += _time_rows(result["time_ms"])
+    rows = [f'<tr><th colspan="2">{_e(heading)}</th></tr>{"".join(lines)}' for heading, lines in grouped.items() if lines]
+    return f"<table><tbody>{''.join(rows)}</tbody></table>"
+
+
+def _glossary(results: Mapping) -> str:
+    """The meaning of every metric family the page shows."""
+    shown = {name for result in results.values() for name in result["metrics"]}
+    entries = [f"<dt><code>{_e(name)}</code></dt><dd>{_e(text)}</dd>" for name, text in GLOSSARY.items() if any(m == name or m.startswith(name + "_") for m in shown)]
+    if not entries:
+        return ""
+    note = '<p class="note">Formulas, regions and units: docs/design.md, section <em>Metrics</em>, in the hybrid repository.</p>'
+    return _section("Glossary", [f'<dl class="facts">{"".join(entries)}</dl>{note}'])
 
 
 def _time_rows(time_ms: Mapping) -> list[str]:
