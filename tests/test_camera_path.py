@@ -60,3 +60,14 @@ def test_stable_cascades_flicker_at_least_five_times_less_along_the_path(run_sce
         assert 0.0 <= metrics["path_misclassified_mean"] < 0.2
     assert flicker[False] > 0.02  # a fit that follows the camera shimmers
     assert flicker[True] <= flicker[False] / 5, flicker
+
+
+@pytest.mark.gl
+def test_a_stable_uniform_map_flickers_at_least_five_times_less_along_the_path(run_scene):
+    flicker = {}
+    for stable in (False, True):
+        metrics = run_scene("long-field-walk", (160, 90), shadow_map={"stabilize": stable}).document["results"]["shadow_map:sun"]["metrics"]
+        flicker[stable] = metrics["flicker_total"]
+        assert 0.0 <= metrics["path_misclassified_mean"] < 0.2
+    assert flicker[False] > 0.02
+    assert flicker[True] <= flicker[False] / 5, flicker
