@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .scene_file import LIGHT_NAME_PATTERN, SceneError, scene_from_dict
+from .scene_file import LIGHT_NAME_PATTERN, SceneError, _load_mesh_file, scene_from_dict
 
 SUFFIXES = (".gltf", ".glb")
 DEFAULT_SUN = [0.55, -1.0, 0.45]
@@ -112,14 +112,8 @@ def _world_matrices(document, path):
 
 
 def _bounds(path):
-    import trimesh
-
-    try:
-        mesh = trimesh.load(path, force="mesh", process=False)
-    except Exception as err:  # trimesh raises many types for unreadable files
-        raise SceneError(f"{path}: cannot read its meshes: {err}") from None
-    if len(mesh.faces) == 0:
-        raise SceneError(f"{path}: holds no triangles")
+    """The bounding box of the file's meshes, read as a scene file's mesh is (one line for an unreadable one)."""
+    mesh = _load_mesh_file(str(path), "mesh", str(path), None)
     return np.asarray(mesh.bounds[0], dtype=np.float64), np.asarray(mesh.bounds[1], dtype=np.float64)
 
 
