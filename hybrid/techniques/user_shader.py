@@ -40,7 +40,7 @@ from ..errors import HybridError
 from ..raster.shader_loader import load_program, shader_dir
 from ..results import Definition
 from .screen_space_ao.family import AOOptions, AOTechnique, ScreenSpaceAOPass
-from .shadow_maps.family import LOOKUP_SHADER, ShadowMapOptions
+from .shadow_maps.family import LOOKUP_SHADER
 from .shadow_maps.shadow_map import ShadowMapTechnique
 from .technique import TECHNIQUES, option
 
@@ -117,7 +117,7 @@ def _defines(options, names_):
 
 
 def _shadow_technique(name, path, header, fields):
-    options = make_dataclass(f"{name}_options", fields, bases=(ShadowMapOptions,), frozen=True)
+    options = make_dataclass(f"{name}_options", fields, bases=(ShadowMapTechnique.Options,), frozen=True)
     own = [f[0] for f in fields]
 
     def lookup_program(self, ctx, defines):
