@@ -147,12 +147,12 @@ def _channels(layers: dict[str, np.ndarray], depth: str | None) -> tuple[dict[st
         if layer in origin:
             raise ValueError(f"EXR layers {origin[layer]!r} and {name!r} would both be written as {layer!r}")
         origin[layer] = name
-        stored = np.float16 if name.endswith("image") or _exact_in_half(pixels) else np.float32
         if name == depth:
             if pixels.ndim != 2:
                 raise ValueError(f"EXR depth {name!r}: expected an (H, W) layer, got {pixels.shape}")
             channels[DEPTH_CHANNEL] = np.ascontiguousarray(pixels)
             continue
+        stored = np.float16 if name.endswith("image") or _exact_in_half(pixels) else np.float32
         layout = _layout(name, pixels.shape)
         for index, component in enumerate(layout):
             # The binding reads the buffer as C-ordered: a strided view would

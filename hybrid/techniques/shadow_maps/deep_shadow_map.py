@@ -148,12 +148,14 @@ class TranslucentLayersPass(Pass):
         target.use()
         target.clear(EMPTY_DEPTH, 1.0, 0.0, 0.0)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
-        ctx.enable(ctx.BLEND)
         try:
             for k, tile in enumerate(tiles):
                 current, previous = depths[k % 2], depths[(k + 1) % 2]
-                self._draw(frame, peel[0], current, EMPTY_DEPTH, ctx.MIN, (ctx.ONE, ctx.ONE), opaque, previous, current, k, count)
-                self._draw(frame, peel[1], kept, 1.0, ctx.FUNC_ADD, (ctx.ZERO, ctx.SRC_COLOR), opaque, previous, current, k, count)
+                textures = {"opaque": opaque, "previous": previous.color_attachments[0], "current": current.color_attachments[0]}
+                values = {"layer": k, "last": int(k == count - 1)}
+                ctx.enable(ctx.BLEND)
+                self._draw(frame, peel[0], current, EMPTY_DEPTH, (ctx.MIN, (ctx.ONE, ctx.ONE)), textures, values)
+                self._draw(frame, peel[1], kept, 1.0, (ctx.FUNC_ADD, (ctx.ZERO, ctx.SRC_COLOR)), textures, values)
                 ctx.disable(ctx.BLEND)
                 target.use()
                 target.viewport = (*tile, size, size)
@@ -161,7 +163,6 @@ class TranslucentLayersPass(Pass):
                 kept.color_attachments[0].use(1)
                 pack["layer_depth"].value, pack["layer_transmittance"].value, pack["tile"].value = 0, 1, tile
                 frame.fullscreen_vao(pack).render(vertices=3)
-                ctx.enable(ctx.BLEND)
         finally:
             ctx.disable(ctx.BLEND)
             ctx.blend_equation = ctx.FUNC_ADD
@@ -169,17 +170,17 @@ class TranslucentLayersPass(Pass):
         target.viewport = (0, 0, *atlas)
         return {self.outputs[0]: LayerSet(target.color_attachments[0], tiles)}
 
-    def _draw(self, frame, program, fbo, clear, equation, func, opaque, previous, current, layer, count):
-        """One peeling draw of the translucent casters into ``fbo``, cleared to ``clear``, blended as given."""
+    def _draw(self, frame, program, fbo, clear, blend, textures, values):
+        """One peeling draw of the translucent casters into ``fbo``, cleared to ``clear``, with ``blend`` (equation, function), its ``textures`` and uniform ``values``."""
         ctx = frame.gl
         fbo.use()
         fbo.clear(clear, 0.0, 0.0, 0.0)
-        ctx.blend_equation, ctx.blend_func = equation, func
-        for unit, (texture, name) in enumerate(((opaque, "opaque"), (previous.color_attachments[0], "previous"), (current.color_attachments[0], "current"))):
+        ctx.blend_equation, ctx.blend_func = blend
+        for unit, (name, texture) in enumerate(textures.items()):
             if name in program:  # MODE 0 does not read this layer's depth
                 texture.use(unit)
                 program[name].value = unit
-        for name, value in (("layer", layer), ("last", int(layer == count - 1))):
+        for name, value in values.items():
             if name in program:
                 program[name].value = value
         vao = frame.triangle_vao(program, "translucent")

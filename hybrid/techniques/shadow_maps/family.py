@@ -246,14 +246,15 @@ class ShadowMapRenderPass(Pass):
         ctx.enable(ctx.DEPTH_TEST)
         ctx.disable(ctx.CULL_FACE)
         vao = frame.triangle_vao(program, self.technique.casters)
-        for frustum, tile, depth_range in zip(frusta, tiles, ranges if vao is not None else ()):
-            fbo.viewport = (*tile, size, size)
-            program["light_view"].write(gl_matrix(frustum.view))
-            program["light_projection"].write(gl_matrix(frustum.projection))
-            for name, value in (("depth_range", depth_range), ("evsm_exponents", (options.evsm_positive, options.evsm_negative))):
-                if name in program:  # the compiler drops what a kind of map does not use
-                    program[name].value = value
-            vao.render()
+        if vao is not None:  # no caster of its kind (a deep map's scene of glass alone): the cleared map is the answer
+            for frustum, tile, depth_range in zip(frusta, tiles, ranges):
+                fbo.viewport = (*tile, size, size)
+                program["light_view"].write(gl_matrix(frustum.view))
+                program["light_projection"].write(gl_matrix(frustum.projection))
+                for name, value in (("depth_range", depth_range), ("evsm_exponents", (options.evsm_positive, options.evsm_negative))):
+                    if name in program:  # the compiler drops what a kind of map does not use
+                        program[name].value = value
+                vao.render()
         fbo.viewport = (0, 0, *atlas)
         color = _blurred(frame, self, fbo.color_attachments[0], atlas, options) if moments else fbo.color_attachments[0]
         maps = ShadowMapSet(color, fbo.depth_attachment, frusta, ranges, tiles, list(split_far), size, atlas)
@@ -346,12 +347,13 @@ class ShadowLookupPass(Pass):
             program["camera_view"].write(gl_matrix(self.split_camera.view_matrix()))
         fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _lookup_framebuffer(ctx, camera))
         fbo.use()
-        layers = [inputs[self.inputs[2]]] if self.technique.layer_count else []
-        for unit, texture in enumerate((textures.position, textures.normal, maps.color, maps.depth, *(layer.texture for layer in layers))):
+        bound = [textures.position, textures.normal, maps.color, maps.depth]
+        if self.technique.layer_count:  # a deep shadow map's translucent layers: unit 4
+            layers = inputs[self.inputs[2]]
+            bound.append(layers.texture)
+            program["layer_tile"].write(np.array(layers.tiles, dtype=np.float32).tobytes())
+        for unit, texture in enumerate(bound):
             texture.use(unit)
-        for layer in layers:
-            program["layer_atlas"].value = 4
-            program["layer_tile"].write(np.array(layer.tiles, dtype=np.float32).tobytes())
         ctx.disable(ctx.DEPTH_TEST)
         frame.fullscreen_vao(program).render(vertices=3)
         result = deferred_read(fbo.color_attachments[0], 4)  # read back after timing: analysis, not the technique
@@ -367,6 +369,7 @@ class ShadowLookupPass(Pass):
             "normals": 1,
             "shadow_atlas": 2,
             "depth_atlas": 3,
+            "layer_atlas": 4,
             "split_count": count,
             "map_size": float(maps.size),
             "atlas_size": tuple(float(v) for v in maps.atlas_size),
