@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from hybrid.report.previews import linear_to_srgb, save_error_class_png, save_heatmap_png, save_image_png
+from hybrid.report.previews import linear_to_srgb, save_class_map_png, save_heatmap_png, save_image_png
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 H, W = 12, 20
@@ -49,7 +49,7 @@ def test_error_class_png(tmp_path):
         2: ("false light (edge)", "tab:blue"),
         3: ("false light (bias)", (0.2, 0.8, 0.2)),
     }
-    save_error_class_png(path, classes, labels)
+    save_class_map_png(path, classes, labels)
     _assert_png(path)
 
 
@@ -63,7 +63,7 @@ def test_a_maps_pixels_fill_the_pngs_corner_unresampled_at_a_whole_zoom(tmp_path
     classes = rng.integers(0, 3, size=(H, W))
     labels = {0: ("a", "white"), 1: ("b", "tab:red"), 2: ("c", (0.2, 0.8, 0.2))}
     path = tmp_path / "e.png"
-    save_error_class_png(path, classes, labels, receivers=classes > 0)
+    save_class_map_png(path, classes, labels, receivers=classes > 0)
     png = Image.open(path)
     zoom = int(png.text["Zoom"])
     assert zoom == map_zoom(W) > 1
@@ -75,7 +75,7 @@ def test_a_maps_pixels_fill_the_pngs_corner_unresampled_at_a_whole_zoom(tmp_path
 def test_error_class_png_refuses_unlabelled_class(tmp_path):
     classes = np.full((H, W), 7)
     with pytest.raises(ValueError, match="7"):
-        save_error_class_png(tmp_path / "e.png", classes, {0: ("correct", "white")})
+        save_class_map_png(tmp_path / "e.png", classes, {0: ("correct", "white")})
 
 
 @pytest.mark.parametrize("center", [None, 1.0])

@@ -11,6 +11,15 @@ def test_measure_runs_a_warm_up_and_the_repeats():
     assert len(calls) == 5 and result == 5 and timing.repeats == 4
 
 
+def test_the_spread_is_the_fastest_and_slowest_timed_repeat_around_the_median():
+    import time
+
+    pauses = iter([0.05, 0.001, 0.004, 0.012])  # the first is the untimed warm-up
+    _, timing = measure(lambda: time.sleep(next(pauses)), repeats=3)
+    assert 1.0 <= timing.wall_min <= timing.wall <= timing.wall_max
+    assert timing.wall_min < 4.0 <= timing.wall and 12.0 <= timing.wall_max < 50.0  # the warm-up is not a repeat
+
+
 def test_zero_repeats_runs_once():
     calls = []
     _, timing = measure(lambda: calls.append(1), repeats=0)

@@ -37,7 +37,7 @@ def sweep(
     from functools import partial
 
     from ..pipeline.sweep import SweepStore, configurations, load_sweep_file, parse_params, run_configuration, run_sweep
-    from ..report.pareto import plot_fronts, write_front_files
+    from ..report.pareto import coinciding, plot_fronts, write_front_files
     from ..scene.source import load_scene
     from ..scene.variants import apply_scene_settings
 
@@ -81,7 +81,7 @@ def sweep(
     write_front_files(out, records, metrics)
     renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
     title = f"({loaded.name}, {size[0]}x{size[1]})"
-    charts = [plot_fronts(out, records, m, renderer=renderer, title=title) for m in metrics]
+    charts = [plot_fronts(out, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, metrics).items()]
     say(quiet, f"wrote {out}/pareto.csv, pareto.json and {', '.join(c + '.png/.svg' for c in charts)}")
     _refresh_html(out)
 

@@ -25,7 +25,8 @@ distance, and a radius r (``reference.ambient_occlusion`` defines each).
   the halo region, the rest; ``"unresolved"`` only where the interval
   reaches zero, with how many more truth rays would resolve it. A pixel of
   ``<t>.unresolved`` is one whose own error is within 1.96 truth standard
-  errors of zero.
+  errors of zero; ``<t>.regions`` codes each pixel's regions
+  (:data:`REGION_LABELS`).
 
 The analysis traces one truth per definition, shared by every producer
 that uses it; all truths use the same seed, so their difference (the definitional
@@ -51,12 +52,23 @@ from .. import names
 from ..pipeline.graph import METRICS, Pass
 from ..results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion, Definition
 from . import compares, truths_of
-from .noisy_truth import UNRESOLVED, Z, error_estimates
+from .noisy_truth import Z, error_estimates
 from .shading import AOShadePass
 
 # A pixel is *occluded* where the truth's pilot puts its AO below 1 minus this:
 # where occlusion happens, so an error there cannot hide among open pixels.
 OCCLUDED_THRESHOLD = 0.05
+
+# The codes of ``<t>.regions``: which of the regions the metrics are split by a pixel is in.
+NOT_COMPARED, OPEN, OCCLUDED, HALO, HALO_OCCLUDED, EXCLUDED = range(6)
+REGION_LABELS = {
+    NOT_COMPARED: ("not a surface", "#303030"),
+    OPEN: ("the rest: open", "#d9d9d9"),
+    OCCLUDED: ("the rest: occluded", "#7f7f7f"),
+    HALO: ("halo region: open", "#ff7f0e"),
+    HALO_OCCLUDED: ("halo region: occluded", "#8c4a00"),
+    EXCLUDED: ("excluded: G-buffer ≠ Embree", "#d62728"),
+}
 
 
 @compares(AmbientOcclusion)
@@ -173,7 +185,7 @@ class AOComparisonPass(Pass):
             names.image(result.producer),
             names.image(own),
         )
-        self.outputs = (result.resource("error"), result.resource("unresolved"))
+        self.outputs = (result.resource("error"), result.resource("unresolved"), result.resource("regions"))
 
     def options(self):
         return {"definition": asdict(self.definition), "truth": self.definition.truth, "occluded_threshold": OCCLUDED_THRESHOLD}
@@ -207,7 +219,16 @@ class AOComparisonPass(Pass):
                 "excluded_primary_disagreement": int((coverage & ~agree).sum()),
             }
         )
-        return {self.outputs[0]: error.astype(np.float32), self.outputs[1]: unresolved, METRICS: metrics}
+        codes = region_codes(domain, occluded, halo, coverage)
+        return {self.outputs[0]: error.astype(np.float32), self.outputs[1]: unresolved, self.outputs[2]: codes, METRICS: metrics}
+
+
+def region_codes(domain, occluded, halo, coverage):
+    """(H, W) uint8 codes of :data:`REGION_LABELS`: the compared pixels by region, the excluded and the empty ones."""
+    codes = np.full(domain.shape, NOT_COMPARED, np.uint8)
+    codes[coverage & ~domain] = EXCLUDED
+    codes[domain] = np.where(halo, HALO, OPEN)[domain] + occluded[domain]  # each region's occluded code follows its open one
+    return codes
 
 
 # -- metrics ------------------------------------------------------------------

@@ -210,6 +210,7 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
         "seed": settings.seed,
         "origin": [float(v) for v in scene.origin],  # positions (gbuffer.position) are relative to it: world = position + origin
         "camera": camera_matrices(scene),
+        "lights": [{"name": light.name, "kind": light.kind} for light in scene.lights],  # so a report can say which a technique leaves unshadowed
         "versions": _versions(frame),
         "results": _results(the_plan, run, techniques),
     }
@@ -243,7 +244,7 @@ def _results(the_plan, run, techniques):
         elif pass_.accounting.is_setup:
             entry["setup_ms"] = entry.get("setup_ms", 0.0) + timing.wall
     for entry in results.values():
-        entry["time_ms"] = entry["time_ms"] or {"wall": 0.0, "cpu": 0.0, "gpu": None, "repeats": 0, "source": "no cost"}
+        entry["time_ms"] = entry["time_ms"] or {"wall": 0.0, "cpu": 0.0, "gpu": None, "repeats": 0, "source": "no cost", "wall_min": 0.0, "wall_max": 0.0}
         if "setup_ms" in entry:
             entry["time_ms"]["setup"] = entry.pop("setup_ms")
         if "rays" in entry["metrics"] and entry["time_ms"]["wall"] > 0:
@@ -252,7 +253,12 @@ def _results(the_plan, run, techniques):
 
 
 def _add_cost(total, timing):
-    """Sum the cost of a result's passes; a GPU time only if every pass had a credible one."""
+    """Sum the cost of a result's passes; a GPU time only if every pass had a credible one.
+
+    The spread is the sum of the passes' fastest and of their slowest
+    repeats: the range the result's time would span if its passes' extremes
+    came together, which bounds the spread of any one repeat's sum.
+    """
     if total is None:
         return timing.as_dict()
     gpu = None if total["gpu"] is None or timing.gpu is None else total["gpu"] + timing.gpu
@@ -263,6 +269,8 @@ def _add_cost(total, timing):
         "gpu": gpu,
         "repeats": min(total["repeats"], timing.repeats),
         "source": sources,
+        "wall_min": total["wall_min"] + timing.wall_min,
+        "wall_max": total["wall_max"] + timing.wall_max,
     }
 
 

@@ -9,7 +9,9 @@ rasteriser they are not (measured here: a clear whose wall time after
 4295 ms), so a GPU time is reported only when the renderer is a hardware one
 *and* its queries agree with the wall time (:func:`gpu_time_is_credible`);
 ``source`` says which was used and why. CPU time (``time.process_time``, all
-threads) is kept too: for the ray-traced truth it is the real cost.
+threads) is kept too: for the ray-traced truth it is the real cost. The
+fastest and slowest timed repeat (``wall_min``, ``wall_max``) say how far
+one median may be trusted on a noisy machine.
 """
 
 import statistics
@@ -24,13 +26,15 @@ CREDIBLE_GPU_FRACTION = (0.2, 1.05)
 
 @dataclass(frozen=True)
 class Timing:
-    """Median times of one pass in milliseconds, and how they were measured."""
+    """Median times of one pass in milliseconds, the spread of its wall time, and how they were measured."""
 
     wall: float
     cpu: float
     gpu: float | None
     repeats: int
     source: str
+    wall_min: float
+    wall_max: float
 
     def as_dict(self):
         return asdict(self)
@@ -75,13 +79,14 @@ def measure(fn, *, repeats=3, ctx=None):
     timed = slice(1, None) if runs > 1 else slice(None)
     wall, cpu = statistics.median(walls[timed]), statistics.median(cpus[timed])
     gpu = statistics.median(gpus[timed]) if None not in gpus[timed] else None
-    return result, _labelled(context(), wall, cpu, gpu, runs - 1 if runs > 1 else 1)
+    spread = {"wall_min": min(walls[timed]), "wall_max": max(walls[timed])}
+    return result, _labelled(context(), wall, cpu, gpu, runs - 1 if runs > 1 else 1, spread)
 
 
-def _labelled(ctx, wall, cpu, gpu, repeats):
+def _labelled(ctx, wall, cpu, gpu, repeats, spread):
     if ctx is None:
-        return Timing(wall, cpu, None, repeats, "wall (CPU pass)")
+        return Timing(wall, cpu, None, repeats, "wall (CPU pass)", **spread)
     renderer = ctx.info.get("GL_RENDERER", "unknown")
     if gpu_time_is_credible(renderer, wall, gpu):
-        return Timing(wall, cpu, gpu, repeats, f"gpu timer query ({renderer})")
-    return Timing(wall, cpu, None, repeats, f"wall after ctx.finish(); timer queries not meaningful on {renderer}")
+        return Timing(wall, cpu, gpu, repeats, f"gpu timer query ({renderer})", **spread)
+    return Timing(wall, cpu, None, repeats, f"wall after ctx.finish(); timer queries not meaningful on {renderer}", **spread)

@@ -3,11 +3,19 @@
 A configuration *dominates* another when its error and its time are both no
 larger and at least one is smaller. The front is the set of configurations no
 other dominates; exact duplicates do not dominate each other, so both stay.
+
+Each point is a configuration's median wall time; its horizontal bar spans
+the fastest to the slowest timed repeat (``time_ms.wall_min``/``wall_max``),
+so a reader sees which orderings in time the noise could swap. A metric
+whose values equal another's on every configuration (for hard shadows,
+``mae`` is ``misclassified``) gets no chart of its own: the first chart
+names it.
 """
 
 import csv
 import io
 import json
+import math
 
 import numpy as np
 
@@ -62,6 +70,54 @@ def is_number(value):
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
+def coinciding(records, metrics):
+    """{metric to chart: [later metrics equal to it on every record]}, in the order given; equal means within 1e-9 relative."""
+    charted = {}
+    for metric in metrics:
+        twin = next((kept for kept in charted if _same_values(records, kept, metric)), None)
+        if twin is None:
+            charted[metric] = []
+        else:
+            charted[twin].append(metric)
+    return charted
+
+
+def _same_values(records, a, b):
+    """True when ``a`` and ``b`` are measured on the same records and are equal on each."""
+    values = [(r["metrics"].get(a), r["metrics"].get(b)) for r in records]
+    measured = [(x, y) for x, y in values if is_number(x) or is_number(y)]
+    return bool(measured) and all(is_number(x) and is_number(y) and math.isclose(x, y, rel_tol=1e-9) for x, y in measured)
+
+
+def axis_label(metric):
+    """A metric's name with its unit, for a chart's axis."""
+    if metric in FRACTION_METRICS or metric.endswith("_fraction"):
+        return f"{metric}, share of receivers"
+    for prefix, unit in UNITS:
+        if metric == prefix or metric.startswith(prefix + "_"):
+            return f"{metric}, {unit}"
+    return metric
+
+
+FRACTION_METRICS = frozenset({"misclassified", "false_shadow", "false_light", "edge_aliasing", "bias_error", "light_bleeding", "large_error"})
+UNITS = (
+    ("mae", "in AO or visibility (0 to 1)"),
+    ("rmse", "in AO or visibility (0 to 1)"),
+    ("mean_error", "in AO or visibility (-1 to 1)"),
+    ("max_error", "in AO or visibility (0 to 1)"),
+    ("d", "shadow-map texel size in screen pixels"),
+    ("flicker", "share of receivers, summed over frames"),
+    ("flip", "FLIP, 0 to 1"),
+    ("ssim", "SSIM, -1 to 1"),
+)
+
+
+def spread(record):
+    """(fastest, slowest) timed repeat of a record's wall time; the median twice where the record has no spread (stored before it was kept)."""
+    time = record["time_ms"]
+    return time.get("wall_min", time["wall"]), time.get("wall_max", time["wall"])
+
+
 def write_front_files(out_dir, records, metrics):
     """pareto.csv and pareto.json: every configuration with, per metric, whether it is on the front."""
     rows = []
@@ -75,20 +131,22 @@ def write_front_files(out_dir, records, metrics):
                         "metric": metric,
                         "error": record["metrics"][metric],
                         "time_ms": record["time_ms"]["wall"],
+                        "time_min_ms": spread(record)[0],
+                        "time_max_ms": spread(record)[1],
                         "on_front": id(record) in on_front,
                         "options": json.dumps(record["options"], sort_keys=True),
                     }
                 )
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=["result", "metric", "error", "time_ms", "on_front", "options"])
+    writer = csv.DictWriter(buffer, fieldnames=["result", "metric", "error", "time_ms", "time_min_ms", "time_max_ms", "on_front", "options"])
     writer.writeheader()
     writer.writerows(rows)
     atomic_write_text(out_dir / "pareto.csv", buffer.getvalue())
     atomic_write_text(out_dir / "pareto.json", json.dumps(rows, indent=2, sort_keys=True) + "\n")
 
 
-def plot_fronts(out_dir, records, metric, *, renderer, title=""):
-    """One chart (PNG and SVG) with every technique's configurations and Pareto front for ``metric``."""
+def plot_fronts(out_dir, records, metric, *, renderer, title="", same=()):
+    """One chart (PNG and SVG) with every technique's configurations and Pareto front for ``metric``; ``same``: the metrics equal to it, named in its title."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -96,16 +154,19 @@ def plot_fronts(out_dir, records, metric, *, renderer, title=""):
     FigureCanvasAgg(figure)
     axes = figure.add_subplot()
     for key, (group, front) in sorted(fronts(records, metric).items()):
-        times = [r["time_ms"]["wall"] for r in group]
+        times = np.array([r["time_ms"]["wall"] for r in group])
         errors = [r["metrics"][metric] for r in group]
+        low, high = np.array([spread(r) for r in group]).T
         points = axes.scatter(times, errors, alpha=0.35, s=18)
+        axes.errorbar(times, errors, xerr=[times - low, high - times], fmt="none", ecolor=points.get_facecolor()[0][:3], alpha=0.35, lw=0.8)
         axes.plot([r["time_ms"]["wall"] for r in front], [r["metrics"][metric] for r in front], "-o", color=points.get_facecolor()[0][:3], label=key, ms=4)
         for r in front:
             axes.annotate(_label(r["options"], group), (r["time_ms"]["wall"], r["metrics"][metric]), fontsize=6, alpha=0.8, xytext=(3, 3), textcoords="offset points")
     axes.set_xscale("log")
-    axes.set_xlabel(f"time per frame, ms (wall after ctx.finish(); {renderer})")
-    axes.set_ylabel(metric)
-    axes.set_title(f"{metric} against time: Pareto fronts {title}".strip())
+    axes.set_xlabel(f"time per frame, ms (median; bars: fastest to slowest repeat)\nwall after ctx.finish() on {renderer}", fontsize=8)
+    axes.set_ylabel(axis_label(metric))
+    named = metric + "".join(f" (= {other})" for other in same)
+    axes.set_title(f"{named} against time\nPareto fronts {title}".strip(), fontsize=10)
     axes.grid(True, alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()

@@ -1,7 +1,8 @@
 """PNG previews of report layers, for people rather than scripts.
 
-Three kinds: a colour image, an error-class map with a legend of class
-shares, and a heat map with a colour bar. Every one keeps each pixel: an
+Three kinds: a colour image, a class map (error classes, cascades,
+shadow-volume counts, AO regions) with a legend of class shares, and a heat
+map with a colour bar. Every one keeps each pixel: an
 image is written pixel for pixel, and a map fills its PNG's top-left corner
 at a whole zoom (1 from 320 pixels wide up), with its legend or colour bar
 drawn *beside* it, so nothing is resampled and a count of pixels in the PNG
@@ -67,14 +68,15 @@ def map_zoom(width: int) -> int:
     return max(1, math.ceil(MIN_MAP_WIDTH_PX / width))
 
 
-def save_error_class_png(
+def save_class_map_png(
     path: str | os.PathLike,
     classes: np.ndarray,
     labels: dict[int, tuple[str, object]],
     *,
     receivers: np.ndarray | None = None,
-) -> None:
-    """Save an (H, W) integer class map, one exact colour per class, with a legend beside it.
+    noun: str = "receivers",
+) -> np.ndarray:
+    """Save an (H, W) integer class map, one exact colour per class, with a legend beside it; returns the map's RGB as drawn.
 
     The map fills the PNG's top-left W x H pixels (times :func:`map_zoom`,
     recorded in the PNG's ``Zoom`` text), never resampled, so a pixel count
@@ -82,16 +84,17 @@ def save_error_class_png(
     ``(name, colour)``, the colour in any matplotlib notation. The legend
     gives each class's share of ``receivers`` (the pixels metrics.json's
     shares count; default every pixel) and its pixel count; a class outside
-    them gets its count alone. A class value without a label is a ValueError.
+    them gets its count alone; ``noun`` names them in the legend's title. A
+    class value without a label is a ValueError.
     """
     classes = np.asarray(classes)
     if classes.ndim != 2 or not np.issubdtype(classes.dtype, np.integer):
         raise ValueError(
-            f"error-class preview: expected an (H, W) integer array, got {classes.dtype} {classes.shape}"
+            f"class map: expected an (H, W) integer array, got {classes.dtype} {classes.shape}"
         )
     unlabelled = sorted(set(np.unique(classes).tolist()) - set(labels))
     if unlabelled:
-        raise ValueError(f"error-class preview: classes {unlabelled} have no label")
+        raise ValueError(f"class map: classes {unlabelled} have no label")
     receivers = np.ones(classes.shape, bool) if receivers is None else np.asarray(receivers, dtype=bool)
     total = max(int(receivers.sum()), 1)
     handles = []
@@ -101,8 +104,10 @@ def save_error_class_png(
         share = f"{100.0 * count / total:.2f} %, " if inside else ""
         handles.append(Patch(color=colour, label=f"{name}: {share}{count} px"))
     panel = _panel(classes.shape, LEGEND_WIDTH_PX)
-    panel.legend(handles=handles, title=f"share of {int(receivers.sum())} receivers", loc="upper left", frameon=False, fontsize="small")
-    _save_map(path, _class_colours(classes, labels), panel)
+    panel.legend(handles=handles, title=f"share of {int(receivers.sum())} {noun}", loc="upper left", frameon=False, fontsize="small")
+    rgb = _class_colours(classes, labels)
+    _save_map(path, rgb, panel)
+    return rgb
 
 
 def save_heatmap_png(
@@ -115,10 +120,10 @@ def save_heatmap_png(
     vmin: float | None = None,
     vmax: float | None = None,
     center: float | None = None,
-) -> None:
-    """Save an (H, W) heat map of ``values`` with a colour bar named ``label`` beside it.
+) -> np.ndarray:
+    """Save an (H, W) heat map of ``values`` with a colour bar named ``label`` beside it; returns the map's RGB as drawn.
 
-    The map fills the PNG's top-left pixels as :func:`save_error_class_png`'s
+    The map fills the PNG's top-left pixels as :func:`save_class_map_png`'s
     does. Only pixels inside ``mask`` with a finite value (and, on a log
     scale, a positive one) are coloured; the rest are grey, and the caption
     says how many. Without ``center`` the colormap is sequential over
@@ -148,6 +153,7 @@ def save_heatmap_png(
     colorbar.set_label(label, fontsize="small")
     panel.text(0.02, 0.02, _grey_caption(np.count_nonzero(~shown), values.size, log), fontsize="x-small", wrap=True)
     _save_map(path, rgb, panel)
+    return rgb
 
 
 def _class_colours(classes: np.ndarray, labels: dict[int, tuple[str, object]]) -> np.ndarray:

@@ -8,15 +8,21 @@ or corrupt report behind.
 import json
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 
 from .. import names
-from ..compare.error_classes import CLASS_LABELS, NOT_RECEIVER
+from ..compare.ambient_occlusion import REGION_LABELS
+from ..compare.error_classes import CLASS_LABELS, MISCLASSIFIED, NOT_RECEIVER
+from .crops import save_crops_png
 from .exr import write_exr
 from .html import write_html_report
 from .metrics_json import write_metrics_json
 from .penumbra_plot import PENUMBRA_PNG, plot_penumbrae
-from .previews import save_error_class_png, save_heatmap_png, save_image_png
+from .previews import save_class_map_png, save_heatmap_png, save_image_png
+
+LARGE_ERROR = 0.05  # an AO, soft-shadow or transmittance pixel off by more than this is in an error cluster (as large_error counts)
+UNCOVERED = -1  # the code of pixels no surface covers, in cascade and count maps
 
 EXR_NAME = "report.exr"
 METRICS_NAME = "metrics.json"
@@ -58,34 +64,98 @@ def default_rgb(layers):
 
 
 def _previews(out, layers):
-    written = []
+    """Every preview PNG of the layers, each written once; returns their paths."""
     coverage = layers[names.COVERAGE] > 0.5
+    written = []
     for name, image in layers.items():
-        what = names.parse(name).what
-        if what == "image":
-            path = out / f"{names.parse(name).subject}.png"
-            save_image_png(path, image)
-            written.append(path)
-        elif what == "error_class":
-            path = out / f"{names.file_stem(name)}.png"
-            classes = image.astype(np.int64)
-            save_error_class_png(path, classes, CLASS_LABELS, receivers=classes != NOT_RECEIVER)
-            written.append(path)
-        elif what == "error":  # AO, soft shadows, transmittance: technique - truth, 0 off the compared pixels
-            path = out / f"{names.file_stem(name)}.png"
-            save_heatmap_png(path, image, coverage, label=f"{_quantity(name)} error, technique - truth", log=False, center=0.0)
-            written.append(path)
-        elif what == "stderr" and names.is_truth(name):
-            path = out / f"{names.file_stem(name)}.png"
-            save_heatmap_png(path, image, coverage & (image > 0), label=f"truth's standard error ({_quantity(name)})", log=True)
-            written.append(path)
-        elif what == "d":
-            path = out / f"{names.file_stem(name)}.png"
-            parsed = names.parse(name)
-            valid = layers.get(names.resource(parsed.subject, "d_valid", parsed.light), coverage) > 0.5
-            save_heatmap_png(path, image, valid, label="d: shadow-map texel size in screen pixels", log=True, center=1.0)
-            written.append(path)
+        parsed = names.parse(name)
+        path = out / (f"{parsed.subject}.png" if parsed.what == "image" else f"{names.file_stem(name)}.png")
+        write = _WRITERS.get(parsed.what)
+        if write is not None:
+            written += write(path, name, image, layers, coverage)
     return written
+
+
+# Each writer saves the previews of one kind of layer at ``path`` (and beside it) and returns the paths it wrote.
+
+
+def _image(path, name, image, layers, coverage):
+    save_image_png(path, image)
+    return [path]
+
+
+def _error_classes(path, name, image, layers, coverage):
+    classes = image.astype(np.int64)
+    rgb = save_class_map_png(path, classes, CLASS_LABELS, receivers=classes != NOT_RECEIVER)
+    return [path, *_crops(path, name, rgb, np.isin(classes, MISCLASSIFIED).astype(np.float64), weighted=False)]
+
+
+def _signed_error(path, name, image, layers, coverage):
+    """AO, soft shadows, transmittance: technique - truth, 0 off the compared pixels."""
+    rgb = save_heatmap_png(path, image, coverage, label=f"{_quantity(name)} error, technique - truth", log=False, center=0.0)
+    magnitude = np.abs(image.astype(np.float64))
+    return [path, *_crops(path, name, rgb, np.where(magnitude > LARGE_ERROR, magnitude, 0.0), weighted=True)]
+
+
+def _truth_stderr(path, name, image, layers, coverage):
+    if not names.is_truth(name):
+        return []
+    save_heatmap_png(path, image, coverage & (image > 0), label=f"truth's standard error ({_quantity(name)})", log=True)
+    return [path]
+
+
+def _sampling_error(path, name, image, layers, coverage):
+    parsed = names.parse(name)
+    valid = layers.get(names.resource(parsed.subject, "d_valid", parsed.light), coverage) > 0.5
+    save_heatmap_png(path, image, valid, label="d: shadow-map texel size in screen pixels", log=True, center=1.0)
+    return [path]
+
+
+def _splits(path, name, image, layers, coverage):
+    """The split (PSSM cascade, cube face) each pixel reads; only where there is more than one."""
+    splits = np.where(coverage, np.round(image).astype(np.int64), UNCOVERED)
+    used = np.unique(splits[coverage])
+    if used.size < 2:
+        return []
+    colours = matplotlib.colormaps["tab10"]
+    labels = {UNCOVERED: ("not a surface", "#303030"), **{int(k): (f"split {k}", colours(int(k) % 10)) for k in used}}
+    save_class_map_png(path, splits, labels, receivers=coverage, noun="covered pixels")
+    return [path]
+
+
+def _volume_counts(path, name, image, layers, coverage):
+    """The shadow-volume count of each pixel: lit at 0 or less, a negative count a miscount."""
+    counts = np.where(coverage, np.round(image).astype(np.int64), UNCOVERED - 1)
+    labels = {UNCOVERED - 1: ("not a surface", "#303030")}
+    for k in np.unique(counts[coverage]).tolist():
+        labels[k] = (f"count {k}: " + ("lit" if k == 0 else "shadow" if k > 0 else "lit, miscounted"),
+                     "#d9d9d9" if k == 0 else matplotlib.colormaps["Greys"](min(0.35 + 0.15 * k, 1.0)) if k > 0 else "#1f77b4")  # fmt: skip
+    save_class_map_png(path, counts, labels, receivers=coverage, noun="covered pixels")
+    return [path]
+
+
+def _ao_regions(path, name, image, layers, coverage):
+    save_class_map_png(path, image.astype(np.int64), REGION_LABELS, receivers=coverage, noun="covered pixels")
+    return [path]
+
+
+def _crops(path, name, rgb, weight, *, weighted):
+    """The crops of an error map's largest clusters, the result's ``crops`` preview (``shadow_map-sun.crops.png``)."""
+    crops = path.with_name(f"{names.file_stem(name).removesuffix('.' + names.parse(name).what)}.crops.png")
+    return [crops] if save_crops_png(crops, rgb, weight, weighted=weighted) else []
+
+
+# The preview of each kind of layer (the part of its name after the result: ``shadow_map:sun.error_class``).
+_WRITERS = {
+    "image": _image,
+    "error_class": _error_classes,
+    "error": _signed_error,
+    "stderr": _truth_stderr,
+    "d": _sampling_error,
+    "split": _splits,
+    "count": _volume_counts,
+    "regions": _ao_regions,
+}
 
 
 def _quantity(name):
