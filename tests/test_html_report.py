@@ -1,5 +1,6 @@
 """index.html: each result's previews and metrics, escaped data, and a page that renders in headless Chromium."""
 
+import re
 import shutil
 from dataclasses import replace
 from html.parser import HTMLParser
@@ -8,8 +9,9 @@ from urllib.parse import quote
 
 import numpy as np
 import pytest
+from markupsafe import escape
 
-from hybrid.report.html import HTML_NAME, format_metric, group_previews, write_html_report
+from hybrid.report.html import HTML_NAME, format_metric, group_previews, render_page, write_html_report
 from hybrid.report.previews import save_image_png
 
 CHROMIUM = shutil.which("chromium") or shutil.which("/usr/bin/chromium")
@@ -146,7 +148,7 @@ def test_data_is_escaped_in_text_attributes_and_links(tmp_path):
     page = _write(tmp_path, document, [f"{stem}.d.png"])
     text = (tmp_path / HTML_NAME).read_text(encoding="utf-8")
     assert "<script" not in text
-    assert "&lt;script&gt;alert(&quot;x&quot;)&lt;/script&gt;" in text
+    assert escape('<script>alert("x")</script>') in text
     assert page.tags <= PAGE_TAGS
     assert not any(name.startswith("on") for name in page.attributes)
     assert page.sources(key) == [quote(f"{stem}.d.png", safe="")]
@@ -186,8 +188,9 @@ def test_write_report_writes_an_index_showing_every_preview(report):
     page = _Page((out / HTML_NAME).read_text(encoding="utf-8"))
     shown = {image["src"] for images in page.images.values() for image in images}
     assert shown == {path.name for path in out.glob("*.png")}
+    crops = [path.name for path in out.glob("shadow_map-sun.crops.png")]  # written where a receiver is misclassified
     assert page.sources("shadow_map:sun") == [
-        "shadow_map.png", "truth.png", "shadow_map-sun.error_class.png", "shadow_map-sun.d.png"
+        "shadow_map.png", "truth.png", "shadow_map-sun.error_class.png", *crops, "shadow_map-sun.d.png"
     ]
 
 
@@ -282,3 +285,115 @@ def test_metrics_are_grouped_and_the_glossary_explains_only_what_the_page_shows(
     glossary = text[text.index("<h2>Glossary</h2>") :]
     assert "<code>misclassified</code>" in glossary and "<code>d_median</code>" in glossary
     assert "flicker_total" not in glossary
+
+
+class _EmptyElements(HTMLParser):
+    """The container elements of a page with neither text nor a child element: the page's empty cards."""
+
+    CONTAINERS = {"main", "section", "div", "figure", "table", "tbody", "dl", "p"}
+    VOID = {"meta", "link", "img"}
+
+    def __init__(self, text):
+        super().__init__()
+        self.open, self.empty = [], []
+        self.feed(text)
+
+    def handle_starttag(self, tag, attrs):
+        if self.open:
+            self.open[-1][2] = True
+        if tag not in self.VOID:
+            self.open.append([tag, dict(attrs), False])
+
+    def handle_endtag(self, tag):
+        name, attrs, filled = self.open.pop()
+        assert name == tag, f"<{name}> closed by </{tag}>"
+        if name in self.CONTAINERS and not filled:
+            self.empty.append((name, attrs))
+
+    def handle_data(self, data):
+        if self.open and data.strip():
+            self.open[-1][2] = True
+
+
+def test_no_card_chart_grid_or_section_is_empty_and_a_result_without_previews_shows_its_table_alone(tmp_path):
+    results = {
+        "shadow_map:sun": _result({"misclassified": 0.25}),
+        "shadow_volume": _result({"meshes": 9}),  # the technique's mesh topology: a result with no preview
+        "gbuffer": _result({"primary_agreement": 1.0}),
+    }
+    page = _write(tmp_path, _document(results), ["shadow_map.png"])
+    text = (tmp_path / HTML_NAME).read_text(encoding="utf-8")
+    assert _EmptyElements(text).empty == []
+    assert re.search(r"</h2>\s*(<h2>|</main>)", text) is None  # every heading has something under it
+    assert "At a glance" not in text and "Other previews" not in text and "Accuracy vs time" not in text
+    assert page.sources("shadow_volume") == [] and page.sources("gbuffer") == []
+    for key in ("shadow_volume", "gbuffer"):
+        card = text[text.index(f"<h3>{key}</h3>") :].split("</section>")[0]
+        assert "<table>" in card and "result-body" not in card and "figures" not in card
+
+
+def test_new_preview_kinds_take_their_place_and_caption_in_a_result(tmp_path):
+    from hybrid.report.html import KIND_CAPTIONS
+
+    stem = "pssm-sun"
+    kinds = ["regions", "count", "split", "d", "crops", "error", "error_class", "zeta"]
+    names = ["pssm.png", "truth.png", *(f"{stem}.{kind}.png" for kind in kinds)]
+    page = _write(tmp_path, _document({"truth:sun": _result({}), "pssm:sun": _result({"mae": 0.1})}), names)
+    assert page.sources("pssm:sun") == [
+        "pssm.png", "truth.png", *(f"{stem}.{kind}.png" for kind in ["error_class", "error", "crops", "d", "split", "count", "regions", "zeta"])
+    ]  # fmt: skip
+    text = (tmp_path / HTML_NAME).read_text(encoding="utf-8")
+    for kind in ("error", "crops", "split", "count", "regions"):
+        assert f"<figcaption>{escape(KIND_CAPTIONS[kind])}</figcaption>" in text
+    assert KIND_CAPTIONS["error"] == "signed error, technique − truth"
+    assert "<figcaption>zeta</figcaption>" in text  # a kind without a caption is named as it is
+
+
+def test_an_image_is_shown_at_the_zoom_of_the_maps_beside_it(tmp_path):
+    """At 160x120 the maps are drawn twice as large; the image and the truth are shown so, pixel on pixel."""
+    from PIL import Image
+
+    from hybrid.report.previews import save_heatmap_png
+
+    width, height = 160, 120
+    error_map = tmp_path / "ssao.error.png"
+    save_heatmap_png(error_map, np.zeros((height, width)), np.ones((height, width), bool), label="AO error", log=False, center=0.0)
+    for name in ("ssao.png", "truth.ao.png"):
+        save_image_png(tmp_path / name, np.zeros((height, width, 3)))
+    document = _document({"truth.ao": _result({}), "ssao": _result({"mae": 0.1}, {"truth": "truth.ao"})}) | {"resolution": [width, height]}
+    page = _Page(write_html_report(tmp_path, document, sorted(tmp_path.glob("*.png"))).read_text(encoding="utf-8"))
+    with Image.open(error_map) as png:
+        map_width, map_height, png_size = width * int(png.text["Zoom"]), height * int(png.text["Zoom"]), png.size
+    shown = {image["src"]: image for image in page.images["ssao"]}
+    assert map_width == 2 * width
+    for name in ("ssao.png", "truth.ao.png"):
+        assert (int(shown[name]["width"]), int(shown[name]["height"])) == (map_width, map_height)
+    assert (int(shown["ssao.error.png"]["width"]), int(shown["ssao.error.png"]["height"])) == png_size  # a map at its own size
+
+
+def test_a_note_names_each_scene_light_a_technique_does_not_shadow(tmp_path):
+    results = {
+        "shadow_map:sun": _result({"misclassified": 0.1}),
+        "shadow_map:lamp": _result({"misclassified": 0.1}),
+        "pssm:sun": _result({"misclassified": 0.1}),
+        "ssao": _result({"mae": 0.1}),  # AO shadows no light: no note
+    }
+    lights = [{"name": "sun", "kind": "directional"}, {"name": "lamp", "kind": "spot"}]
+    _write(tmp_path, _document(results) | {"lights": lights}, [])
+    summary = (tmp_path / HTML_NAME).read_text(encoding="utf-8").split("<h2>Techniques</h2>")[0]
+    notes = re.findall(r'<p class="note">([^<]*)</p>', summary)[1:]  # after the header's note on times
+    assert notes == [str(escape("pssm does not shadow the spot light 'lamp': it supports directional lights"))]
+    _write(tmp_path, _document(results), [])  # a report from before metrics.json listed its lights
+    assert "does not shadow" not in (tmp_path / HTML_NAME).read_text(encoding="utf-8")
+
+
+def test_an_ao_result_shows_the_truth_of_its_definition_though_that_truth_reports_to_truth_ao(tmp_path):
+    results = {"truth.ao": _result({"rays": 99}), "ssao": _result({"mae": 0.1}, {"truth": "truth.ao.cosine"})}
+    page = _write(tmp_path, _document(results), ["ssao.png", "truth.ao.png", "truth.ao.cosine.png"])
+    assert page.sources("ssao") == ["ssao.png", "truth.ao.cosine.png"]
+
+
+def test_a_results_table_shows_its_wall_times_spread_over_the_repeats(tmp_path):
+    result = _result({"misclassified": 0.01}) | {"time_ms": {"wall": 1.5, "wall_min": 1.25, "wall_max": 2.5, "repeats": 3, "source": "wall"}}
+    page = render_page(tmp_path, _document({"shadow_map:sun": result}), [])
+    assert "wall time, fastest to slowest repeat" in page and "1.25 ms to 2.5 ms" in page

@@ -1,36 +1,48 @@
 """index.html: one static page that shows a report folder to a person.
 
 The page lists the scene, resolution, GL renderer and seed; a summary table
-of every technique; per result its preview PNGs side by side (the
-technique's image, the truth, the error map, the d map, and any other
-preview of that result) with a table of all its metrics and timings; an
-"accuracy vs time" section where a sweep left its ``pareto_<metric>.png`` charts
-in the folder; and the reference results (truth, G-buffer).
+of every technique, with a note for each scene light a technique leaves
+unshadowed; per result its preview PNGs side by side (the technique's image,
+the truth, the error maps, the d map, and any other preview of that result)
+with a table of all its metrics and timings; an "accuracy vs time" section
+where a sweep left its ``pareto_<metric>.png`` charts in the folder; and the
+reference results (truth, G-buffer).
 
 Previews are matched to results by file name, following hybrid.report's
 naming: the result key with ``:`` replaced by ``-`` is the file stem, so
 ``shadow_map-sun.d.png`` is the ``d`` preview of ``shadow_map:sun``;
 ``shadow_map.png`` is the image of technique ``shadow_map``, shared by all
 its lights; ``ssao.png`` is the image of result ``ssao``. A preview that
-matches no result is still shown, under "Other previews".
+matches no result is still shown, under "Other previews". A small frame's
+maps are drawn at a whole zoom (recorded in their PNGs); the images beside
+them, written pixel for pixel, are shown at that zoom too, so that a pixel
+is the same size in every panel.
 
-The page is static: inline CSS, no script, no network, relative links only.
-Everything taken from data is HTML-escaped and every link is percent-encoded.
-It is written atomically, like every report file.
+This module decides what the page shows: which previews belong to which
+result, their captions and sizes, the formatted metric values, the notes.
+The Jinja2 templates in ``templates/`` decide how it looks:
+``index.html.j2`` is the page, ``macros.html.j2`` the pieces it repeats
+(a figure, a result, a metrics table), ``style.css`` its inline style
+sheet. The templates autoescape every value, so everything taken from data
+is HTML-escaped, and file links go through the ``url`` filter, so every link
+is percent-encoded. The page is static: inline CSS, no script, no network,
+relative links only. It is written atomically, like every report file.
 """
 
 from __future__ import annotations
 
-import html
-from fnmatch import fnmatch
 import json
 import math
 import os
 import re
 import struct
 from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from fnmatch import fnmatch
 from pathlib import Path
 from urllib.parse import quote
+
+from jinja2 import Environment, PackageLoader, StrictUndefined
 
 from hybrid import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
@@ -42,13 +54,21 @@ PARETO_DATA = ("pareto.csv", "pareto.json")
 LINKED_FILES = ("metrics.json", "report.exr")
 REFERENCE_PREFIXES = ("truth", "gbuffer")  # results that are truth, not techniques
 
-# Previews of a result, in page order, with their captions; other kinds follow.
+# Previews of a result, in page order, with their captions; other kinds follow, by name.
 KIND_CAPTIONS = {
     "image": "image",
     "truth": "truth",
     "error_class": "error classes",
+    "error": "signed error, technique − truth",
+    "crops": "largest error clusters, enlarged",
     "d": "d: shadow-map texel size in screen pixels",
+    "split": "cascade each pixel reads",
+    "count": "shadow-volume count",
+    "regions": "regions the AO metrics are split by",
+    "stderr": "truth's standard error",
 }
+# Kinds written pixel for pixel; every other preview with a map records the zoom it was drawn at.
+IMAGE_KINDS = frozenset({"image", "truth"})
 SUMMARY_METRICS = ("misclassified", "edge_aliasing", "bias_error", "d_median", "mae", "rmse")
 FRACTION_METRICS = frozenset(
     {"false_shadow", "false_light", "edge_aliasing", "bias_error", "misclassified", "d_masked", "primary_agreement"}
@@ -56,6 +76,7 @@ FRACTION_METRICS = frozenset(
 FRACTION_SUFFIXES = ("_fraction", "_above_1", "_dominated")
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+ZOOM_TEXT = "Zoom"  # the PNG text in which hybrid.report.previews records a map's whole zoom
 
 #: Groups of a result's metrics table, in page order: (heading, does a metric name belong).
 METRIC_GROUPS = (
@@ -83,41 +104,74 @@ GLOSSARY = {
     "excluded_primary_disagreement": "receivers left out where Embree's primary hit disagrees with the G-buffer",
 }
 
-STYLE = """
-:root { color-scheme: light; --ink: #1d2430; --muted: #5d6878; --line: #dde2ea; --panel: #f5f7fa; --accent: #2456a6; }
-* { box-sizing: border-box; }
-body { margin: 0; font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif;
-       color: var(--ink); background: #fff; }
-header { background: var(--panel); border-bottom: 1px solid var(--line); }
-header > div, main { max-width: 1360px; margin: 0 auto; padding: 18px 28px; }
-h1 { font-size: 24px; margin: 0 0 10px; }
-h2 { font-size: 20px; margin: 32px 0 12px; padding-bottom: 4px; border-bottom: 2px solid var(--line); }
-main > h2:first-child { margin-top: 8px; }
-h3 { font-size: 17px; margin: 0 0 10px; font-family: ui-monospace, "DejaVu Sans Mono", monospace; }
-a { color: var(--accent); }
-dl.facts { display: grid; grid-template-columns: max-content 1fr; gap: 2px 18px; margin: 0; }
-dl.facts dt { color: var(--muted); }
-dl.facts dd { margin: 0; }
-p.note { color: var(--muted); margin: 6px 0 0; font-size: 13px; }
-table { border-collapse: collapse; font-size: 13.5px; }
-th, td { padding: 3px 10px; border-bottom: 1px solid var(--line); text-align: left; vertical-align: top; }
-th { background: var(--panel); font-weight: 600; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-td.source { color: var(--muted); font-size: 12px; }
-section.result { border: 1px solid var(--line); border-radius: 8px; padding: 16px; margin: 0 0 20px; }
-.result-body { display: grid; grid-template-columns: minmax(0, 1fr) 360px; gap: 20px; align-items: start; }
-/* Every image at its own size, never resampled (a map's pixel is a pixel); a figure wider than the page scrolls inside itself. */
-.figures, .glance { display: flex; flex-wrap: wrap; gap: 14px; align-items: flex-start; }
-figure { margin: 0; max-width: 100%; overflow-x: auto; }
-figure img { display: block; max-width: none; height: auto; image-rendering: pixelated; border: 1px solid var(--line); background: var(--panel); }
-.map-only { overflow: hidden; }  /* an error map's left part: the map itself, without its legend */
-.scroll { max-width: 100%; overflow-x: auto; }
-figcaption { font-size: 13px; color: var(--muted); margin-top: 3px; }
-p.options { font-size: 12.5px; color: var(--muted); margin: 0 0 12px; display: flex; flex-wrap: wrap; gap: 4px; }
-p.options code { background: var(--panel); border-radius: 3px; padding: 0 4px; margin-right: 4px; white-space: nowrap; }
-.charts { display: grid; grid-template-columns: repeat(auto-fill, minmax(420px, 1fr)); gap: 14px; }
-@media (max-width: 1500px) { .result-body { grid-template-columns: minmax(0, 1fr); } }
-"""
+# One environment for the process: it caches the compiled templates.
+TEMPLATES = Environment(
+    loader=PackageLoader("hybrid.report", "templates"),
+    autoescape=True,  # scene, result and option names, and a renderer string, are data: any of them may hold markup
+    undefined=StrictUndefined,  # a misspelt field fails the page instead of leaving a blank
+    trim_blocks=True,
+    lstrip_blocks=True,
+)
+TEMPLATES.filters["url"] = lambda name: quote(name, safe="")  # a file of the report folder as a relative link
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A PNG of the report folder as the page shows it, linked to itself; ``width`` and ``height`` are its displayed size."""
+
+    name: str
+    caption: str
+    alt: str
+    width: int
+    height: int
+
+
+@dataclass(frozen=True)
+class GlanceMap:
+    """A technique's error-class map in "At a glance", linked to its card: ``map_width`` is its map part, shown without the legend beside it."""
+
+    anchor: str
+    figure: Figure
+    map_width: int
+
+
+@dataclass(frozen=True)
+class SummaryRow:
+    """A technique result's line of the summary table, linked to its card."""
+
+    key: str
+    anchor: str
+    cells: list[str]  # one per summary column, "" where the result has no such metric
+    wall: str
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The summary table: the headline metrics some technique has (:data:`SUMMARY_METRICS`), and notes beneath it."""
+
+    columns: list[str]
+    rows: list[SummaryRow]
+    notes: list[str]  # the scene lights a technique does not shadow
+
+
+@dataclass(frozen=True)
+class MetricGroup:
+    """One heading of a metrics table: its (name, formatted value) rows and, for times, how they were measured."""
+
+    heading: str
+    rows: list[tuple[str, str]]
+    note: str | None = None
+
+
+@dataclass(frozen=True)
+class ResultCard:
+    """A result's section: its options as (name, value) text, its previews in page order, its metrics table."""
+
+    key: str
+    anchor: str
+    options: list[tuple[str, str]]
+    figures: list[Figure]
+    table: list[MetricGroup]
 
 
 def write_html_report(out_dir: str | os.PathLike, document: Mapping, previews: Iterable[str | os.PathLike]) -> Path:
@@ -136,28 +190,30 @@ def write_html_report(out_dir: str | os.PathLike, document: Mapping, previews: I
 def render_page(out: Path, document: Mapping, names: list[str]) -> str:
     """The whole page as a string."""
     results = document["results"]
-    groups, unmatched = group_previews(results, [name for name in names if not fnmatch(name, PARETO_PATTERN) and name != PENUMBRA_PNG])
+    previews = [name for name in names if not fnmatch(name, PARETO_PATTERN) and name != PENUMBRA_PNG]
+    groups, unmatched = group_previews(results, previews)
     techniques = [key for key in results if not _is_reference(key)]
     references = [key for key in results if _is_reference(key)]
     anchors = {key: f"result-{index}" for index, key in enumerate(results)}
-    body = [
-        _summary(results, techniques, anchors),
-        _glance(out, document, techniques, groups, anchors),
-        _pareto(out),
-        _penumbra(out),
-        _section("Techniques", [_result(out, key, results, groups, anchors) for key in techniques]),
-        _section("Reference", [_result(out, key, results, groups, anchors) for key in references]),
-        _section("Other previews", [_figures(out, [(name, name, name) for name in unmatched])] if unmatched else []),
-        _glossary(results),
-    ]
-    title = f"hybrid report: {document['scene']}"
-    return (
-        "<!DOCTYPE html>\n"
-        '<html lang="en">\n<head>\n<meta charset="utf-8">\n'
-        '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
-        '<link rel="icon" href="data:,">\n'  # no favicon request, so no console error for it
-        f"<title>{_e(title)}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
-        f"{_header(out, document, title)}\n<main>\n{''.join(body)}</main>\n</body>\n</html>\n"
+    zoom = _frame_zoom(out, previews)
+    cards = {
+        key: _result(out, key, results[key], _with_truth(key, results[key], groups[key], previews), anchors[key], zoom)
+        for key in results
+    }
+    charts, data = _pareto(out)
+    return TEMPLATES.get_template("index.html.j2").render(
+        title=f"hybrid report: {document['scene']}",
+        facts=_facts(document),
+        files=[name for name in LINKED_FILES if (out / name).is_file()],
+        summary=_summary(document, techniques, anchors),
+        glance=_glance(out, document, techniques, groups, anchors, zoom),
+        pareto_charts=charts,
+        pareto_data=data,
+        penumbra=_penumbra(out),
+        techniques=[cards[key] for key in techniques],
+        references=[cards[key] for key in references],
+        others=[_figure(out, name, name, name) for name in unmatched],
+        glossary=_glossary(results),
     )
 
 
@@ -211,6 +267,11 @@ def format_metric(name: str, value) -> str:
     return str(value)
 
 
+def metric_group(name: str) -> str:
+    """The heading of the metrics-table group ``name`` belongs to (:data:`METRIC_GROUPS`)."""
+    return next(heading for heading, belongs in METRIC_GROUPS if belongs(name))
+
+
 def _longest_stem(stem: str, stems: Mapping[str, str]) -> str | None:
     """The longest result stem that ``stem`` extends with ``.KIND``, or None."""
     owners = [s for s in stems if stem.startswith(s + ".")]
@@ -225,127 +286,147 @@ def _is_fraction(name: str) -> bool:
     return name in FRACTION_METRICS or name.endswith(FRACTION_SUFFIXES)
 
 
-def _truth_key(key: str, result: Mapping, results: Mapping) -> str | None:
-    """The result a technique is measured against: its ``truth`` option, else ``truth:LIGHT``."""
+def _with_truth(key: str, result: Mapping, previews: Mapping[str, str], names: list[str]) -> Mapping[str, str]:
+    """A result's previews and, as kind ``truth``, the image of the truth it is measured against where the folder has it."""
+    truth = _truth_subject(key, result)
+    image = f"{truth}.png"  # an image is named by its subject, as hybrid.report.write names it
+    return {**previews, "truth": image} if truth is not None and image in names else previews
+
+
+def _truth_subject(key: str, result: Mapping) -> str | None:
+    """The truth a technique is measured against: its ``truth`` option, else the shadow truth of a per-light result.
+
+    The option names a subject, not a result: every AO definition's truth
+    (``truth.ao.cosine``) reports to the one result ``truth.ao``.
+    """
     if _is_reference(key):
         return None
     named = result.get("options", {}).get("truth")
-    if isinstance(named, str) and named in results:
+    if isinstance(named, str):
         return named
-    light = names_.parse(key).light
-    candidate = names_.result_key(names_.TRUTH, light)
-    return candidate if light is not None and candidate in results else None
+    return names_.TRUTH if names_.parse(key).light is not None else None
 
 
-def _header(out: Path, document: Mapping, title: str) -> str:
+# -- the page's parts, as the templates take them ------------------------------
+
+
+def _facts(document: Mapping) -> list[tuple[str, str]]:
+    """The header's (label, value) lines: what was rendered, on what, with which versions."""
     versions = document.get("versions", {})
     width, height = document["resolution"]
-    facts = [
-        ("scene", _e(document["scene"])),
-        ("resolution", f"{_e(width)} × {_e(height)} px"),
-        ("renderer", _e(versions.get("gl_renderer", "unknown"))),
-        ("seed", _e(document["seed"])),
-        ("versions", _e(", ".join(f"{k} {v}" for k, v in sorted(versions.items()) if k != "gl_renderer"))),
+    return [
+        ("scene", str(document["scene"])),
+        ("resolution", f"{width} × {height} px"),
+        ("renderer", str(versions.get("gl_renderer", "unknown"))),
+        ("seed", str(document["seed"])),
+        ("versions", ", ".join(f"{k} {v}" for k, v in sorted(versions.items()) if k != "gl_renderer")),
     ]
-    files = [_link(name) for name in LINKED_FILES if (out / name).is_file()]
-    if files:
-        facts.append(("files", ", ".join(files)))
-    rows = "".join(f"<dt>{label}</dt><dd>{value}</dd>" for label, value in facts)
-    return (
-        f'<header><div>\n<h1>{_e(title)}</h1>\n<dl class="facts">{rows}</dl>\n'
-        '<p class="note">Times are measured on the renderer above; compare them only with times from the same renderer.</p>\n'
-        "</div></header>"
-    )
 
 
-def _summary(results: Mapping, techniques: list[str], anchors: Mapping[str, str]) -> str:
+def _summary(document: Mapping, techniques: list[str], anchors: Mapping[str, str]) -> Summary | None:
+    """One row per technique result with the headline metrics the page has; None without techniques."""
     if not techniques:
-        return ""
+        return None
+    results = document["results"]
     columns = [m for m in SUMMARY_METRICS if any(m in results[key]["metrics"] for key in techniques)]
-    head = "".join(f"<th>{_e(name)}</th>" for name in ["result", *columns, "wall time"])
-    rows = []
+    rows = [
+        SummaryRow(
+            key=key,
+            anchor=anchors[key],
+            cells=[format_metric(m, results[key]["metrics"][m]) if m in results[key]["metrics"] else "" for m in columns],
+            wall=_ms(results[key]["time_ms"].get("wall")),
+        )
+        for key in techniques
+    ]
+    return Summary(columns, rows, _unshadowed_light_notes(document.get("lights", []), techniques))
+
+
+def _unshadowed_light_notes(lights: list[Mapping], techniques: list[str]) -> list[str]:
+    """A line for each scene light that a technique with per-light results has none for.
+
+    A technique without per-light results (AO) shadows no light by design,
+    so it gets no note; nor does a document without ``lights`` (a report
+    written before metrics.json had them).
+    """
+    shadowed: dict[str, set[str]] = {}
     for key in techniques:
-        metrics = results[key]["metrics"]
-        cells = "".join(
-            f'<td class="num">{_e(format_metric(m, metrics[m])) if m in metrics else ""}</td>' for m in columns
-        )
-        wall = results[key]["time_ms"].get("wall")
-        rows.append(
-            f'<tr><td><a href="#{anchors[key]}">{_e(key)}</a></td>{cells}<td class="num">{_e(_ms(wall))}</td></tr>'
-        )
-    return _section("Summary", [f'<div class="scroll"><table><thead><tr>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table></div>'])
+        parsed = names_.parse(key)
+        if parsed.light is not None:
+            shadowed.setdefault(parsed.subject, set()).add(parsed.light)
+    return [
+        _unshadowed_light_note(technique, light)
+        for technique, lit in shadowed.items()
+        for light in lights
+        if light["name"] not in lit
+    ]
 
 
-def _glance(out: Path, document: Mapping, techniques: list[str], groups: Mapping, anchors: Mapping[str, str]) -> str:
-    """Every technique's error map side by side, each at its own pixels (the legend is in the technique's section)."""
-    from hybrid.report.previews import map_zoom
+def _unshadowed_light_note(technique: str, light: Mapping) -> str:
+    """Why ``technique`` has no result for ``light``, where its registered light kinds say so."""
+    kinds = _light_kinds(technique)
+    if light["kind"] in kinds or not kinds:  # no reason known: the technique's kinds are unknown, or include this one
+        return f"{technique} does not shadow light '{light['name']}' ({light['kind']})"
+    return f"{technique} does not shadow the {light['kind']} light '{light['name']}': it supports {', '.join(kinds)} lights"
 
-    width, height = document["resolution"]
-    zoom = map_zoom(width)
-    figures = []
+
+def _light_kinds(technique: str) -> tuple[str, ...]:
+    """The light kinds a registered technique supports; none known for one this process cannot find (another's shader)."""
+    from hybrid.techniques import TECHNIQUES, load_all  # only for a note: a page without one needs no technique
+
+    load_all()
+    cls = TECHNIQUES.get(technique)
+    return tuple(cls.light_kinds) if cls is not None else ()
+
+
+def _glance(
+    out: Path, document: Mapping, techniques: list[str], groups: Mapping, anchors: Mapping[str, str], zoom: int
+) -> list[GlanceMap]:
+    """Every technique's error-class map, to be shown side by side at its own pixels (the legend is in the technique's section)."""
+    maps = []
     for key in techniques:
         name = groups[key].get("error_class")
         if name is None:
             continue
         share = document["results"][key]["metrics"].get("misclassified")
         caption = f"{key}: {format_metric('misclassified', share)} misclassified" if share is not None else key
-        png_width, png_height = _image_size(out / name)
-        figures.append(
-            f'<figure><a href="#{anchors[key]}"><div class="map-only" style="width:{width * zoom + 2}px">'
-            f'<img src="{_url(name)}" alt="{_e("error classes of " + key)}" width="{png_width}" height="{png_height}"></div></a>'
-            f"<figcaption>{_e(caption)}</figcaption></figure>"
-        )
-    if not figures:
-        return ""
-    note = ('<p class="note">Where each technique is wrong, pixel for pixel: red false shadow (dark: bias, light: edge aliasing), '
-            "blue false light, greys correct; each section below has the legend with every class's share of receivers.</p>")  # fmt: skip
-    return _section("At a glance", [note, f'<div class="glance">{"".join(figures)}</div>'])
+        maps.append(GlanceMap(anchors[key], _figure(out, name, caption, f"error classes of {key}"), document["resolution"][0] * zoom))
+    return maps
 
 
-def _pareto(out: Path) -> str:
+def _pareto(out: Path) -> tuple[list[Figure], list[str]]:
+    """A sweep's charts, and the files to link beside them: each chart's SVG twin and the front's data."""
     charts = sorted(path.name for path in out.glob(PARETO_PATTERN))
-    data = [name for name in PARETO_DATA if (out / name).is_file()]
-    if not charts and not data:
-        return ""
     caption = "error against wall time of each configuration; the line is the front no other configuration beats on both"
-    figures = [_figure(out, name, f"{name.removeprefix('pareto_').removesuffix('.png')}: {caption}", "Pareto chart of accuracy against time") for name in charts]
-    parts = [f'<div class="charts">{"".join(figures)}</div>'] if figures else []
-    vectors = [name.replace(".png", ".svg") for name in charts if (out / name.replace(".png", ".svg")).is_file()]
-    links = [_link(name) for name in [*vectors, *data]]
-    if links:
-        parts.append(f'<p>Data: {", ".join(links)}</p>')
-    return _section("Accuracy vs time", parts)
+    figures = [
+        _figure(out, name, f"{name.removeprefix('pareto_').removesuffix('.png')}: {caption}", "Pareto chart of accuracy against time")
+        for name in charts
+    ]
+    vectors = [name.replace(".png", ".svg") for name in charts]
+    return figures, [name for name in [*vectors, *PARETO_DATA] if (out / name).is_file()]
 
 
-def _penumbra(out: Path) -> str:
+def _penumbra(out: Path) -> Figure | None:
     if not (out / PENUMBRA_PNG).is_file():
-        return ""
+        return None
     caption = "10-90% penumbra width of each round blocker's soft shadow against its height; the dashed line is the similar-triangles prediction"
-    return _section("Penumbra width", [f'<div class="charts">{_figure(out, PENUMBRA_PNG, caption, "penumbra width against blocker height")}</div>'])
+    return _figure(out, PENUMBRA_PNG, caption, "penumbra width against blocker height")
 
 
-def _result(out: Path, key: str, results: Mapping, groups: Mapping, anchors: Mapping[str, str]) -> str:
-    result = results[key]
-    previews = dict(groups[key])
-    truth = _truth_key(key, result, results)
-    if truth is not None and "image" in groups[truth]:
-        previews["truth"] = groups[truth]["image"]
-    order = [*KIND_CAPTIONS, *sorted(set(previews) - set(KIND_CAPTIONS))]
-    captions = {kind: KIND_CAPTIONS.get(kind, kind) for kind in order}
-    figures = [(previews[kind], captions[kind], f"{captions[kind]} of {key}") for kind in order if kind in previews]
-    options = _options(result.get("options", {}))
-    return (
-        f'<section class="result" id="{anchors[key]}">\n<h3>{_e(key)}</h3>\n{options}'
-        f'<div class="result-body">{_figures(out, figures)}{_metrics_table(result)}</div>\n</section>\n'
-    )
+def _result(out: Path, key: str, result: Mapping, previews: Mapping[str, str], anchor: str, zoom: int) -> ResultCard:
+    """One result's card: its options, its previews ``{kind: file name}`` in page order, its metrics table."""
+    figures = []
+    for kind in sorted(previews, key=_kind_order):
+        caption = KIND_CAPTIONS.get(kind, kind)
+        # A map is drawn at the zoom of a small frame; an image beside it is shown at that zoom too, so their pixels line up.
+        figures.append(_figure(out, previews[kind], caption, f"{key}: {caption}", zoom if kind in IMAGE_KINDS else 1))
+    options = [(name, _option_value(value)) for name, value in _flatten(result.get("options", {}))]
+    return ResultCard(key, anchor, options, figures, _metrics_table(result))
 
 
-def _options(options: Mapping) -> str:
-    flat = _flatten(options)
-    if not flat:
-        return ""
-    chips = "".join(f"<code>{_e(name)}={_e(_option_value(value))}</code>" for name, value in flat)
-    return f'<p class="options">options: {chips}</p>\n'
+def _kind_order(kind: str) -> tuple[int, str]:
+    """A preview's place among its result's: :data:`KIND_CAPTIONS`' order, then other kinds by name."""
+    order = list(KIND_CAPTIONS)
+    return (order.index(kind) if kind in KIND_CAPTIONS else len(order), kind)
 
 
 def _option_value(value) -> str:
@@ -364,86 +445,73 @@ def _flatten(mapping: Mapping, prefix: str = "") -> list[tuple[str, object]]:
     return flat
 
 
-def metric_group(name: str) -> str:
-    """The heading of the metrics-table group ``name`` belongs to (:data:`METRIC_GROUPS`)."""
-    return next(heading for heading, belongs in METRIC_GROUPS if belongs(name))
-
-
-def _metrics_table(result: Mapping) -> str:
-    grouped: dict[str, list[str]] = {heading: [] for heading, _ in METRIC_GROUPS}
+def _metrics_table(result: Mapping) -> list[MetricGroup]:
+    """Every metric under its :data:`METRIC_GROUPS` heading, the times under "cost"; headings without a row left out."""
+    rows: dict[str, list[tuple[str, str]]] = {heading: [] for heading, _ in METRIC_GROUPS}
     for name, value in sorted(result["metrics"].items()):
-        grouped[metric_group(name)].append(f'<tr><td>{_e(name)}</td><td class="num">{_e(format_metric(name, value))}</td></tr>')
-    grouped["cost"] += _time_rows(result["time_ms"])
-    rows = [f'<tr><th colspan="2">{_e(heading)}</th></tr>{"".join(lines)}' for heading, lines in grouped.items() if lines]
-    return f"<table><tbody>{''.join(rows)}</tbody></table>"
+        rows[metric_group(name)].append((name, format_metric(name, value)))
+    time_ms = result["time_ms"]
+    rows["cost"] += _time_rows(time_ms)
+    source = f"timing: {time_ms['source']}" if "source" in time_ms else None
+    groups = [MetricGroup(heading, lines, source if heading == "cost" else None) for heading, lines in rows.items()]
+    return [group for group in groups if group.rows or group.note]
 
 
-def _glossary(results: Mapping) -> str:
-    """The meaning of every metric family the page shows."""
-    shown = {name for result in results.values() for name in result["metrics"]}
-    entries = [f"<dt><code>{_e(name)}</code></dt><dd>{_e(text)}</dd>" for name, text in GLOSSARY.items() if any(m == name or m.startswith(name + "_") for m in shown)]
-    if not entries:
-        return ""
-    note = '<p class="note">Formulas, regions and units: docs/design.md, section <em>Metrics</em>, in the hybrid repository.</p>'
-    return _section("Glossary", [f'<dl class="facts">{"".join(entries)}</dl>{note}'])
-
-
-def _time_rows(time_ms: Mapping) -> list[str]:
-    """Rows for wall, cpu and gpu time, the repeat count and the label saying how time was measured."""
-    rows = []
-    for kind in ("wall", "cpu", "gpu"):
-        if kind in time_ms:
-            rows.append(f'<tr><td>{kind} time</td><td class="num">{_e(_ms(time_ms[kind]))}</td></tr>')
+def _time_rows(time_ms: Mapping) -> list[tuple[str, str]]:
+    """Rows for wall, cpu and gpu time, the wall time's spread over the repeats, and the repeat count."""
+    rows = [(f"{kind} time", _ms(time_ms[kind])) for kind in ("wall", "cpu", "gpu") if kind in time_ms]
+    if "wall_min" in time_ms and "wall_max" in time_ms:
+        rows.append(("wall time, fastest to slowest repeat", f"{_ms(time_ms['wall_min'])} to {_ms(time_ms['wall_max'])}"))
     if "repeats" in time_ms:
-        rows.append(f'<tr><td>timed repeats</td><td class="num">{_e(time_ms["repeats"])}</td></tr>')
-    if "source" in time_ms:
-        rows.append(f'<tr><td colspan="2" class="source">timing: {_e(time_ms["source"])}</td></tr>')
+        rows.append(("timed repeats", str(time_ms["repeats"])))
     return rows
 
 
-def _figures(out: Path, figures: list[tuple[str, str, str]]) -> str:
-    """Figures side by side, from (file name, caption, alt text)."""
-    if not figures:
-        return "<div></div>"
-    return f'<div class="figures">{"".join(_figure(out, *figure) for figure in figures)}</div>'
+def _glossary(results: Mapping) -> list[tuple[str, str]]:
+    """The meaning of every metric family the page shows, as (family, text)."""
+    shown = {name for result in results.values() for name in result["metrics"]}
+    return [(name, text) for name, text in GLOSSARY.items() if any(m == name or m.startswith(name + "_") for m in shown)]
 
 
-def _figure(out: Path, name: str, caption: str, alt: str) -> str:
-    """A linked image (opening it at full size) with its caption; alt text and size always set."""
-    width, height = _image_size(out / name)
-    return (
-        f'<figure><a href="{_url(name)}"><img src="{_url(name)}" alt="{_e(alt)}" '
-        f'width="{width}" height="{height}"></a><figcaption>{_e(caption)}</figcaption></figure>'
-    )
+# -- images ---------------------------------------------------------------------
 
 
-def _image_size(path: Path) -> tuple[int, int]:
-    """(width, height) in pixels of a PNG, from its header."""
+def _figure(out: Path, name: str, caption: str, alt: str, zoom: int = 1) -> Figure:
+    """A PNG of the folder shown ``zoom`` times its size (a whole factor: the CSS keeps every pixel square)."""
+    width, height, _ = _png_header(out / name)
+    return Figure(name, caption, alt, width * zoom, height * zoom)
+
+
+def _frame_zoom(out: Path, names: list[str]) -> int:
+    """The zoom the report's maps were drawn at, as their PNGs record it; 1 without a map.
+
+    Every map of a report is of the one frame, so all record the same zoom
+    (hybrid.report.previews.map_zoom of its width). It is read, not
+    recomputed, so the page always matches the files it shows.
+    """
+    return max((int(_png_header(out / name)[2].get(ZOOM_TEXT, 1)) for name in names), default=1)
+
+
+def _png_header(path: Path) -> tuple[int, int, dict[str, str]]:
+    """A PNG's (width, height, text): its IHDR size and the ``tEXt`` chunks before its pixels, where previews write theirs."""
+    size, text = None, {}
     with open(path, "rb") as handle:
-        header = handle.read(24)
-    if header[:8] != PNG_SIGNATURE or header[12:16] != b"IHDR":
+        if handle.read(8) != PNG_SIGNATURE:
+            raise ValueError(f"{path}: not a PNG file")
+        while len(head := handle.read(8)) == 8:
+            length, kind = struct.unpack(">I4s", head)
+            if kind == b"IDAT":
+                break
+            data = handle.read(length + 4)[:length]  # the chunk's data, then its CRC
+            if kind == b"IHDR":
+                size = struct.unpack(">II", data[:8])
+            elif kind == b"tEXt":
+                keyword, _, value = data.partition(b"\0")
+                text[keyword.decode("latin-1")] = value.decode("latin-1")
+    if size is None:
         raise ValueError(f"{path}: not a PNG file")
-    return struct.unpack(">II", header[16:24])
-
-
-def _section(title: str, parts: list[str]) -> str:
-    if not parts:
-        return ""
-    return f"<h2>{_e(title)}</h2>\n{''.join(parts)}\n"
+    return (*size, text)
 
 
 def _ms(value) -> str:
     return "—" if value is None else f"{value:.3g} ms"
-
-
-def _link(name: str) -> str:
-    return f'<a href="{_url(name)}">{_e(name)}</a>'
-
-
-def _url(name: str) -> str:
-    """A relative link to a file of the report folder, percent-encoded and escaped."""
-    return _e(quote(name, safe=""))
-
-
-def _e(value) -> str:
-    return html.escape(str(value), quote=True)
