@@ -47,6 +47,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined
 from hybrid import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
 from hybrid.report.penumbra_plot import PENUMBRA_PNG
+from hybrid.report.units import is_fraction
 
 HTML_NAME = "index.html"
 PARETO_PATTERN = "pareto_*.png"  # one chart per error metric, written by `hybrid sweep` (with an .svg twin)
@@ -62,7 +63,7 @@ KIND_CAPTIONS = {
     "error": "signed error, technique − truth",
     "crops": "largest error clusters, enlarged",
     "d": "d: shadow-map texel size in screen pixels",
-    "split": "cascade each pixel reads",
+    "split": "split each pixel reads: cascade, cube face or hemisphere",
     "count": "shadow-volume count",
     "regions": "regions the AO metrics are split by",
     "stderr": "truth's standard error",
@@ -70,11 +71,6 @@ KIND_CAPTIONS = {
 # Kinds written pixel for pixel; every other preview with a map records the zoom it was drawn at.
 IMAGE_KINDS = frozenset({"image", "truth"})
 SUMMARY_METRICS = ("misclassified", "edge_aliasing", "bias_error", "d_median", "mae", "rmse")
-FRACTION_METRICS = frozenset(
-    {"false_shadow", "false_light", "edge_aliasing", "bias_error", "misclassified", "d_masked", "primary_agreement"}
-)
-FRACTION_SUFFIXES = ("_fraction", "_above_1", "_dominated")
-
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 ZOOM_TEXT = "Zoom"  # the PNG text in which hybrid.report.previews records a map's whole zoom
 
@@ -257,7 +253,7 @@ def format_metric(name: str, value) -> str:
     if isinstance(value, float):
         if not math.isfinite(value):
             return "—" if math.isnan(value) else ("∞" if value > 0 else "−∞")
-        if _is_fraction(name):
+        if is_fraction(name):
             return f"{100.0 * value:.2f} %"
         if name == "d" or name.startswith("d_"):
             return f"{value:.3g}"
@@ -280,10 +276,6 @@ def _longest_stem(stem: str, stems: Mapping[str, str]) -> str | None:
 
 def _is_reference(key: str) -> bool:
     return re.split(r"[:.]", key, maxsplit=1)[0] in REFERENCE_PREFIXES
-
-
-def _is_fraction(name: str) -> bool:
-    return name in FRACTION_METRICS or name.endswith(FRACTION_SUFFIXES)
 
 
 def _with_truth(key: str, result: Mapping, previews: Mapping[str, str], names: list[str]) -> Mapping[str, str]:

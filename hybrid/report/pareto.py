@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from .atomic import atomic_write_bytes, atomic_write_text
+from .units import axis_label
 
 
 def pareto_front(errors, times):
@@ -87,29 +88,6 @@ def _same_values(records, a, b):
     values = [(r["metrics"].get(a), r["metrics"].get(b)) for r in records]
     measured = [(x, y) for x, y in values if is_number(x) or is_number(y)]
     return bool(measured) and all(is_number(x) and is_number(y) and math.isclose(x, y, rel_tol=1e-9) for x, y in measured)
-
-
-def axis_label(metric):
-    """A metric's name with its unit, for a chart's axis."""
-    if metric in FRACTION_METRICS or metric.endswith("_fraction"):
-        return f"{metric}, share of receivers"
-    for prefix, unit in UNITS:
-        if metric == prefix or metric.startswith(prefix + "_"):
-            return f"{metric}, {unit}"
-    return metric
-
-
-FRACTION_METRICS = frozenset({"misclassified", "false_shadow", "false_light", "edge_aliasing", "bias_error", "light_bleeding", "large_error"})
-UNITS = (
-    ("mae", "in AO or visibility (0 to 1)"),
-    ("rmse", "in AO or visibility (0 to 1)"),
-    ("mean_error", "in AO or visibility (-1 to 1)"),
-    ("max_error", "in AO or visibility (0 to 1)"),
-    ("d", "shadow-map texel size in screen pixels"),
-    ("flicker", "share of receivers, summed over frames"),
-    ("flip", "FLIP, 0 to 1"),
-    ("ssim", "SSIM, -1 to 1"),
-)
 
 
 def spread(record):
