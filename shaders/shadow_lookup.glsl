@@ -1,8 +1,9 @@
 #version 330
-// Shadow-map lookup for uniform, parallel-split, warped and cube maps.
+// Shadow-map lookup for uniform, parallel-split, warped, cube and dual-paraboloid maps.
 //
 // For every G-buffer point: pick its split (by view depth; a cube map's face
-// by the largest component of the direction from the light), project into
+// by the largest component of the direction from the light; a dual-paraboloid
+// map's hemisphere by the side of the front's axis it lies on), project into
 // that split's tile of the atlas, and compare its light depth (minus the
 // bias) with the stored depths under the chosen filter. Writes (visibility,
 // texel u, texel v, split); the texel coordinates feed the measured metric d.
@@ -12,6 +13,11 @@
 // the map, the split and any warp:
 //     depth bias    = texel * (CONSTANT + SLOPE * min(tan(alpha), MAX_SLOPE))
 //     normal offset = texel * NORMAL_OFFSET, along the surface normal
+//
+// With PARABOLOID (dual_paraboloid.py) a split's matrix is its hemisphere's
+// rigid view, the texel its paraboloid coordinates q.xy / (|q| - q.z), the
+// depth the distance |q| and the texel's world size 2 (|q| - q.z) / map_size
+// in closed form (hybrid.raster.light_space.ParaboloidFrustum).
 #include "common.glsl"
 #include "fullscreen.glsl"
 
@@ -55,6 +61,9 @@
 #endif
 #ifndef CUBE
 #define CUBE 0
+#endif
+#ifndef PARABOLOID
+#define PARABOLOID 0  // nonzero: a dual-paraboloid map (its value says how the depth pass found depths; the lookup is the same)
 #endif
 // 1: the split is chosen by the depth in camera_view's camera, not the G-buffer's (a camera path
 // looks up the maps made for one camera at the points another sees: hybrid.pipeline.camera_path).
@@ -115,6 +124,11 @@ vec3 direction_to_light(vec3 p) {
 
 // World size of one texel at p, on the plane perpendicular to the light ray.
 float texel_world_size(mat4 m, vec3 p, vec3 l) {
+#if PARABOLOID
+    // One texel spans 2 (1 + s) / map_size radians (s: the cosine to the axis), at distance |q|.
+    vec3 q = (m * vec4(p, 1.0)).xyz;
+    return 2.0 * (length(q) - q.z) / map_size;
+#else
     vec4 clip = m * vec4(p, 1.0);
     vec3 helper = abs(l.y) > 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
     vec3 e1 = normalize(cross(l, helper));
@@ -124,11 +138,17 @@ float texel_world_size(mat4 m, vec3 p, vec3 l) {
     vec3 row_y = (vec3(m[0][1], m[1][1], m[2][1]) * clip.w - clip.y * w_row) / (clip.w * clip.w);
     mat2 jacobian = mat2(dot(row_x, e1), dot(row_y, e1), dot(row_x, e2), dot(row_y, e2)) * (0.5 * map_size);
     return inversesqrt(abs(determinant(jacobian)));
+#endif
 }
 
 vec2 texel_of(mat4 m, vec3 p) {
+#if PARABOLOID
+    vec3 q = (m * vec4(p, 1.0)).xyz;
+    return (q.xy / max(length(q) - q.z, 1e-30) * 0.5 + 0.5) * map_size;
+#else
     vec4 clip = m * vec4(p, 1.0);
     return (clip.xy / clip.w * 0.5 + 0.5) * map_size;
+#endif
 }
 
 // 1 where the receiver at `depth` is in front of the occluder in the split's texel
@@ -171,7 +191,10 @@ void main() {
     vec3 n = normal_depth.xyz;
 
     int split = 0;
-#if CUBE
+#if PARABOLOID
+    // The front hemisphere (0) where p lies on the -z side of its view, the back (1) elsewhere.
+    split = -(split_view[0] * vec4(p, 1.0)).z >= 0.0 ? 0 : 1;
+#elif CUBE
     // The face of the direction's largest component, in the order +x, -x, +y, -y, +z, -z.
     vec3 from_light = p - light_position;
     vec3 a = abs(from_light);
@@ -196,7 +219,11 @@ void main() {
     float bias = texel_size * (constant_bias + slope_bias * min(tan_alpha, max_slope));
     vec3 lookup = p + n * (normal_offset * texel_size);
     vec2 texel = texel_of(m, lookup);
+#if PARABOLOID
+    float depth = length((split_view[split] * vec4(lookup, 1.0)).xyz) - bias;  // what a paraboloid's texel holds: the distance
+#else
     float depth = -(split_view[split] * vec4(lookup, 1.0)).z - bias;
+#endif
 
     float visibility = 0.0;
 #if FILTER == FILTER_NONE
@@ -210,8 +237,12 @@ void main() {
     }
     visibility /= float(KERNEL * KERNEL);
 #elif FILTER == FILTER_BILINEAR
+#if PARABOLOID
+    float window_depth = (depth - split_depth_range[split].x) / (split_depth_range[split].y - split_depth_range[split].x);  // as the depth pass wrote it
+#else
     vec4 clip = m * vec4(lookup + l * bias, 1.0);  // the biased point, moved toward the light
     float window_depth = clip.z / clip.w * 0.5 + 0.5;
+#endif
     vec2 uv = (tile + clamp(texel, vec2(0.5), vec2(map_size - 0.5))) / atlas_size;
     visibility = texture(depth_atlas, vec3(uv, window_depth));
 #elif FILTER == FILTER_POISSON

@@ -11,7 +11,9 @@ perspective warp to the box.
 Whatever the projection, :meth:`LightFrustum.texel_world_size` measures the
 world size of one texel at a point from the projection's own Jacobian, so the
 depth bias and the metric d use the same local texel size for uniform, split
-and warped maps alike.
+and warped maps alike. A point light's dual-paraboloid map is no matrix
+projection: :class:`ParaboloidFrustum` gives its two hemispheres the same
+interface (:func:`fit_dual_paraboloid`).
 """
 
 from dataclasses import dataclass
@@ -70,6 +72,10 @@ class LightFrustum:
         det = np.abs(a[0][0] * a[1][1] - a[0][1] * a[1][0]) * (0.5 * self.size / w**2) ** 2
         with np.errstate(divide="ignore"):
             return 1.0 / np.sqrt(det)
+
+    def depth_range(self, scene_bounds):
+        """The (near, far) light depths a filterable map's moments normalise: :func:`light_depth_range` of this view."""
+        return light_depth_range(self.view, scene_bounds)
 
     def texel_jacobian(self, points):
         """d(texel u, v)/d(world x, y, z) at ``points``: (N, 2, 3), float64."""
@@ -186,6 +192,135 @@ def fit_cube(position, scene_bounds, size):
     frustum (:func:`fit_spot`).
     """
     return [fit_spot(position, axis, 90.0, scene_bounds, size) for axis in CUBE_FACES]
+
+
+#: The world axis the front paraboloid of a dual-paraboloid map looks along, by the name its option takes.
+PARABOLOID_AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]), "z": np.array([0.0, 0.0, 1.0])}
+
+
+def paraboloid_coordinates(view_points):
+    """(N, 2) paraboloid coordinates of view-space points (N, 3), the hemisphere's axis being -z.
+
+    With the unit direction d = q / |q| and s = -d_z its cosine to the axis,
+    (u, v) = (d_x, d_y) / (1 + s) = (q_x, q_y) / (|q| - q_z) (Brabec, Annen
+    & Seidel 2002): the hemisphere s >= 0 fills the unit disk, the axis at
+    its centre, the rim s = 0 on the unit circle. The mapping is the
+    stereographic projection from the opposite pole, rho = tan(theta / 2)
+    for a direction theta from the axis: conformal, so a texel is square in
+    angle everywhere; a direction behind (s < 0) maps outside the disk.
+    """
+    q = np.asarray(view_points, dtype=np.float64)
+    return q[:, :2] / (np.linalg.norm(q, axis=1) - q[:, 2])[:, None]
+
+
+def paraboloid_directions(uv):
+    """(N, 3) unit view-space directions of paraboloid coordinates (N, 2): the inverse of :func:`paraboloid_coordinates`.
+
+    d = (2u, 2v, rho^2 - 1) / (1 + rho^2), rho^2 = u^2 + v^2; what the depth
+    pass takes as the ray through a texel's centre (``shaders/shadow_depth.glsl``).
+    """
+    uv = np.asarray(uv, dtype=np.float64)
+    rho2 = (uv**2).sum(axis=1, keepdims=True)
+    return np.concatenate([2.0 * uv, rho2 - 1.0], axis=1) / (1.0 + rho2)
+
+
+@dataclass(frozen=True)
+class ParaboloidFrustum:
+    """One hemisphere of a dual-paraboloid map of ``size`` x ``size`` texels, with the interface of :class:`LightFrustum`.
+
+    ``view`` is a rigid view from the light whose -z is the hemisphere's
+    axis; the map stores the distance to the light, in [0, ``far``]. There
+    is no projection matrix (``matrix`` is the view itself: the shaders
+    compute the paraboloid from view space, ``PARABOLOID``). Texel
+    coordinates are ((u, v) / 2 + 1/2) * size (:func:`paraboloid_coordinates`).
+
+    A texel spans 2 / size of (u, v), and d(rho)/d(theta) = 1 / (1 + s),
+    the same across and along the radius (conformal): one texel covers
+    2 (1 + s) / size radians, 4 / size at the centre and 2 / size at the
+    rim, so its world size on the plane perpendicular to the light's ray
+    at distance r is 2 r (1 + s) / size (:meth:`texel_world_size`). A cube
+    face's texel, by the same measure, covers 2 / size radians at the
+    face's centre and 2 / (3^(3/4) size) = 0.88 / size at its corners: at
+    one size a paraboloid's texel is never finer than a cube face's
+    coarsest, and up to 4.6 times as wide as its finest (two tiles, whose
+    disks use pi/4 of their texels, instead of six).
+    """
+
+    view: np.ndarray
+    size: int
+    far: float
+
+    @property
+    def projection(self):
+        return np.eye(4)
+
+    @property
+    def matrix(self):
+        return self.view
+
+    def depth_range(self, scene_bounds):
+        """(0, far): the distances the map stores and a filterable map's moments normalise."""
+        return 0.0, float(self.far)
+
+    def _view_points(self, points):
+        return transform_points(self.view, points)
+
+    def texel_coordinates(self, points):
+        """Continuous texel coordinates (u, v) of ``points`` (N, 3) in this hemisphere's map, float64."""
+        return (paraboloid_coordinates(self._view_points(points)) * 0.5 + 0.5) * self.size
+
+    def texel_jacobian(self, points):
+        """d(texel u, v)/d(world x, y, z) at ``points``: (N, 2, 3), float64, differentiated in closed form.
+
+        With q the view-space point, r = |q| and D = r - q_z:
+        d(q_x / D)/dq = e_x / D - q_x (q / r - e_z) / D^2, likewise for y;
+        then times the view's rotation and size / 2.
+        """
+        q = self._view_points(points)
+        r = np.linalg.norm(q, axis=1)
+        denominator = r - q[:, 2]
+        radial = q / r[:, None] - np.array([0.0, 0.0, 1.0])
+        rows = np.stack([np.eye(3)[axis][None] / denominator[:, None] - q[:, axis : axis + 1] * radial / (denominator**2)[:, None] for axis in (0, 1)], axis=1)
+        return rows @ self.view[:3, :3] * (0.5 * self.size)
+
+    def texel_world_size(self, points, to_light, *, basis=None):
+        """World size of one texel at ``points`` (N, 3), on the plane perpendicular to the light's ray.
+
+        The square root of the world area one texel covers on the plane
+        spanned by ``basis`` (default: the :func:`perpendicular_basis` of
+        ``to_light``), from :meth:`texel_jacobian`, as
+        :meth:`LightFrustum.texel_world_size` measures it. Perpendicular to
+        the ray from the light it is 2 r (1 + s) / size (the class's
+        docstring), which the lookup shader uses in closed form.
+        """
+        e1, e2 = perpendicular_basis(np.broadcast_to(to_light, np.shape(points))) if basis is None else basis
+        jacobian = self.texel_jacobian(points)
+        a = [[np.einsum("ij,ij->i", jacobian[:, i], e) for e in (e1, e2)] for i in (0, 1)]
+        det = np.abs(a[0][0] * a[1][1] - a[0][1] * a[1][0])
+        with np.errstate(divide="ignore"):
+            return 1.0 / np.sqrt(det)
+
+    def rim_distance(self, texel):
+        """Texels from the paraboloid's rim (the hemisphere's boundary) to texel coordinates (N, 2): negative beyond it."""
+        return 0.5 * self.size - np.linalg.norm(np.asarray(texel, dtype=np.float64) - 0.5 * self.size, axis=-1)
+
+
+def fit_dual_paraboloid(position, axis, scene_bounds, size):
+    """The two hemispheres of a dual-paraboloid map around a point light: front along ``axis``, back against it.
+
+    A point belongs to the front where (p - light) . axis >= 0, to the back
+    elsewhere (:func:`paraboloid_hemisphere`). Both store distances up to
+    the farthest corner of the scene's box, padded by 1%.
+    """
+    axis = normalize(axis)
+    corners = box_corners(scene_bounds)
+    far = max(float(np.linalg.norm(corners - position, axis=1).max()), 1e-6) * 1.01
+    return [ParaboloidFrustum(look_at(position, position + a, any_up(a)), size, far) for a in (axis, -axis)]
+
+
+def paraboloid_hemisphere(frusta, points):
+    """(N,) 0 (front) or 1 (back): the hemisphere of each point, as the lookup picks it (the sign of -z in the front's view)."""
+    return np.where(-transform_points(frusta[0].view, points)[:, 2] >= 0.0, 0, 1)
 
 
 def fit_light(light, receivers, scene_bounds, size):

@@ -6,10 +6,12 @@ the same pass; members differ only in how they fit their light frusta:
 - ``shadow_map``: one uniform map (:mod:`.shadow_map`);
 - ``pssm``: one map per slice of the view frustum (:mod:`.pssm`);
 - ``lispsm``: one map with a perspective warp (:mod:`.lispsm`);
-- ``cube_map``: six 90-degree faces around a point light (:mod:`.cube_map`).
+- ``cube_map``: six 90-degree faces around a point light (:mod:`.cube_map`);
+- ``dual_paraboloid``: two paraboloid hemispheres around a point light (:mod:`.dual_paraboloid`).
 
 Passes: :class:`ShadowMapFitPass` fits the frusta to the receivers the
-camera sees, :class:`ShadowMapRenderPass` renders the linear light depth;
+camera sees, :class:`ShadowMapRenderPass` renders the linear light depth
+(a dual-paraboloid map's: the distance to the light);
 :class:`ShadowLookupPass` filters the comparisons (nearest, an NxN box, the
 hardware's 2x2 bilinear compare, or a rotated, seeded Poisson disk; or, for
 a filterable map, reads its blurred moments: VSM, EVSM, MSM,
@@ -42,7 +44,6 @@ from ...names import resource
 from ...pipeline.graph import METRICS, Accounting, Deferred, Pass
 from ...raster.gl import check_texture_size, deferred_read
 from ...raster.shader_loader import load_program
-from ...raster.light_space import light_depth_range
 from ...scene.transforms import gl_matrix
 from ..hard_shadow import HardShadowTechnique
 from ..technique import option
@@ -127,12 +128,18 @@ class ShadowMapFamily(HardShadowTechnique):
 
     map_count = 1  # maps per light in the atlas (PSSM: its splits)
     cube = False  # True: the lookup picks a map by the direction from the light (a cube map's faces), not by view depth
+    # Nonzero: a dual-paraboloid map's two hemispheres, picked by direction; the shaders' PARABOLOID define (dual_paraboloid.py).
+    paraboloid = 0
     casters = "all"  # the triangles the depth map holds (Frame.triangle_buffer): a deep shadow map's are the opaque ones
     layer_count = 0  # translucent layers the lookup multiplies in (a deep shadow map's); their resource is <t>:<light>.layers
 
     def atlas_shape(self):
         """(width, height) in texels of the atlas that holds this technique's maps of one light."""
         return atlas_layout(self.map_count, self.options.size)[0]
+
+    def map_defines(self):
+        """The defines the depth and lookup shaders take beyond the family's own: a dual-paraboloid map's PARABOLOID, else none."""
+        return {"PARABOLOID": self.paraboloid} if self.paraboloid else {}
 
     def lookup_program(self, ctx, defines):
         """The lookup program with ``defines``; a user's shader technique swaps in its own filter."""
@@ -217,7 +224,7 @@ class ShadowMapFitPass(Pass):
 
     def execute(self, frame, inputs):
         frusta, split_far = self.technique.fit(frame, self.light, inputs[names.POSITION], inputs[names.COVERAGE], inputs[names.DEPTH])
-        metrics = {"split_boundaries": [float(f) for f in split_far[:-1]]} if len(frusta) > 1 and not self.technique.cube else {}
+        metrics = {"split_boundaries": [float(f) for f in split_far[:-1]]} if len(frusta) > 1 and not (self.technique.cube or self.technique.paraboloid) else {}
         return {self.outputs[0]: (frusta, split_far), METRICS: metrics}
 
 
@@ -239,8 +246,8 @@ class ShadowMapRenderPass(Pass):
         atlas, tiles = atlas_layout(len(frusta), size)
         check_texture_size(ctx, *atlas, f"{self.technique.name} map atlas ({len(frusta)} maps of {size}^2)")
         fbo = frame.gl_object(self, (atlas, moments), lambda: _atlas_framebuffer(ctx, atlas, 4 if moments else 1))
-        program = load_program(ctx, DEPTH_SHADER, {"MOMENTS": moments})
-        ranges = [light_depth_range(f.view, frame.scene.bounds()) for f in frusta]
+        program = load_program(ctx, DEPTH_SHADER, {"MOMENTS": moments, **self.technique.map_defines()})
+        ranges = [f.depth_range(frame.scene.bounds()) for f in frusta]
         fbo.use()
         fbo.clear(*(empty_moments(options) if moments else (EMPTY_DEPTH, 0.0, 0.0, 0.0)), depth=1.0)
         ctx.enable(ctx.DEPTH_TEST)
@@ -250,7 +257,8 @@ class ShadowMapRenderPass(Pass):
             for frustum, tile, depth_range in zip(frusta, tiles, ranges):
                 fbo.viewport = (*tile, size, size)
                 program["light_view"].write(gl_matrix(frustum.view))
-                program["light_projection"].write(gl_matrix(frustum.projection))
+                if "light_projection" in program:  # a paraboloid is no matrix: its vertex stage does without
+                    program["light_projection"].write(gl_matrix(frustum.projection))
                 for name, value in (("depth_range", depth_range), ("evsm_exponents", (options.evsm_positive, options.evsm_negative))):
                     if name in program:  # the compiler drops what a kind of map does not use
                         program[name].value = value
@@ -340,6 +348,7 @@ class ShadowLookupPass(Pass):
             "MAX_SPLITS": MAX_SPLITS,
             "EMPTY_DEPTH": EMPTY_DEPTH,
             "LAYERS": self.technique.layer_count,
+            **self.technique.map_defines(),
         }
         program = self.technique.lookup_program(ctx, defines)
         self._set_uniforms(program, maps, frame.seed)
