@@ -1,6 +1,7 @@
 """The technique registry: every option documented in --help, settable, and recorded as run."""
 
 from dataclasses import fields
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -38,9 +39,16 @@ def test_boolean_settings_accept_true_false_and_refuse_anything_else():
 
 
 def test_docs_techniques_md_is_generated_from_the_options_dataclasses():
-    from pathlib import Path
-
     from hybrid.techniques.catalogue import markdown
 
     committed = (Path(__file__).resolve().parents[1] / "docs" / "techniques.md").read_text()
     assert committed == markdown(), "docs/techniques.md is stale: python -m hybrid.techniques.catalogue > docs/techniques.md"
+
+
+def test_the_readmes_technique_table_names_every_registered_technique():
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    listed = {name for row in re.findall(r"^\| (`[^|]+`) \|", readme, re.M) for name in re.findall(r"`(\w+)`", row)}
+    missing = [cls.name for cls in registered() if cls.name not in listed and not cls.name.startswith("user_")]
+    assert not missing, f"README.md's technique table lacks {missing}"
