@@ -25,6 +25,7 @@ RUNS = {
     "area_light_calibration.py": ["--resolution", "48x36", "--seeds", "1", "--tolerances", "0.05", "--reference", "256"],
     "sweep_cost.py": ["--resolution", "96x72", "--sizes", "256", "512", "--rounds", "1", "--repeats", "1"],
     "ao_truth_calibration.py": ["--resolution", "48x48", "--seeds", "1", "--tolerances", "0.05", "--fixed", "32"],
+    "light_bleeding_seams.py": ["--resolution", "64x48", "--size", "128"],
 }
 
 
