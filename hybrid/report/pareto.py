@@ -103,14 +103,15 @@ def write_front_files(out_dir, records, metrics):
         for key, (group, front) in fronts(records, metric).items():
             on_front = {id(r) for r in front}
             for record in group:
+                fastest, slowest = spread(record)
                 rows.append(
                     {
                         "result": key,
                         "metric": metric,
                         "error": record["metrics"][metric],
                         "time_ms": record["time_ms"]["wall"],
-                        "time_min_ms": spread(record)[0],
-                        "time_max_ms": spread(record)[1],
+                        "time_min_ms": fastest,
+                        "time_max_ms": slowest,
                         "on_front": id(record) in on_front,
                         "options": json.dumps(record["options"], sort_keys=True),
                     }

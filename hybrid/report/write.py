@@ -14,6 +14,7 @@ import numpy as np
 from .. import names
 from ..compare.ambient_occlusion import REGION_LABELS
 from ..compare.error_classes import CLASS_LABELS, MISCLASSIFIED, NOT_RECEIVER
+from ..compare.transmittance import LARGE_ERROR  # a pixel off by more than this is in an error cluster, as large_error counts
 from .crops import save_crops_png
 from .exr import write_exr
 from .html import write_html_report
@@ -21,8 +22,7 @@ from .metrics_json import write_metrics_json
 from .penumbra_plot import PENUMBRA_PNG, plot_penumbrae
 from .previews import save_class_map_png, save_heatmap_png, save_image_png
 
-LARGE_ERROR = 0.05  # an AO, soft-shadow or transmittance pixel off by more than this is in an error cluster (as large_error counts)
-UNCOVERED = -1  # the code of pixels no surface covers, in cascade and count maps
+NOT_A_SURFACE = np.iinfo(np.int32).min  # the code of uncovered pixels in split and count maps: no split or count takes it
 
 EXR_NAME = "report.exr"
 METRICS_NAME = "metrics.json"
@@ -113,25 +113,31 @@ def _sampling_error(path, name, image, layers, coverage):
 
 def _splits(path, name, image, layers, coverage):
     """The split (PSSM cascade, cube face) each pixel reads; only where there is more than one."""
-    splits = np.where(coverage, np.round(image).astype(np.int64), UNCOVERED)
-    used = np.unique(splits[coverage])
-    if used.size < 2:
+    splits = np.where(coverage, np.round(image).astype(np.int64), NOT_A_SURFACE)
+    used = np.unique(splits[coverage]).tolist()
+    if len(used) < 2:
         return []
     colours = matplotlib.colormaps["tab10"]
-    labels = {UNCOVERED: ("not a surface", "#303030"), **{int(k): (f"split {k}", colours(int(k) % 10)) for k in used}}
+    labels = {NOT_A_SURFACE: ("not a surface", "#303030"), **{k: (f"split {k}", colours(k % 10)) for k in used}}
     save_class_map_png(path, splits, labels, receivers=coverage, noun="covered pixels")
     return [path]
 
 
 def _volume_counts(path, name, image, layers, coverage):
     """The shadow-volume count of each pixel: lit at 0 or less, a negative count a miscount."""
-    counts = np.where(coverage, np.round(image).astype(np.int64), UNCOVERED - 1)
-    labels = {UNCOVERED - 1: ("not a surface", "#303030")}
-    for k in np.unique(counts[coverage]).tolist():
-        labels[k] = (f"count {k}: " + ("lit" if k == 0 else "shadow" if k > 0 else "lit, miscounted"),
-                     "#d9d9d9" if k == 0 else matplotlib.colormaps["Greys"](min(0.35 + 0.15 * k, 1.0)) if k > 0 else "#1f77b4")  # fmt: skip
+    counts = np.where(coverage, np.round(image).astype(np.int64), NOT_A_SURFACE)
+    labels = {NOT_A_SURFACE: ("not a surface", "#303030"), **{k: _count_label(k) for k in np.unique(counts[coverage]).tolist()}}
     save_class_map_png(path, counts, labels, receivers=coverage, noun="covered pixels")
     return [path]
+
+
+def _count_label(count):
+    """(name, colour) of a shadow-volume count: light grey lit, darker the more volumes, blue a miscount."""
+    if count == 0:
+        return "count 0: lit", "#d9d9d9"
+    if count < 0:
+        return f"count {count}: lit, miscounted", "#1f77b4"
+    return f"count {count}: shadow", matplotlib.colormaps["Greys"](min(0.35 + 0.15 * count, 1.0))
 
 
 def _ao_regions(path, name, image, layers, coverage):
@@ -141,7 +147,8 @@ def _ao_regions(path, name, image, layers, coverage):
 
 def _crops(path, name, rgb, weight, *, weighted):
     """The crops of an error map's largest clusters, the result's ``crops`` preview (``shadow_map-sun.crops.png``)."""
-    crops = path.with_name(f"{names.file_stem(name).removesuffix('.' + names.parse(name).what)}.crops.png")
+    parsed = names.parse(name)
+    crops = path.with_name(f"{names.file_stem(names.result_key(parsed.subject, parsed.light))}.crops.png")
     return [crops] if save_crops_png(crops, rgb, weight, weighted=weighted) else []
 
 
