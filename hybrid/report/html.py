@@ -35,7 +35,6 @@ import json
 import math
 import os
 import re
-import struct
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from fnmatch import fnmatch
@@ -43,6 +42,7 @@ from pathlib import Path
 from urllib.parse import quote
 
 from jinja2 import Environment, PackageLoader, StrictUndefined
+from PIL import Image, UnidentifiedImageError
 
 from hybrid import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
@@ -71,7 +71,6 @@ KIND_CAPTIONS = {
 # Kinds written pixel for pixel; every other preview with a map records the zoom it was drawn at.
 IMAGE_KINDS = frozenset({"image", "truth"})
 SUMMARY_METRICS = ("misclassified", "edge_aliasing", "bias_error", "d_median", "mae", "rmse")
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 ZOOM_TEXT = "Zoom"  # the PNG text in which hybrid.report.previews records a map's whole zoom
 
 #: Groups of a result's metrics table, in page order: (heading, does a metric name belong).
@@ -485,24 +484,14 @@ def _frame_zoom(out: Path, names: list[str]) -> int:
 
 
 def _png_header(path: Path) -> tuple[int, int, dict[str, str]]:
-    """A PNG's (width, height, text): its IHDR size and the ``tEXt`` chunks before its pixels, where previews write theirs."""
-    size, text = None, {}
-    with open(path, "rb") as handle:
-        if handle.read(8) != PNG_SIGNATURE:
-            raise ValueError(f"{path}: not a PNG file")
-        while len(head := handle.read(8)) == 8:
-            length, kind = struct.unpack(">I4s", head)
-            if kind == b"IDAT":
-                break
-            data = handle.read(length + 4)[:length]  # the chunk's data, then its CRC
-            if kind == b"IHDR":
-                size = struct.unpack(">II", data[:8])
-            elif kind == b"tEXt":
-                keyword, _, value = data.partition(b"\0")
-                text[keyword.decode("latin-1")] = value.decode("latin-1")
-    if size is None:
-        raise ValueError(f"{path}: not a PNG file")
-    return (*size, text)
+    """A PNG's (width, height, text): its size and the text chunks before its pixels, where previews write theirs; the pixels are not decoded."""
+    try:
+        with Image.open(path) as image:
+            if image.format == "PNG":
+                return (*image.size, {key: value for key, value in image.info.items() if isinstance(value, str)})
+    except UnidentifiedImageError:
+        pass
+    raise ValueError(f"{path}: not a PNG file")
 
 
 def _ms(value) -> str:
