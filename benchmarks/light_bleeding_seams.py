@@ -1,16 +1,18 @@
-"""Where a filterable map's false light lies: on one caster's shadow ray, near a seam between two casters' shadows, or elsewhere.
+"""Where a filterable map's false light lies, and whether the light-bleeding class finds it: near a seam between two casters' shadows, or elsewhere.
 
 On ``stacked-casters`` (a slab low, a plate high, their shadows meeting on
-the ground) the uniform map is run with each filter. For every receiver
-the comparison calls false light away from a shadow edge (``light_bleeding``
-today), this script reports:
+the ground) the uniform map is run with each filter. Of the receivers with
+false light away from a shadow edge (error classes ``FALSE_LIGHT_BIAS`` and
+``LIGHT_BLEEDING``) this script reports:
 
-- how many distinct meshes its shadow ray crosses (walked hit by hit with
-  Embree's closest-hit query, restarting at the Waechter & Binder offset),
-  which is the reading of "two casters overlap in depth" along the ray;
-- its distance in screen pixels to the nearest *caster seam*: a shadowed
-  receiver whose 4-neighbour is shadowed by another mesh (the first mesh
-  each shadow ray meets).
+- how many the comparison calls light bleeding;
+- how many have a single mesh on their shadow ray (walked hit by hit with
+  Embree's closest-hit query, restarting at the Waechter & Binder offset):
+  "two casters overlap in depth" read along the ray would miss them;
+- the distance in screen pixels from the bleeding pixels, and from the
+  others, to the nearest seam as this script finds it on its own: a
+  shadowed receiver whose 4-neighbour is shadowed by another mesh (the
+  first mesh each shadow ray meets), either side, any depth.
 
 Bleeding (Chebyshev's bound between two casters' depths inside the
 filter) lies near a seam; a bias leak need not. Nothing here is timed.
@@ -25,7 +27,7 @@ from dataclasses import replace
 import numpy as np
 from scipy import ndimage
 
-from hybrid.compare.error_classes import FALSE_LIGHT_BIAS
+from hybrid.compare.error_classes import FALSE_LIGHT_BIAS, LIGHT_BLEEDING
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
 from hybrid.pipeline.frame import Frame
 from hybrid.scene.builtin import builtin_scene
@@ -44,29 +46,33 @@ def main(argv=None):
     parser.add_argument("--filter-width", type=int, default=9, help="the filters' width in texels (default 9)")
     args = parser.parse_args(argv)
     print(f"{SCENE} {args.resolution[0]}x{args.resolution[1]}, shadow_map size {args.size}, filter_width {args.filter_width}")
-    print(f"{'filter':>6} {'off-edge false light':>21} {'one mesh on the ray':>20} {'seam distance: median':>22} {'p90':>6} {'min':>6}")
+    print(f"{'':>6} {'off-edge':>9} {'':>9} {'one mesh':>9} {'seam distance, median (p90)':>28}")
+    print(f"{'filter':>6} {'false lt':>9} {'bleeding':>9} {'on ray':>9} {'bleeding':>14} {'the rest':>13}")
     for name in FILTERS:
         scene = replace(builtin_scene(SCENE).with_resolution(*args.resolution), techniques=("shadow_map",))
         options = {"shadow_map": {"filter": name, "size": args.size, "filter_width": args.filter_width}}
         analysis = analyze(scene, select_techniques(scene, options), settings=Settings(seed=0), repeats=0)
         layers, trace = analysis.layers, Frame(scene).trace_scene  # the G-buffer's coordinates, as the truth traces them
-        false_light = np.round(layers["shadow_map:sun.error_class"]) == FALSE_LIGHT_BIAS
-        shadowed = (np.round(layers["shadow_map:sun.error_class"]) > 0) & (layers["truth:sun.visibility"] < 0.5)
-        meshes = mesh_of_triangle(scene)
+        classes = np.round(layers["shadow_map:sun.error_class"])
+        false_light, bleeding = np.isin(classes, (FALSE_LIGHT_BIAS, LIGHT_BLEEDING)), classes == LIGHT_BLEEDING
+        shadowed = (classes > 0) & (layers["truth:sun.visibility"] < 0.5)
+        meshes = scene.triangle_mesh()
         to_light = -scene.lights[0].direction
         first = np.full(shadowed.shape, -1)
         first[shadowed] = [hits[0] if hits else -1 for hits in meshes_on_rays(trace, layers, shadowed, to_light, meshes)]
         crossed = meshes_on_rays(trace, layers, false_light, to_light, meshes)
         one = sum(len(set(hits)) == 1 for hits in crossed)
-        distance = seam_distance(first)[false_light]
-        spread = [f"{np.percentile(distance, q):6.1f}" for q in (50, 90, 0)] if distance.size else ["     -"] * 3
-        print(f"{name:>6} {int(false_light.sum()):>21} {one:>20} {spread[0]:>22} {spread[1]:>6} {spread[2]:>6}")
+        distance = seam_distance(first)
+        print(
+            f"{name:>6} {int(false_light.sum()):>9} {int(bleeding.sum()):>9} {one:>9}"
+            f" {spread(distance[bleeding]):>14} {spread(distance[false_light & ~bleeding]):>13}"
+        )
     return 0
 
 
-def mesh_of_triangle(scene):
-    """(F,) the index of the mesh each of the scene's triangles belongs to."""
-    return np.concatenate([np.full(len(mesh.faces), index) for index, mesh in enumerate(scene.meshes)])
+def spread(distance):
+    """``median (90th percentile)`` of some distances, or ``-`` for none."""
+    return f"{np.median(distance):.1f} ({np.percentile(distance, 90):.1f})" if distance.size else "-"
 
 
 def meshes_on_rays(trace, layers, mask, to_light, meshes):

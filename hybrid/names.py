@@ -102,6 +102,16 @@ def truth_visibility(light):
     return resource(TRUTH, "visibility", light)
 
 
+def truth_occluder_distance(light):
+    """``truth:<name>.occluder_distance``: how far each shadowed receiver's shadow ray runs to its first occluder."""
+    return resource(TRUTH, "occluder_distance", light)
+
+
+def truth_occluder(light):
+    """``truth:<name>.occluder``: the scene mesh that first blocks each shadowed receiver's shadow ray, -1 where none."""
+    return resource(TRUTH, "occluder", light)
+
+
 #: Subject of the transmittance truth through translucent casters (one per point-like light).
 TRANSMITTANCE_TRUTH = "truth.transmittance"
 

@@ -30,9 +30,9 @@ SETTINGS = Settings(ao_truth=TruthSampling(tolerance=0.03, max_samples=256))
 # The techniques there were when the baseline was recorded (later ones have no recorded figures).
 RECORDED = {"shadow_map", "pssm", "lispsm", "shadow_volume", "ssao", "hbao", "gtao"}
 # Metrics added since the recording (the G-buffer check's exclusions: issue 10; errors at a map's edge: issue 15).
-ADDED = {"misclassified_pixels", "excluded_primary_disagreement", "light_bleeding", "near_map_edge", "misclassified_near_map_edge", "misclassified_away_from_map_edge"}
+ADDED = {"misclassified_pixels", "caster_seam_pixels", "occluder_rays", "excluded_primary_disagreement", "light_bleeding", "near_map_edge", "misclassified_near_map_edge", "misclassified_away_from_map_edge"}
 # Options added since the recording (the moment maps' parameters and stable cascades: issue 15), which the recorded runs did not have.
-ADDED_OPTIONS = {"evsm_positive", "evsm_negative", "min_variance", "moment_bias", "stabilize"}
+ADDED_OPTIONS = {"seam_step", "evsm_positive", "evsm_negative", "min_variance", "moment_bias", "stabilize"}
 # Options renamed since the baseline was recorded (one name per meaning).
 RENAMED = {"kernel": {"shadow_map": "filter_width", "pssm": "filter_width", "lispsm": "filter_width", "ssao": "kernel_shape"}}
 

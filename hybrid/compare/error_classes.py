@@ -6,18 +6,35 @@ With raster visibility ``Vr`` and truth ``Vt`` (DESIGN.md):
 - *false light*: ``Vr >= 0.5 > Vt`` (light leaking, peter-panning);
 
 each split into *edge aliasing* (within ``edge_width`` pixels of a truth
-shadow boundary) and *bias error* (elsewhere). Fractions are of receiver
-pixels.
+shadow boundary) and *bias error* (elsewhere).
+
+False light away from the edges is *light bleeding* instead where it lies
+beside a *caster seam*: the line inside a shadow where the shadow of one
+caster (a scene mesh) meets that of another lying farther from the receiver
+(W. Donnelly and A. Lauritzen, "Variance Shadow Maps", I3D 2006, section 4).
+A filter whose footprint holds both casters' depths mixes them; with a
+share f of the far caster's depth in it, Chebyshev's bound of a variance
+map gives about 1 - f on the near caster's side, so a band of receivers
+there is lit. The call is made per 8-connected cluster of false light:
+bleeding where most of its pixels lie on a seam's near side (shadowed by
+the near caster) and nearer to the seam than to the shadow's boundary. A
+leak from a bias hugs the boundary; a thin caster the map loses errs along
+its whole shadow, so its cluster lies mostly at the boundary too.
+Fractions are of receiver pixels.
 """
 
 import numpy as np
 
 from .. import names
 from ..pipeline.graph import METRICS, Pass
+from .same_plane import NEIGHBOURS
 
 DEFAULT_EDGE_WIDTH = 2
+#: Two same-plane neighbours sit on a caster seam when their occluders' distances differ by more than this share of the farther.
+SEAM_STEP = 0.25
 
-NOT_RECEIVER, LIT, SHADOWED, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE = range(7)
+# LIGHT_BLEEDING came last, so that the older codes of EXR error-class layers kept their meaning.
+NOT_RECEIVER, LIT, SHADOWED, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING = range(8)
 
 CLASS_LABELS = {
     NOT_RECEIVER: ("not a receiver", "#303030"),
@@ -27,6 +44,7 @@ CLASS_LABELS = {
     FALSE_SHADOW_EDGE: ("false shadow, edge aliasing", "#ff9896"),
     FALSE_LIGHT_BIAS: ("false light, bias (leak)", "#1f77b4"),
     FALSE_LIGHT_EDGE: ("false light, edge aliasing", "#9edae5"),
+    LIGHT_BLEEDING: ("false light, bleeding at a seam", "#9467bd"),
 }
 
 
@@ -46,17 +64,62 @@ def shadow_boundary_distance(truth, receivers):
         differs = (lit[a] != lit[b]) & receivers[a] & receivers[b]
         boundary[a] |= differs
         boundary[b] |= differs
-    if not boundary.any():
-        return np.full(truth.shape, np.inf)
+    return _nearest(boundary)[0]
+
+
+def caster_seams(occluder_distance, occluder, same_plane):
+    """(H, W) bool: the near side of every caster seam.
+
+    A seam pixel is a shadowed pixel with a same-plane 4-neighbour shadowed
+    by another caster (scene mesh) lying more than :data:`SEAM_STEP` farther
+    away. ``occluder_distance`` and ``occluder`` (H, W) are the truth's
+    distance from each receiver to its first occluder (``inf`` where none)
+    and that occluder's mesh (-1); ``same_plane`` is
+    :func:`~hybrid.compare.same_plane.same_plane_neighbours`. Only neighbours
+    on one plane are compared: across a crease the distance jumps with the
+    receiver, not the caster. The near side is where a filter that mixes the
+    two casters' depths lights the receiver (the module's note).
+    """
+    seams = np.zeros(occluder.shape, dtype=bool)
+    for neighbour, (axis, step) in zip(same_plane, NEIGHBOURS):
+        other, other_distance = (np.roll(a, -step, axis=axis) for a in (occluder, occluder_distance))
+        two_casters = neighbour & (occluder >= 0) & (other >= 0) & (other != occluder)
+        seams |= two_casters & (np.where(two_casters, other_distance, 0.0) * (1.0 - SEAM_STEP) > occluder_distance)
+    return seams
+
+
+def _nearest(pixels):
+    """Distance in pixels from every pixel to the nearest of ``pixels`` (+inf without one), and that pixel's (row, column)."""
+    if not pixels.any():
+        return np.full(pixels.shape, np.inf), np.indices(pixels.shape)
+    from scipy import ndimage  # on use: the CLI's help, which reads this module's labels, stays free of scipy
+
+    return ndimage.distance_transform_edt(~pixels, return_indices=True)
+
+
+def bleeding(false_light, boundary_distance, occluder, seams):
+    """(H, W) bool: the pixels of ``false_light`` in 8-connected clusters that lie mostly beside a caster seam, on its near side."""
     from scipy import ndimage
 
-    return ndimage.distance_transform_edt(~boundary)
+    clusters, count = ndimage.label(false_light, structure=np.ones((3, 3)))
+    if count == 0:
+        return np.zeros(false_light.shape, dtype=bool)
+    seam_distance, (row, column) = _nearest(seams)
+    beside_seam = (seam_distance < boundary_distance) & (occluder == occluder[row, column])
+    mostly = ndimage.mean(beside_seam, clusters, np.arange(1, count + 1)) > 0.5
+    return np.concatenate([[False], mostly])[clusters]
 
 
-def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH):
-    """The error class of every pixel, an int8 (H, W) image of the constants above."""
+def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH, occluder=None, seams=None):
+    """The error class of every pixel, an int8 (H, W) image of the constants above.
+
+    With the truth's ``occluder`` meshes and their :func:`caster_seams`,
+    off-edge false light may be called light bleeding; without them, all of
+    it is a bias error.
+    """
     lit_r, lit_t = raster >= 0.5, truth >= 0.5
-    near_edge = shadow_boundary_distance(truth, receivers) <= edge_width
+    boundary_distance = shadow_boundary_distance(truth, receivers)
+    near_edge = boundary_distance <= edge_width
     classes = np.full(truth.shape, NOT_RECEIVER, dtype=np.int8)
     classes[receivers & lit_r & lit_t] = LIT
     classes[receivers & ~lit_r & ~lit_t] = SHADOWED
@@ -66,12 +129,14 @@ def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH):
     classes[false_shadow & near_edge] = FALSE_SHADOW_EDGE
     classes[false_light & ~near_edge] = FALSE_LIGHT_BIAS
     classes[false_light & near_edge] = FALSE_LIGHT_EDGE
+    if seams is not None:
+        classes[bleeding(false_light, boundary_distance, occluder, seams) & ~near_edge] = LIGHT_BLEEDING
     return classes
 
 
 NO_RECEIVERS = "no receivers"
 #: The classes of a receiver the technique got wrong.
-MISCLASSIFIED = (FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE)
+MISCLASSIFIED = (FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING)
 
 
 def class_fractions(classes, raster, truth, receivers):
@@ -92,13 +157,11 @@ def class_fractions(classes, raster, truth, receivers):
     return {
         "receivers": int(receivers.sum()),
         "false_shadow": share(FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE),
-        "false_light": share(FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE),
+        "false_light": share(FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING),
         "edge_aliasing": share(FALSE_SHADOW_EDGE, FALSE_LIGHT_EDGE),
         "bias_error": share(FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS),
-        # False light inside a shadow, away from its edges: a filterable map's bleeding between casters at two depths
-        # (a depth map puts light there only with a bias so large that shadows detach).
-        "light_bleeding": share(FALSE_LIGHT_BIAS),
-        "misclassified": share(FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE),
+        "light_bleeding": share(LIGHT_BLEEDING),
+        "misclassified": share(*MISCLASSIFIED),
         "misclassified_pixels": int(np.isin(classes, MISCLASSIFIED).sum()),
         "mae": float(np.abs(error).mean()) if error.size else 0.0,
         "rmse": float(np.sqrt((error**2).mean())) if error.size else 0.0,
@@ -111,6 +174,8 @@ class ErrorClassPass(Pass):
     Classified are the light's receivers whose G-buffer point Embree's
     primary ray confirms; the others (a silhouette pixel, a back face the
     rasteriser kept) are left out and counted in ``excluded_primary_disagreement``.
+    The caster seams come from the truth's first occluders
+    (:class:`~hybrid.truth.occluder.OccluderPass`).
     """
 
     def __init__(self, result, *, edge_width=DEFAULT_EDGE_WIDTH):
@@ -118,15 +183,24 @@ class ErrorClassPass(Pass):
         self.name = result.resource("error_class")
         self.result = result.key
         self.description = f"classify each receiver's error against the truth (edge width {edge_width} px)"
-        self.inputs = (result.visibility, names.truth_visibility(result.light), names.receivers(result.light), names.PRIMARY_AGREEMENT)
+        self.inputs = (
+            result.visibility, names.truth_visibility(result.light), names.receivers(result.light), names.PRIMARY_AGREEMENT,
+            names.truth_occluder_distance(result.light), names.truth_occluder(result.light), names.SAME_PLANE,
+        )  # fmt: skip
         self.outputs = (self.name,)
 
     def options(self):
-        return {"edge_width": self.edge_width}
+        return {"edge_width": self.edge_width, "seam_step": SEAM_STEP}
 
     def execute(self, frame, inputs):
-        raster, truth, receivers, agree = (inputs[name] for name in self.inputs)
+        raster, truth, receivers, agree, occluder_distance, occluder, same_plane = (inputs[name] for name in self.inputs)
         mask = receivers & agree
-        classes = classify(raster, truth, mask, edge_width=self.edge_width)
-        metrics = {**class_fractions(classes, raster, truth, mask), "excluded_primary_disagreement": int((receivers & ~agree).sum())}
+        occluder = np.where(mask, occluder, -1)
+        seams = caster_seams(occluder_distance, occluder, same_plane)
+        classes = classify(raster, truth, mask, edge_width=self.edge_width, occluder=occluder, seams=seams)
+        metrics = {
+            **class_fractions(classes, raster, truth, mask),
+            "caster_seam_pixels": int(seams.sum()),
+            "excluded_primary_disagreement": int((receivers & ~agree).sum()),
+        }
         return {self.outputs[0]: classes, METRICS: metrics}

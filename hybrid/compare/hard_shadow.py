@@ -2,16 +2,20 @@
 
 For every light a producer shadows: the light's ray-traced visibility (owned
 by the analysis, one per light), the error classes of each receiver
-(:mod:`hybrid.compare.error_classes`), and, where the producer wrote its
+(:mod:`hybrid.compare.error_classes`, whose caster seams read the truth's
+first occluders and the same-plane neighbours), and, where the producer wrote its
 shadow-map texel coordinates, the sampling-error metric d
 (:mod:`hybrid.compare.sampling_error`). Per producer, one preview shaded
 with its visibility of every light, beside the truth's (:mod:`hybrid.compare.shading`).
 """
 
+from .. import names
 from ..results import HARD_SHADOWS, HardShadow
+from ..truth.occluder import OccluderPass
 from . import compares, truths_of
 from .error_classes import ErrorClassPass
-from .sampling_error import ReceiverGeometryPass, SamePlanePass, SamplingErrorPass
+from .same_plane import SamePlanePass
+from .sampling_error import ReceiverGeometryPass, SamplingErrorPass
 from .shading import request_preview, request_truth_preview
 
 
@@ -21,11 +25,12 @@ def compare_hard_shadow(result, graph):
     graph.request(graph.truth_visibility(light))
     request_truth_preview(graph)
     error_classes = ErrorClassPass(result, edge_width=graph.settings.edge_width)
+    graph.once(SamePlanePass.name, lambda: [SamePlanePass()])
+    graph.once(names.truth_occluder(light.name), lambda: [OccluderPass(light)])
     graph.add(error_classes)
     graph.request(result.visibility, *error_classes.outputs)
     if result.texels:
         d = SamplingErrorPass(result, light)
-        graph.once(SamePlanePass.name, lambda: [SamePlanePass()])
         graph.once(d.geometry, lambda: [ReceiverGeometryPass(light)])
         graph.add(d)
         graph.request(*d.outputs)

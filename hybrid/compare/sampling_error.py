@@ -37,15 +37,12 @@ import numpy as np
 from .. import names
 from ..scene.transforms import perpendicular_basis
 from ..pipeline.graph import METRICS, Accounting, Pass
-from .error_classes import FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, NO_RECEIVERS
+from .error_classes import FALSE_LIGHT_EDGE, FALSE_SHADOW_EDGE, MISCLASSIFIED, NO_RECEIVERS
+from .same_plane import same_plane_neighbours
 
 # Where cos(alpha) is at most this, the light grazes or is behind the surface:
 # d is +inf and the pixel is masked out of statistics.
 GRAZING_COS = 1e-3
-# Neighbours count as the same plane when their normals agree this closely and
-# their offset leaves the plane by at most this fraction of its length.
-SAME_PLANE_COS = 0.9999
-SAME_PLANE_TOLERANCE = 1e-3
 
 
 def analytic_d(points, normals, eye, pixel_angle, to_light, texel_world):
@@ -93,33 +90,6 @@ def receiver_factors(points, normals, eye, pixel_angle, to_light):
     projective = np.full(len(points), np.inf)
     projective[valid] = cos_beta[valid] / cos_alpha[valid]
     return r_i * pixel_angle, projective, valid
-
-
-#: A pixel's four screen neighbours as (axis, step): along x forward and back, then along y.
-NEIGHBOURS = ((1, +1), (1, -1), (0, +1), (0, -1))
-
-
-def same_plane_neighbours(positions, normals, coverage):
-    """(4, H, W) bool: whether each of a pixel's :data:`NEIGHBOURS` is covered and lies on the pixel's plane.
-
-    Depends on the G-buffer alone, so an analysis computes it once for every
-    shadow map it measures (:class:`SamePlanePass`).
-    """
-    return np.stack([_same_plane(positions, normals, coverage, axis, step) for axis, step in NEIGHBOURS])
-
-
-def _same_plane(positions, normals, coverage, axis, step):
-    """Whether the neighbour one pixel along ``axis`` is covered and on this pixel's plane: same normal, offset in the plane."""
-    n_positions, n_normals, n_coverage = (np.roll(a, -step, axis=axis) for a in (positions, normals, coverage))
-    offset = n_positions.astype(np.float64) - positions
-    same_normal = np.einsum("...i,...i", n_normals, normals) > SAME_PLANE_COS
-    off_plane = np.abs(np.einsum("...i,...i", offset, normals))
-    in_plane = off_plane <= SAME_PLANE_TOLERANCE * np.linalg.norm(offset, axis=-1)
-    ok = coverage & n_coverage & same_normal & in_plane
-    edge = [slice(None)] * coverage.ndim
-    edge[axis] = -1 if step > 0 else 0
-    ok[tuple(edge)] = False  # np.roll wraps around the border
-    return ok
 
 
 def measured_d(texel, positions, normals, receivers, perspective, *, labels=None, same_plane=None):
@@ -193,19 +163,6 @@ def _derivative(flat, same_plane, stride):
     with np.errstate(divide="ignore", invalid="ignore"):
         derivative = np.where(f * b > 0, 2.0 * f * b / (f + b), (f + b) / 2.0)
     return derivative, ok_forward & ok_backward
-
-
-class SamePlanePass(Pass):
-    """``gbuffer.same_plane``: which screen neighbours of each pixel lie on its plane (for measured d), once per analysis."""
-
-    name = names.resource(names.GBUFFER, "same_plane")
-    description = "the same-plane screen neighbours of each pixel, for measured d"
-    inputs = (names.POSITION, names.NORMAL, names.COVERAGE)
-    outputs = (names.SAME_PLANE,)
-    accounting = Accounting.SCENE
-
-    def execute(self, frame, inputs):
-        return {names.SAME_PLANE: same_plane_neighbours(*(inputs[name] for name in self.inputs))}
 
 
 @dataclass(frozen=True)
@@ -336,7 +293,7 @@ def map_edge_errors(classes, texel, size):
     no receiver is ``"no receivers"``.
     """
     near = ((texel < MAP_EDGE_TEXELS) | (texel > np.asarray(size)[:, None] - MAP_EDGE_TEXELS)).any(axis=-1)
-    wrong = np.isin(classes, (FALSE_SHADOW_EDGE, FALSE_LIGHT_EDGE, FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS))
+    wrong = np.isin(classes, MISCLASSIFIED)
 
     def share(where):
         return float(wrong[where].mean()) if where.any() else NO_RECEIVERS
@@ -358,7 +315,7 @@ def explained_by_d(classes, d, perspective, projective, valid):
     projective one. Pixels with masked d (grazing light) count in neither.
     """
     edge = np.isin(classes, (FALSE_SHADOW_EDGE, FALSE_LIGHT_EDGE))
-    wrong = edge | np.isin(classes, (FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS))
+    wrong = np.isin(classes, MISCLASSIFIED)
     with np.errstate(divide="ignore", invalid="ignore"):
         perspective_dominates = np.abs(np.log(perspective)) >= np.abs(np.log(projective))
 

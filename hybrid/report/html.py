@@ -86,7 +86,7 @@ GLOSSARY = {
     "misclassified": "share of receivers whose binary visibility differs from the truth (edge_aliasing + bias_error); misclassified_pixels counts them",
     "edge_aliasing": "misclassified receivers within edge_width pixels of a truth shadow boundary",
     "bias_error": "misclassified receivers away from every boundary: acne (false shadow) or a leak (false light)",
-    "light_bleeding": "false light inside a shadow, away from its edges: a filterable map's bleeding between casters",
+    "light_bleeding": "false light beside a seam where two casters' shadows meet at different depths: a filtered map mixing their depths",
     "mae": "mean absolute error against the truth (AO, soft shadows: the truth's noise taken out, with a 95% interval)",
     "rmse": "root-mean-square error against the truth (as mae)",
     "mean_error": "signed mean error: > 0 too bright (too little occlusion or shadow)",

@@ -263,9 +263,13 @@ class Scene:
         faces = np.concatenate([m.faces + o for m, o in zip(self.meshes, offsets)])
         return vertices, faces
 
+    def triangle_mesh(self):
+        """(F,) int64: the index in :attr:`meshes` of each triangle of :meth:`triangles`."""
+        return np.repeat(np.arange(len(self.meshes)), [len(m.faces) for m in self.meshes])
+
     def triangle_opacity(self):
         """(F,) float64: the opacity of each triangle of :meth:`triangles`, its mesh's."""
-        return np.concatenate([np.full(len(m.faces), float(m.opacity)) for m in self.meshes])
+        return np.array([float(m.opacity) for m in self.meshes])[self.triangle_mesh()]
 
     @property
     def translucent(self):
