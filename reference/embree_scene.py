@@ -188,7 +188,7 @@ class TraceScene:
         t = _validate_tfar(tfar, len(o))
         return self._occluded_map(lambda s: (o[s], d[s], t[s]), len(o), threads)
 
-    def occluded_chunked(self, n: int, rays: Callable[[slice], tuple], *, prepared: bool = False, threads: int | None = None) -> np.ndarray:
+    def occluded_chunked(self, n: int, rays: Callable[[slice], tuple], *, threads: int | None = None) -> np.ndarray:
         """:meth:`occluded` of ``n`` rays that ``rays`` builds chunk by chunk on the worker threads.
 
         ``rays(s)`` returns ``(origins, directions, tfar)`` of the rays in the
@@ -199,14 +199,7 @@ class TraceScene:
         parallel with Embree instead of before it. The result equals
         :meth:`occluded` of all the rays at once, bit for bit. ``rays`` runs
         on the scene's threads, so it must not query the scene itself.
-
-        With ``prepared``, ``rays(s)`` returns the chunk in Embree's form
-        already, as :meth:`occluded_prepared` takes it, and nothing is checked
-        again: for a builder that validates its own output (the offset kernel
-        checks every origin it writes), which saves a pass over the rays.
         """
-        if prepared:
-            return self._occluded_map(rays, n, threads)
 
         def valid_rays(s: slice):
             origins, directions, tfar = rays(s)
@@ -297,6 +290,16 @@ class TraceScene:
         if workers <= 1:
             return [work(item) for item in items]
         return list(self._pool(workers).map(work, items))
+
+    def map_chunks(self, work: Callable[[slice], object], n: int, *, threads: int | None = None) -> list:
+        """``work(s)`` on consecutive slices ``s`` of ``range(n)``, in the chunks the scene's own queries use, on its kept thread pool; results in order.
+
+        For callers that trace each chunk themselves with
+        :meth:`occluded_prepared` and write its result into their own
+        output (the hard-shadow truth): nothing is gathered afterwards.
+        ``work`` must not wait on this pool.
+        """
+        return self._map_chunks(work, n, threads)
 
     def _map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None) -> list:
         """Run ``work`` on consecutive slices of ``range(n)`` on the thread pool; results in order.

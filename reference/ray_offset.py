@@ -24,11 +24,15 @@ The work is one compiled loop over the rays (Numba, without fast-math, so
 every operation rounds as IEEE 754 says), which releases the GIL: callers
 offset disjoint chunks of a batch on several threads, next to Embree. Each
 ray's origin depends on its own row only, so chunking never changes a bit of
-it. Rays go in blocks transposed to a row per coordinate, and nothing
-branches on the data, so the arithmetic runs on SIMD registers: about 7 ns
-a ray on one thread (pillars' receivers, ``benchmarks/truth_throughput.py``),
-a sixth of the 43 ns Embree query it prepares; a ray at a time it was 13 ns,
-and the whole-array numpy formulation 38 ns.
+it. The unit normal is computed once per run of rows that repeat a normal
+(and direction) bit for bit, as a G-buffer of geometric normals does along
+each face; the move itself is one loop over the coordinates, contiguous in
+and out, on SIMD registers. On pillars' receivers
+(``benchmarks/truth_throughput.py``, one thread) that is about 3 ns a ray
+with a chunk in cache and 4 ns over the whole batch, against 6 and 9 ns
+for the previous kernel, which transposed every block of rays; where rows
+rarely repeat (random normals) the blocks go to that transposing SIMD path,
+about 6 ns a ray, as before. Embree's query takes about 43 ns.
 """
 
 from __future__ import annotations
@@ -110,74 +114,173 @@ _INPUT_ERRORS = {
 }
 
 
-#: Rays per block of :func:`_offset_kernel`: copied to one contiguous row per coordinate, which SIMD loads fill.
+#: Rays per block of :func:`_offset_kernel`.
 _BLOCK = 256
+#: A block in which more than one row in ``_RUN_DENSITY`` starts a new (normal, direction) hands
+#: the next ``_SIMD_STRETCH`` blocks to the SIMD path, which does not look for repeats.
+_RUN_DENSITY = 4
+_SIMD_STRETCH = 16
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def _offset_kernel(p32, normals, directions, scale, out_bits):  # pragma: no cover - compiled
+def _offset_kernel(p32, normals, directions, normal_bits, direction_bits, scale, out_bits):  # pragma: no cover - compiled
     """Listing 6-1 of the paper over every ray, into ``out_bits`` (the int32 view of the float32 origins); 0, or the code of what was wrong (``_INPUT_ERRORS``, the first that applies).
 
-    ``normals`` and ``directions`` have one row or one per point. The
-    normal is normalised in float64, flipped to the side the ray leaves
-    toward and rounded to float32; each coordinate then moves along it. The
-    arithmetic is that of the textbook formulation, operation for operation
-    (no fast-math), so the origins agree with it bit for bit. Rays go in
-    blocks, transposed to a row per coordinate so that the arithmetic runs
-    on SIMD registers; nothing branches on the data (a bad value is noted
-    and reported at the end), which is what lets it. An origin that the move
-    carries past float32's range is reported too (code 5), so every origin
-    returned with 0 is finite.
+    ``p32`` and ``out_bits`` are C-contiguous (N, 3); ``normals`` and
+    ``directions`` have one row or one per point, and ``normal_bits`` and
+    ``direction_bits`` are their integer views. Each block of rays takes
+    two passes:
+
+    1. each ray's unit normal (normalised in float64, flipped to the side
+       the ray leaves toward, rounded to float32) goes into the ray's row
+       of ``out_bits``. A row whose normal and direction are bit for bit
+       those of the row before takes the same unit normal without any
+       arithmetic (:func:`_units_runs`): a G-buffer of geometric normals
+       repeats one per face along each scanline. Where rows rarely repeat,
+       blocks go to :func:`_units_simd` instead;
+    2. :func:`_move_block` moves every coordinate along its component of
+       the unit normal: one loop over the block's coordinates, contiguous
+       in and out, which LLVM vectorises with nothing to transpose.
+
+    The arithmetic is that of the textbook formulation, operation for
+    operation (no fast-math), so the origins agree with it bit for bit
+    whichever path a block takes. A bad value is noted and reported at the
+    end; an origin that the move carries past float32's range is reported
+    too (code 5), so every origin returned with 0 is finite.
     """
-    p = np.empty((3, _BLOCK), np.float32)
-    n = np.empty((3, _BLOCK), np.float64)
-    d = np.empty((3, _BLOCK), np.float64)
-    moved = np.empty((3, _BLOCK), np.int32)
+    n_block = np.empty((3, _BLOCK), np.float64)
+    d_block = np.empty((3, _BLOCK), np.float64)
+    unit_block = np.empty((3, _BLOCK), np.float32)
+    units = np.empty(3 * _BLOCK, np.float32)  # the block's unit normals, laid out as its points are
     bad = np.zeros(5, np.bool_)  # point, normal, direction not finite; normal zero; origin overflowed
+    key = np.empty(6, np.int64)  # the bits of the last (normal, direction) whose unit normal was computed ...
+    unit = np.empty(3, np.float32)  # ... and that unit normal
+    _remember(normals, directions, normal_bits, direction_bits, 0, key, unit, bad)
+    flat_p, flat_out = p32.reshape(-1), out_bits.reshape(-1)
+    simd_blocks = 0
     for start in range(0, p32.shape[0], _BLOCK):
         rays = min(_BLOCK, p32.shape[0] - start)
-        _block_rows(p32, start, rays, p)
-        _block_rows(normals, start, rays, n)
-        _block_rows(directions, start, rays, d)
-        # Per block, so that the loop below reduces into locals (which it vectorises).
-        bad_point = bad_normal = bad_direction = zero_normal = overflow = False
-        for r in range(rays):
-            x, y, z = n[0, r], n[1, r], n[2, r]
-            dx, dy, dz = d[0, r], d[1, r], d[2, r]
-            # v * 0 is NaN exactly where v is NaN or infinite: a test without a branch.
-            point_nan = np.float64(p[0, r]) * 0.0 + np.float64(p[1, r]) * 0.0 + np.float64(p[2, r]) * 0.0
-            normal_nan = x * 0.0 + y * 0.0 + z * 0.0
-            direction_nan = dx * 0.0 + dy * 0.0 + dz * 0.0
-            bad_point |= point_nan != point_nan
-            bad_normal |= normal_nan != normal_nan
-            bad_direction |= direction_nan != direction_nan
-            length = np.sqrt((x * x + y * y) + z * z)
-            zero_normal |= length == 0.0
-            x, y, z = x / length, y / length, z / length
-            # A ray entering the surface (dot < 0) starts on the back side. The
-            # dot product is summed (x + z) + y: the order of np.einsum("ij,ij->i")
-            # on a row of three (its SIMD reduction on x86), which the textbook
-            # formulation uses, so the two agree even on the side of a grazing ray.
-            sign = np.float32(-1.0) if (x * dx + z * dz) + y * dy < 0.0 else np.float32(1.0)
-            mx = _moved(p[0, r], sign * np.float32(x), scale)
-            my = _moved(p[1, r], sign * np.float32(y), scale)
-            mz = _moved(p[2, r], sign * np.float32(z), scale)
-            # All exponent bits set: the move overflowed to inf (or NaN).
-            overflow |= ((mx & _EXPONENT) == _EXPONENT) | ((my & _EXPONENT) == _EXPONENT) | ((mz & _EXPONENT) == _EXPONENT)
-            moved[0, r], moved[1, r], moved[2, r] = mx, my, mz
-        bad[0] |= bad_point
-        bad[1] |= bad_normal
-        bad[2] |= bad_direction
-        bad[3] |= zero_normal
-        bad[4] |= overflow
-        for r in range(rays):
-            i = start + r
-            out_bits[i, 0], out_bits[i, 1], out_bits[i, 2] = moved[0, r], moved[1, r], moved[2, r]
+        if simd_blocks:
+            simd_blocks -= 1
+            _units_simd(normals, directions, start, rays, n_block, d_block, unit_block, units, bad)
+            _remember(normals, directions, normal_bits, direction_bits, start + rays - 1, key, unit, bad)
+        elif _RUN_DENSITY * _units_runs(normals, directions, normal_bits, direction_bits, start, rays, key, unit, units, bad) > rays:
+            simd_blocks = _SIMD_STRETCH
+        # Slices, so that the loop counts from 0, which LLVM vectorises.
+        _move_block(flat_p[3 * start : 3 * (start + rays)], units[: 3 * rays], flat_out[3 * start : 3 * (start + rays)], scale, bad)
     return 1 if bad[0] else 2 if bad[1] else 3 if bad[2] else 4 if bad[3] else 5 if bad[4] else 0
 
 
 #: The exponent bits of a float32.
 _EXPONENT = np.int32(0x7F800000)
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _unit_toward(x, y, z, dx, dy, dz):  # pragma: no cover - compiled
+    """The normal (x, y, z) divided by its length, flipped to the side of (dx, dy, dz) and rounded to float32, with whether it was zero (float64 in).
+
+    The dot product is summed (x + z) + y: the order of np.einsum("ij,ij->i")
+    on a row of three (its SIMD reduction on x86), which the textbook
+    formulation uses, so the two agree even on the side of a grazing ray.
+    """
+    length = np.sqrt((x * x + y * y) + z * z)
+    x, y, z = x / length, y / length, z / length
+    # A ray entering the surface (dot < 0) starts on the back side.
+    sign = np.float32(-1.0) if (x * dx + z * dz) + y * dy < 0.0 else np.float32(1.0)
+    return sign * np.float32(x), sign * np.float32(y), sign * np.float32(z), length == 0.0
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _not_finite(x, y, z):  # pragma: no cover - compiled
+    """Whether any of three floats is NaN or infinite: v * 0 is NaN exactly then, a test without a branch."""
+    nan = np.float64(x) * 0.0 + np.float64(y) * 0.0 + np.float64(z) * 0.0
+    return nan != nan
+
+
+@njit(nogil=True, cache=True)
+def _row(rows, i):  # pragma: no cover - compiled
+    """The row of ``rows`` that ray ``i`` uses: its own, or the single one all share."""
+    return i if rows.shape[0] > 1 else 0
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _remember(normals, directions, normal_bits, direction_bits, i, key, unit, bad):  # pragma: no cover - compiled
+    """Row ``i``'s unit normal, checked and computed one ray at a time, into ``unit``, with the bits of its normal and direction into ``key``."""
+    i, j = _row(normals, i), _row(directions, i)
+    x, y, z = np.float64(normals[i, 0]), np.float64(normals[i, 1]), np.float64(normals[i, 2])
+    dx, dy, dz = np.float64(directions[j, 0]), np.float64(directions[j, 1]), np.float64(directions[j, 2])
+    bad[1] |= _not_finite(x, y, z)
+    bad[2] |= _not_finite(dx, dy, dz)
+    ux, uy, uz, zero = _unit_toward(x, y, z, dx, dy, dz)
+    bad[3] |= zero
+    unit[0], unit[1], unit[2] = ux, uy, uz
+    key[0], key[1], key[2] = normal_bits[i, 0], normal_bits[i, 1], normal_bits[i, 2]
+    key[3], key[4], key[5] = direction_bits[j, 0], direction_bits[j, 1], direction_bits[j, 2]
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _units_runs(normals, directions, normal_bits, direction_bits, start, rays, key, unit, units, bad):  # pragma: no cover - compiled
+    """Pass 1 of :func:`_offset_kernel` over rows ``start .. start + rays``, into ``units`` (3 per row), reusing the unit normal while normal and direction repeat; returns how many rows did not.
+
+    ``key`` and ``unit`` carry the last computed row from block to block.
+    A row equal in every bit to one already computed and checked gives the
+    same unit normal and the same verdict, so skipping it changes nothing.
+    """
+    per_ray_n, per_ray_d = normals.shape[0] > 1, directions.shape[0] > 1
+    changes = 0
+    for r in range(rays):
+        i = start + r
+        differ = 0
+        if per_ray_n:
+            differ |= (normal_bits[i, 0] ^ key[0]) | (normal_bits[i, 1] ^ key[1]) | (normal_bits[i, 2] ^ key[2])
+        if per_ray_d:
+            differ |= (direction_bits[i, 0] ^ key[3]) | (direction_bits[i, 1] ^ key[4]) | (direction_bits[i, 2] ^ key[5])
+        if differ:
+            changes += 1
+            _remember(normals, directions, normal_bits, direction_bits, i, key, unit, bad)
+        units[3 * r], units[3 * r + 1], units[3 * r + 2] = unit[0], unit[1], unit[2]
+    return changes
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _units_simd(normals, directions, start, rays, n_block, d_block, unit_block, units, bad):  # pragma: no cover - compiled
+    """Pass 1 of :func:`_offset_kernel` over rows ``start .. start + rays``, into ``units`` (3 per row), every row computed: on SIMD registers.
+
+    The rows are transposed to a row per coordinate first, and nothing
+    branches on the data, which is what lets LLVM vectorise the arithmetic.
+    """
+    _block_rows(normals, start, rays, n_block)
+    _block_rows(directions, start, rays, d_block)
+    # Reduced into locals (which the loop vectorises), not into ``bad``.
+    bad_normal = bad_direction = zero_normal = False
+    for r in range(rays):
+        x, y, z = n_block[0, r], n_block[1, r], n_block[2, r]
+        dx, dy, dz = d_block[0, r], d_block[1, r], d_block[2, r]
+        bad_normal |= _not_finite(x, y, z)
+        bad_direction |= _not_finite(dx, dy, dz)
+        ux, uy, uz, zero = _unit_toward(x, y, z, dx, dy, dz)
+        zero_normal |= zero
+        unit_block[0, r], unit_block[1, r], unit_block[2, r] = ux, uy, uz
+    bad[1] |= bad_normal
+    bad[2] |= bad_direction
+    bad[3] |= zero_normal
+    for r in range(rays):
+        units[3 * r], units[3 * r + 1], units[3 * r + 2] = unit_block[0, r], unit_block[1, r], unit_block[2, r]
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _move_block(flat_p, units, flat_out, scale, bad):  # pragma: no cover - compiled
+    """Pass 2 of :func:`_offset_kernel`: each coordinate of the flat points moved along the matching component of ``units``, into ``flat_out`` (bits)."""
+    bad_point = overflow = False
+    for e in range(flat_p.shape[0]):
+        p = flat_p[e]
+        bad_point |= _not_finite(p, 0.0, 0.0)
+        moved = _moved(p, units[e], scale)
+        # All exponent bits set: the move overflowed to inf (or NaN).
+        overflow |= (moved & _EXPONENT) == _EXPONENT
+        flat_out[e] = moved
+    bad[0] |= bad_point
+    bad[4] |= overflow
 
 
 @njit(nogil=True, cache=True)
@@ -210,6 +313,11 @@ def _moved(p, n_a, scale):  # pragma: no cover - compiled
     far = np.float32(p).view(np.int32) + np.int32(ulps * n_a)
     near = np.float32(p + FLOAT_SCALE * scale * n_a).view(np.int32)
     return near if abs(p) < ORIGIN * scale else far
+
+
+def _bit_view(rows: np.ndarray) -> np.ndarray:
+    """The float32 or float64 ``rows`` as the integers of their bit patterns (so -0.0 differs from 0.0), which the kernel compares to find repeats."""
+    return rows.view(np.int32 if rows.dtype == np.float32 else np.int64)
 
 
 def offset_ray_origin(points, normals, directions, *, scale=1.0) -> np.ndarray:
@@ -258,7 +366,7 @@ def offset_ray_origin(points, normals, directions, *, scale=1.0) -> np.ndarray:
     if not (scale > 0 and math.frexp(scale)[0] == 0.5):
         raise ValueError(f"scale must be a positive power of two, got {scale!r}")
     out = np.empty_like(p32)
-    error = _offset_kernel(p32, n, d, np.float32(scale), out.view(np.int32)) if len(p32) else 0
+    error = _offset_kernel(p32, n, d, _bit_view(n), _bit_view(d), np.float32(scale), out.view(np.int32)) if len(p32) else 0
     if error:
         raise ValueError(_INPUT_ERRORS[error])
     return out

@@ -19,12 +19,14 @@ the path -- on a closed mesh its own body does; on a lone open polygon
 nothing does. Shading (``max(dot(n, l), 0)``) is the caller's business.
 
 Both queries build their rays chunk by chunk on the scene's worker threads
-(:meth:`TraceScene.occluded_chunked`): each chunk is offset and then traced,
-so the offset, a compiled loop that releases the GIL, runs in parallel with
-Embree. The visibilities equal those of offsetting every point first and
-tracing all rays in one call, bit for bit. The directional query's chunks
-skip the second validation pass: the offset checks every origin it writes,
-and the shared direction and unbounded ``tfar`` are valid by construction.
+(:meth:`TraceScene.occluded_chunked`, :meth:`TraceScene.map_chunks`): each
+chunk is offset and then traced, so the offset, a compiled loop that
+releases the GIL, runs in parallel with Embree. The visibilities equal those
+of offsetting every point first and tracing all rays in one call, bit for
+bit. The directional query's chunks skip the second validation pass (the
+offset checks every origin it writes, and the shared direction and unbounded
+``tfar`` are valid by construction) and write their visibilities straight
+into the result, on the workers.
 """
 
 from __future__ import annotations
@@ -85,13 +87,15 @@ def directional_visibility(scene: TraceScene, points, normals, to_light) -> np.n
     n = broadcast_rows("normals", normals, len(p))
 
     shared = np.broadcast_to(l, (len(p), 3))
+    lit = np.empty(len(p), np.float32)
 
-    def rays(s: slice):  # offset_ray_origin checks what it writes; l and tfar are valid by construction
+    def trace(s: slice) -> None:  # offset_ray_origin checks what it writes; l and tfar are valid by construction
         origins = offset_ray_origin(p[s], n[s], l, scale=scene.offset_scale)
-        return origins, shared[s], np.full(len(origins), np.inf, np.float32)
+        blocked = scene.occluded_prepared(origins, shared[s], np.full(len(origins), np.inf, np.float32))
+        np.logical_not(blocked, out=lit[s])  # 1.0 lit, 0.0 shadowed, on the worker: nothing to gather or convert after
 
-    blocked = scene.occluded_chunked(len(p), rays, prepared=True)
-    return (~blocked).astype(np.float32)
+    scene.map_chunks(trace, len(p))
+    return lit
 
 
 def point_visibility(scene: TraceScene, points, normals, light_position) -> np.ndarray:

@@ -210,6 +210,25 @@ def test_offset_equals_the_plain_float64_formulation_bit_for_bit_in_any_chunking
     assert np.array_equal(chunked.view(np.int32), expected)
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("shared_direction", [pytest.param(False, id="per-ray"), pytest.param(True, id="shared")])
+def test_offset_of_normals_repeated_in_runs_equals_the_plain_formulation_bit_for_bit(dtype, shared_direction):
+    # A G-buffer's geometric normals repeat along each face: runs of every length, then rows that never
+    # repeat (the kernel switches paths on both), with 0.0 and -0.0 neighbours, which only the bits tell apart.
+    rng = np.random.default_rng(RNG_SEED)
+    faces = rng.normal(size=(300, 3))
+    faces[::4, 2] = 0.0
+    runs = np.repeat(faces, rng.integers(1, 120, len(faces)), axis=0)
+    normals = np.concatenate([runs, rng.normal(size=(9000, 3)), runs[:5000]]).astype(dtype)
+    normals[1::2, 2][normals[1::2, 2] == 0.0] = -0.0
+    n = len(normals)
+    points = (rng.normal(size=(n, 3)) * 10.0 ** rng.uniform(-3, 3, (n, 1))).astype(np.float32)
+    points[::5, 2] = -0.0
+    directions = rng.normal(size=3) if shared_direction else np.repeat(rng.normal(size=(n // 50 + 1, 3)), 50, axis=0)[:n]
+    expected = _offset_textbook(points, normals, directions).view(np.int32)
+    assert np.array_equal(offset_ray_origin(points, normals, directions).view(np.int32), expected)
+
+
 def test_vector_lengths_equal_numpy_norm_bit_for_bit():
     rng = np.random.default_rng(RNG_SEED)
     v = rng.normal(size=(100_000, 3)) * 10.0 ** rng.uniform(-5, 5, (100_000, 3))
