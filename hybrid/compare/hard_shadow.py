@@ -9,9 +9,7 @@ shadow-map texel coordinates, the sampling-error metric d
 with its visibility of every light, beside the truth's (:mod:`hybrid.compare.shading`).
 """
 
-from .. import names
 from ..results import HARD_SHADOWS, HardShadow
-from ..truth.occluder import OccluderPass
 from . import compares, truths_of
 from .error_classes import ErrorClassPass
 from .same_plane import SamePlanePass
@@ -26,7 +24,7 @@ def compare_hard_shadow(result, graph):
     request_truth_preview(graph)
     error_classes = ErrorClassPass(result, edge_width=graph.settings.edge_width)
     graph.once(SamePlanePass.name, lambda: [SamePlanePass()])
-    graph.once(names.truth_occluder(light.name), lambda: [OccluderPass(light)])
+    graph.truth_occluder(light)
     graph.add(error_classes)
     graph.request(result.visibility, *error_classes.outputs)
     if result.texels:

@@ -23,6 +23,7 @@ from ..results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT
 from ..techniques import TECHNIQUES, registered
 from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
 from ..truth.hard_shadow import HardShadowTruthPass
+from ..truth.occluder import OccluderPass
 from ..truth.primary import PrimaryVisibilityPass
 from ..truth.soft_shadow import SoftShadowTruthPass
 from ..truth.transmittance import TransmittanceTruthPass
@@ -94,7 +95,7 @@ class GraphBuilder:
 
     Comparisons (:mod:`hybrid.compare`) receive the builder: they :meth:`add`
     passes, :meth:`request` layers, add shared passes :meth:`once`, and ask
-    for truths with :meth:`truth_visibility`, :meth:`truth_transmittance` and :meth:`ao_truth`.
+    for truths with :meth:`truth_visibility`, :meth:`truth_occluder`, :meth:`truth_transmittance` and :meth:`ao_truth`.
     """
 
     def __init__(self, scene, settings, results):
@@ -152,6 +153,13 @@ class GraphBuilder:
                 self.add(HardShadowTruthPass(light), effect=HARD_SHADOWS)
             self._truths[light.name] = names.truth_visibility(light.name)
         return self._truths[light.name]
+
+    def truth_occluder(self, light):
+        """The resources (occluder_distance, occluder) of a point-like ``light``'s first occluders, its pass added on first use."""
+        truth = OccluderPass(light)
+        if truth.name not in self.passes:
+            self.add(truth, effect=HARD_SHADOWS)
+        return truth.outputs
 
     def truth_transmittance(self, light):
         """The resource of a point-like ``light``'s ray-traced transmittance through the translucent casters, its pass added on first use."""
