@@ -358,12 +358,17 @@ def ambient_occlusion_rays(
 class _Sampler:
     """The rays of one estimate: offset origins, and per point ``REPLICATES`` independently shifted copies of one point set.
 
-    A (point, replicate) pair is a *row*, ``row = point * REPLICATES + replicate``:
-    each row has its own toroidal shift of the shared point set (u1 added,
-    the azimuth u2 applied by turning the base angle, so cos and sin are
-    taken once per row, not once per ray), drawn from the counter-based
-    stream of the seed (:func:`reference.replicates.row_shifts`) on the
-    worker thread that traces the row. Directions mix the uniform and cosine
+    Every point's ray origin and frame are computed once, for all points
+    together (:func:`_point_frames`), and gathered per chunk by one compiled
+    call: made per chunk, their many small numpy calls held the GIL the
+    other worker waited for (on two threads, about 2% of the truth's time).
+    A (point, replicate) pair is a *row*,
+    ``row = point * REPLICATES + replicate``: each row has its own toroidal
+    shift of the shared point set (u1 added, the azimuth u2 applied by
+    turning the base angle, so cos and sin are taken once per row, not once
+    per ray), drawn from the counter-based stream of the seed
+    (:func:`reference.replicates.row_shifts`) on the worker thread that
+    traces the row. Directions mix the uniform and cosine
     densities evenly; each ray finds its first hit up to the largest radius
     of the ``definitions``, and every definition's occlusion follows from it.
     """
@@ -374,6 +379,7 @@ class _Sampler:
         self.sequence_seed, shift_seed = seed.spawn(2)
         self.key = stream_key(shift_seed)
         self.scene, self.definitions, self.sequence = scene, definitions, sequence
+        self.frames = _point_frames(self.points, self.normals, scene.offset_scale)
         self.reach = np.float32(max(radius for _, _, radius in definitions))
         self.n_points = len(self.points)
         self._codes = np.array([[_WEIGHTING_CODES[w], _FALLOFF_CODES[f]] for w, f, _ in definitions], dtype=np.int64).reshape(-1, 2)
@@ -383,9 +389,11 @@ class _Sampler:
     def replicates(self, per_replicate: np.ndarray, threads: int | None) -> np.ndarray:
         """The :func:`~reference.replicates.summarise` of each point's replicates under each definition: (D, 3, N), mean AO, stderr, spread.
 
-        Everything per point, from its frame to its summary, is done on the
-        worker thread that traces the point's rays: on one thread it would
-        cost a tenth of the tracing.
+        Everything per point past its frame (:func:`_point_frames`, done
+        once for all points), from its shifts to its summary, is done on the
+        worker thread that traces the point's rays, and written into
+        ``summaries`` there: on one thread it would cost a tenth of the
+        tracing.
         """
         summaries = np.empty((len(self.definitions), 3, self.n_points))
         if len(per_replicate) and per_replicate.min() == per_replicate.max():  # one count: no grouping to do
@@ -419,30 +427,25 @@ class _Sampler:
         count = len(base[0])
         buffers = _scratch(len(points), count)
         origins, directions, cos_theta, tfar = self.rays(points, base, buffers)
-        tfar[:] = self.reach
         # Valid by construction (finite float32, unit directions), so the
         # rays go to Embree without TraceScene's per-ray checks.
         t = self.scene.distance_prepared(origins, directions, tfar)
         totals, fractions, summary = buffers[-1]
         for d in range(len(self.definitions)):
-            _replicate_summary(t, cos_theta, count, self._codes[d], self._radii[d], totals, fractions, summary)
-            summaries[d][:, points] = summary
+            _replicate_summary(t, cos_theta, count, self._codes[d], self._radii[d], totals, fractions, summary, points, summaries[d])
 
     def rays(self, points, base, buffers):
-        """Origins, unit directions (cos(theta) of density 1/2 + z) and cos(theta) of the first ``len(base[0])`` samples of each row of ``points``, in ``buffers``.
+        """Origins, unit directions (cos(theta) of density 1/2 + z), cos(theta) and tfar (the largest radius) of the first ``len(base[0])`` samples of each row of ``points``, in ``buffers``.
 
         ``buffers`` are (3, n), (3, n), (n,) and (n,) float32 arrays for the
-        ``n = P * REPLICATES * S`` rays (the fourth, tfar, left untouched),
-        a (3, REPLICATES, P) one for the rows' shifts and a (4, 3, P) one for
-        the points' frames. One contiguous array per coordinate is what the
-        compiled loop vectorises, and Embree reads the (n, 3) transposed
-        views as fast as packed rays.
+        ``n = P * REPLICATES * S`` rays, a (3, REPLICATES, P) one for the
+        rows' shifts and a (4, 3, P) one for the points' frames. One
+        contiguous array per coordinate is what the compiled loop
+        vectorises, and Embree reads the (n, 3) transposed views as fast as
+        packed rays.
         """
         origins, directions, cos_theta, tfar, shifts, frame, _ = buffers
-        p, n = self.points[points], self.normals[points]
-        frame[0] = offset_ray_origin(p, n, n, scale=self.scene.offset_scale).T
-        _tangent_frame(n, frame[1], frame[2])
-        frame[3] = n.T
+        _gather_frames(points, self.frames, frame)
         row_shifts(points, self.key, shifts[:2])
         # cos and sin of the azimuth turn, in numpy's vectorised float32 functions (a tenth of a scalar call's cost).
         turn = np.multiply(shifts[1], np.float32(2.0 * np.pi), out=shifts[1])
@@ -450,7 +453,17 @@ class _Sampler:
         np.sin(turn, out=shifts[1])
         shift_u, shift_sin, shift_cos = shifts
         _hemisphere_rays(*base, shift_u, shift_cos, shift_sin, frame, origins, directions, cos_theta)
+        tfar[:] = self.reach
         return origins.T, directions.T, cos_theta, tfar
+
+
+def _point_frames(points, normals, scale) -> np.ndarray:
+    """Each point's ray origin (its Waechter & Binder offset along the unit normal), tangent, bitangent and normal: (4, 3, N) float32."""
+    frames = np.empty((4, 3, len(points)), np.float32)
+    frames[0] = offset_ray_origin(points, normals, normals, scale=scale).T
+    _tangent_frame(normals, frames[1], frames[2])
+    frames[3] = normals.T
+    return frames
 
 
 _thread_scratch = threading.local()
@@ -489,6 +502,15 @@ _WEIGHTING_CODES = {name: code for code, name in enumerate(WEIGHTINGS)}
 
 
 @njit(nogil=True, cache=True)
+def _gather_frames(points, frames, out):  # pragma: no cover - compiled
+    """The frames (4, 3, N) of ``points`` into ``out`` (4, 3, P)."""
+    for a in range(frames.shape[0]):
+        for c in range(frames.shape[1]):
+            for i in range(points.shape[0]):
+                out[a, c, i] = frames[a, c, points[i]]
+
+
+@njit(nogil=True, cache=True)
 def _hemisphere_rays(base_u, base_cos, base_sin, shift_u, shift_cos, shift_sin, frame, out_o, out_d, out_z):  # pragma: no cover - compiled
     """Sample k of replicate j of the chunk's point i into column ``(k * R + j) * P + i`` of ``out_o``, ``out_d`` (3, n) and ``out_z``.
 
@@ -524,9 +546,9 @@ def _hemisphere_rays(base_u, base_cos, base_sin, shift_u, shift_cos, shift_sin, 
                 out_z[ray] = z
 
 
-@njit(nogil=True, cache=True)
-def _replicate_summary(t, cos_theta, count, code, radius, totals, fractions, summary):  # pragma: no cover - compiled
-    """Under one definition, each replicate j of the chunk's point i from its ``count`` samples, ``fractions[i, j]`` = 1 - mean occlusion, and their :func:`summarise` into ``summary`` (3, P).
+@njit(nogil=True, cache=True, error_model="numpy")
+def _replicate_summary(t, cos_theta, count, code, radius, totals, fractions, summary, points, out):  # pragma: no cover - compiled
+    """Under one definition, each replicate j of the chunk's point i from its ``count`` samples, ``fractions[i, j]`` = 1 - mean occlusion, and their :func:`summarise` into ``summary`` (3, P), and from there into the points' columns ``points[i]`` of ``out`` (3, N).
 
     The rays are laid out as :func:`_hemisphere_rays` writes them; ``code``
     is the definition's (weighting, falloff); ``totals`` (R, P) is scratch.
@@ -535,6 +557,11 @@ def _replicate_summary(t, cos_theta, count, code, radius, totals, fractions, sum
     neither weighting pays for the other's directions with unbounded
     weights), times the falloff at its first hit t: [t < r], 1 - t/r or
     1 - (t/r)^2 (0 beyond r, and for a miss).
+
+    Compiled with numpy's error model: numba's default checks every
+    division for a zero divisor, which keeps the loop from vectorising
+    (several times slower). No divisor here can be 0 (1/2 + z >= 1/2, r > 0,
+    count >= 1), and IEEE division gives the same bits either way.
     """
     replicates, n_points = totals.shape
     weighting, falloff = code[0], code[1]
@@ -554,6 +581,9 @@ def _replicate_summary(t, cos_theta, count, code, radius, totals, fractions, sum
             fractions[i, j] = 1.0 - totals[j, i] / count
     rays = np.full(n_points, count * replicates)
     summarise_rows(fractions, rays, summary[0], summary[1], summary[2])
+    for c in range(3):
+        for i in range(n_points):
+            out[c, points[i]] = summary[c, i]
 
 
 @njit(nogil=True, cache=True)
