@@ -234,7 +234,7 @@ class TraceScene:
             zero on a miss.
         """
         o, d = embree_rays(origins, directions, normalise=True)
-        parts = self._map_chunks(lambda s: self._first_hit_chunk(o[s], d[s]), len(o), threads)
+        parts = self.map_chunks(lambda s: self._first_hit_chunk(o[s], d[s]), len(o), threads)
         if not parts:
             return np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
         t, prim, ng = (np.concatenate(x) for x in zip(*parts))
@@ -262,7 +262,7 @@ class TraceScene:
 
     def _occluded_map(self, rays: Callable[[slice], tuple], n: int, threads: int | None) -> np.ndarray:
         """Occlusion of valid float32 rays ``rays(s)``, traced chunk by chunk on the thread pool."""
-        hit = self._map_chunks(lambda s: self.occluded_prepared(*rays(s)), n, threads)
+        hit = self.map_chunks(lambda s: self.occluded_prepared(*rays(s)), n, threads)
         return np.concatenate(hit) if hit else np.zeros(0, bool)
 
     def _first_hit_chunk(self, o, d):
@@ -291,19 +291,12 @@ class TraceScene:
             return [work(item) for item in items]
         return list(self._pool(workers).map(work, items))
 
-    def map_chunks(self, work: Callable[[slice], object], n: int, *, threads: int | None = None) -> list:
-        """``work(s)`` on consecutive slices ``s`` of ``range(n)``, in the chunks the scene's own queries use, on its kept thread pool; results in order.
+    def map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None = None) -> list:
+        """Run ``work`` on consecutive slices of ``range(n)`` on the thread pool, in the chunks the scene's own queries use; results in order.
 
-        For callers that trace each chunk themselves with
-        :meth:`occluded_prepared` and write its result into their own
-        output (the hard-shadow truth): nothing is gathered afterwards.
-        ``work`` must not wait on this pool.
-        """
-        return self._map_chunks(work, n, threads)
-
-    def _map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None) -> list:
-        """Run ``work`` on consecutive slices of ``range(n)`` on the thread pool; results in order.
-
+        Also for callers that trace each chunk themselves with
+        :meth:`occluded_prepared` and write its result into their own output
+        (the hard-shadow truth), so that nothing is gathered afterwards.
         ``work`` must not query this scene itself: it would wait for a free
         thread of the same pool.
         """

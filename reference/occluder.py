@@ -20,8 +20,7 @@ import numpy as np
 
 from .embree_scene import TraceScene
 from .ray_offset import broadcast_rows
-from .transmittance import _walker
-from .visibility import _points
+from .visibility import _points, shadow_legs
 
 __all__ = ["first_occluder"]
 
@@ -53,7 +52,7 @@ def first_occluder(scene: TraceScene, points, normals, *, to_light=None, light_p
     """
     p = _points(points)
     n = broadcast_rows("normals", normals, len(p))
-    origins, directions, reach = _walker(scene, to_light, light_position)(p, n)
+    origins, directions, reach = shadow_legs(scene, to_light, light_position)(p, n)
     t, prim, _ = scene.first_hit(origins, directions)
     blocked = (prim >= 0) & (t <= reach)
     return np.where(blocked, t, np.inf), np.where(blocked, prim, -1)

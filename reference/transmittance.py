@@ -21,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 
 from .embree_scene import TraceScene
-from .ray_offset import broadcast_rows, offset_ray_origin
-from .visibility import _light_vector, _points, _segments_to_light
+from .ray_offset import broadcast_rows
+from .visibility import _points, shadow_legs
 
 __all__ = ["transmittance", "MAX_CROSSINGS"]
 
@@ -57,7 +57,7 @@ def transmittance(scene: TraceScene, points, normals, opacity, *, to_light=None,
     p = _points(points)
     n = broadcast_rows("normals", normals, len(p))
     alpha = _opacity(opacity, scene.n_triangles)
-    step = _walker(scene, to_light, light_position)
+    step = shadow_legs(scene, to_light, light_position)
     origins, directions, reach = step(p, n)
     kept = np.ones(len(p))
     live = np.arange(len(p))
@@ -84,23 +84,3 @@ def _opacity(opacity, count: int) -> np.ndarray:
     if not np.all((alpha >= 0.0) & (alpha <= 1.0)):
         raise ValueError("opacity must lie in [0, 1] (NaN is not an opacity)")
     return alpha
-
-
-def _walker(scene, to_light, light_position):
-    """``step(points, normals) -> (origins, unit directions, reach)``: the next leg of every path, from its surface points."""
-    if (to_light is None) == (light_position is None):
-        raise ValueError("give exactly one of to_light (directional) or light_position (point, spot)")
-    if light_position is not None:
-        light = _light_vector("light_position", light_position)
-        return lambda p, n: _segments_to_light(p, n, light, scene.offset_scale)
-    l = _light_vector("to_light", to_light)
-    norm = np.linalg.norm(l)
-    if norm == 0.0:
-        raise ValueError("to_light must be a non-zero vector")
-    l = (l / norm).astype(np.float32)
-
-    def step(p, n):
-        origins = offset_ray_origin(p, n, l, scale=scene.offset_scale)
-        return origins, np.broadcast_to(l, origins.shape), np.inf
-
-    return step

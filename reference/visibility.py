@@ -36,7 +36,7 @@ import numpy as np
 from .embree_scene import TraceScene
 from .ray_offset import broadcast_rows, offset_ray_origin, vector_lengths
 
-__all__ = ["directional_visibility", "point_visibility", "SEGMENT_SHORTEN"]
+__all__ = ["directional_visibility", "point_visibility", "shadow_legs", "SEGMENT_SHORTEN"]
 
 #: Relative shortening of a segment to a point light, so the light's own
 #: position (e.g. a light placed on a surface) is not counted as a blocker.
@@ -48,6 +48,39 @@ def _light_vector(name: str, value) -> np.ndarray:
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise ValueError(f"{name} must be a finite 3-vector, got {value!r}")
     return v
+
+
+def _unit_to_light(to_light) -> np.ndarray:
+    """The direction toward a directional light as a float32 unit vector (normalised in float64)."""
+    l = _light_vector("to_light", to_light)
+    norm = np.linalg.norm(l)
+    if norm == 0.0:
+        raise ValueError("to_light must be a non-zero vector")
+    return (l / norm).astype(np.float32)
+
+
+def shadow_legs(scene: TraceScene, to_light=None, light_position=None):
+    """``step(points, normals) -> (origins, unit directions, reach)``: the shadow ray toward a light from each surface point.
+
+    Give exactly one of ``to_light`` (a directional light: unbounded rays)
+    or ``light_position`` (a point or spot light: segments that stop just
+    short of it). The rays are those of :func:`directional_visibility` and
+    :func:`point_visibility`; a caller that walks past hits (the
+    transmittance truth) or finds the first one (the first occluder) calls
+    ``step`` again from each hit.
+    """
+    if (to_light is None) == (light_position is None):
+        raise ValueError("give exactly one of to_light (directional) or light_position (point, spot)")
+    if light_position is not None:
+        light = _light_vector("light_position", light_position)
+        return lambda p, n: _segments_to_light(p, n, light, scene.offset_scale)
+    l = _unit_to_light(to_light)
+
+    def step(p, n):
+        origins = offset_ray_origin(p, n, l, scale=scene.offset_scale)
+        return origins, np.broadcast_to(l, origins.shape), np.inf
+
+    return step
 
 
 def _points(points) -> np.ndarray:
@@ -79,11 +112,7 @@ def directional_visibility(scene: TraceScene, points, normals, to_light) -> np.n
     (N,) float32 in {0, 1}
     """
     p = _points(points)
-    l = _light_vector("to_light", to_light)
-    norm = np.linalg.norm(l)
-    if norm == 0.0:
-        raise ValueError("to_light must be a non-zero vector")
-    l = (l / norm).astype(np.float32)
+    l = _unit_to_light(to_light)
     n = broadcast_rows("normals", normals, len(p))
 
     shared = np.broadcast_to(l, (len(p), 3))
