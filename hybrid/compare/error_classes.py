@@ -64,7 +64,7 @@ def shadow_boundary_distance(truth, receivers):
         differs = (lit[a] != lit[b]) & receivers[a] & receivers[b]
         boundary[a] |= differs
         boundary[b] |= differs
-    return _nearest(boundary)[0]
+    return _distance_to(boundary)
 
 
 def caster_seams(occluder_distance, occluder, same_plane):
@@ -88,13 +88,14 @@ def caster_seams(occluder_distance, occluder, same_plane):
     return seams
 
 
-def _nearest(pixels):
-    """Distance in pixels from every pixel to the nearest of ``pixels`` (+inf without one), and that pixel's (row, column)."""
+def _distance_to(pixels, *, return_indices=False):
+    """Distance in pixels from every pixel to the nearest of ``pixels`` (+inf without one), and with ``return_indices`` that pixel's (row, column)."""
     if not pixels.any():
-        return np.full(pixels.shape, np.inf), np.indices(pixels.shape)
+        far = np.full(pixels.shape, np.inf)
+        return (far, np.indices(pixels.shape)) if return_indices else far
     from scipy import ndimage  # on use: the CLI's help, which reads this module's labels, stays free of scipy
 
-    return ndimage.distance_transform_edt(~pixels, return_indices=True)
+    return ndimage.distance_transform_edt(~pixels, return_indices=return_indices)
 
 
 def bleeding(false_light, boundary_distance, occluder, seams):
@@ -104,7 +105,7 @@ def bleeding(false_light, boundary_distance, occluder, seams):
     clusters, count = ndimage.label(false_light, structure=np.ones((3, 3)))
     if count == 0:
         return np.zeros(false_light.shape, dtype=bool)
-    seam_distance, (row, column) = _nearest(seams)
+    seam_distance, (row, column) = _distance_to(seams, return_indices=True)
     beside_seam = (seam_distance < boundary_distance) & (occluder == occluder[row, column])
     mostly = ndimage.mean(beside_seam, clusters, np.arange(1, count + 1)) > 0.5
     return np.concatenate([[False], mostly])[clusters]
