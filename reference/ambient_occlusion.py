@@ -291,10 +291,12 @@ def ambient_occlusion_set(
         check_count("samples", samples)
         if samples % REPLICATES:
             raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
+    check_choice("sequence", sequence, SEQUENCES)
     estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
-    sampler = _Sampler(scene, points, normals, definitions, sequence, estimate_seed)
+    frames = _point_frames(scene, points, normals, threads)  # the estimate's and the pilot's
+    sampler = _Sampler(scene, frames, definitions, sequence, estimate_seed)
     if adaptive or selection:
-        pilot = _Sampler(scene, points, normals, definitions, sequence, pilot_seed)
+        pilot = _Sampler(scene, frames, definitions, sequence, pilot_seed)
         pilot_per_replicate = PILOT_SAMPLES // REPLICATES
         pilot_summaries = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
     if adaptive:
@@ -339,7 +341,9 @@ def ambient_occlusion_rays(
     """
     if samples % REPLICATES:
         raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
-    sampler = _Sampler(scene, points, normals, [_checked("uniform", "none", radius)], sequence, np.random.SeedSequence(seed).spawn(2)[0])
+    check_choice("sequence", sequence, SEQUENCES)
+    frames = _point_frames(scene, points, normals, None)
+    sampler = _Sampler(scene, frames, [_checked("uniform", "none", radius)], sequence, np.random.SeedSequence(seed).spawn(2)[0])
     count = samples // REPLICATES
     base = sampler._base(count)
     # Chunk by chunk as the truth builds them, so the rays come in its order too.
@@ -358,10 +362,11 @@ def ambient_occlusion_rays(
 class _Sampler:
     """The rays of one estimate: offset origins, and per point ``REPLICATES`` independently shifted copies of one point set.
 
-    Every point's ray origin and frame are computed once, for all points
-    together (:func:`_point_frames`), and gathered per chunk by one compiled
-    call: made per chunk, their many small numpy calls held the GIL the
-    other worker waited for (on two threads, about 2% of the truth's time).
+    Every point's ray origin and frame (``frames``, :func:`_point_frames`)
+    are computed once, before any ray, and gathered per chunk by one
+    compiled call: made per chunk, their many small numpy calls held the
+    GIL the other worker waited for (on two threads, about 2% of the
+    truth's time).
     A (point, replicate) pair is a *row*,
     ``row = point * REPLICATES + replicate``: each row has its own toroidal
     shift of the shared point set (u1 added, the azimuth u2 applied by
@@ -373,15 +378,12 @@ class _Sampler:
     of the ``definitions``, and every definition's occlusion follows from it.
     """
 
-    def __init__(self, scene, points, normals, definitions, sequence, seed):
-        check_choice("sequence", sequence, SEQUENCES)
-        self.points, self.normals = surface(points, normals)
+    def __init__(self, scene, frames, definitions, sequence, seed):
         self.sequence_seed, shift_seed = seed.spawn(2)
         self.key = stream_key(shift_seed)
-        self.scene, self.definitions, self.sequence = scene, definitions, sequence
-        self.frames = _point_frames(self.points, self.normals, scene.offset_scale)
+        self.scene, self.frames, self.definitions, self.sequence = scene, frames, definitions, sequence
         self.reach = np.float32(max(radius for _, _, radius in definitions))
-        self.n_points = len(self.points)
+        self.n_points = frames.shape[2]
         self._codes = np.array([[_WEIGHTING_CODES[w], _FALLOFF_CODES[f]] for w, f, _ in definitions], dtype=np.int64).reshape(-1, 2)
         self._radii = np.array([radius for _, _, radius in definitions], dtype=np.float64)
         self._bases = {}
@@ -426,16 +428,16 @@ class _Sampler:
     def _trace_chunk(self, points: np.ndarray, base, summaries: np.ndarray) -> None:
         count = len(base[0])
         buffers = _scratch(len(points), count)
-        origins, directions, cos_theta, tfar = self.rays(points, base, buffers)
+        origins, directions, weights, tfar = self.rays(points, base, buffers)
         # Valid by construction (finite float32, unit directions), so the
         # rays go to Embree without TraceScene's per-ray checks.
         t = self.scene.distance_prepared(origins, directions, tfar)
         totals, fractions, summary = buffers[-1]
         for d in range(len(self.definitions)):
-            _replicate_summary(t, cos_theta, count, self._codes[d], self._radii[d], totals, fractions, summary, points, summaries[d])
+            _replicate_summary(t, weights, count, self._codes[d], self._radii[d], totals, fractions, summary, points, summaries[d])
 
     def rays(self, points, base, buffers):
-        """Origins, unit directions (cos(theta) of density 1/2 + z), cos(theta) and tfar (the largest radius) of the first ``len(base[0])`` samples of each row of ``points``, in ``buffers``.
+        """Origins, unit directions (cos(theta) = z of density 1/2 + z), uniform weights 1 / (1/2 + z) and tfar (the largest radius) of the first ``len(base[0])`` samples of each row of ``points``, in ``buffers``.
 
         ``buffers`` are (3, n), (3, n), (n,) and (n,) float32 arrays for the
         ``n = P * REPLICATES * S`` rays, a (3, REPLICATES, P) one for the
@@ -444,7 +446,7 @@ class _Sampler:
         vectorises, and Embree reads the (n, 3) transposed views as fast as
         packed rays.
         """
-        origins, directions, cos_theta, tfar, shifts, frame, _ = buffers
+        origins, directions, weights, tfar, shifts, frame, _ = buffers
         _gather_frames(points, self.frames, frame)
         row_shifts(points, self.key, shifts[:2])
         # cos and sin of the azimuth turn, in numpy's vectorised float32 functions (a tenth of a scalar call's cost).
@@ -452,17 +454,30 @@ class _Sampler:
         np.cos(turn, out=shifts[2])
         np.sin(turn, out=shifts[1])
         shift_u, shift_sin, shift_cos = shifts
-        _hemisphere_rays(*base, shift_u, shift_cos, shift_sin, frame, origins, directions, cos_theta)
-        tfar[:] = self.reach
-        return origins.T, directions.T, cos_theta, tfar
+        _hemisphere_rays(*base, shift_u, shift_cos, shift_sin, frame, origins, directions, weights)
+        tfar[:] = self.reach  # not in the loop above: a ninth stream there kept LLVM from vectorising it
+        return origins.T, directions.T, weights, tfar
 
 
-def _point_frames(points, normals, scale) -> np.ndarray:
-    """Each point's ray origin (its Waechter & Binder offset along the unit normal), tangent, bitangent and normal: (4, 3, N) float32."""
-    frames = np.empty((4, 3, len(points)), np.float32)
-    frames[0] = offset_ray_origin(points, normals, normals, scale=scale).T
-    _tangent_frame(normals, frames[1], frames[2])
-    frames[3] = normals.T
+def _point_frames(scene: TraceScene, points, normals, threads: int | None) -> np.ndarray:
+    """Each point's ray origin (its Waechter & Binder offset along the unit normal), tangent, bitangent and normal: (4, 3, N) float32.
+
+    Checked and built slice by slice on the scene's threads, a few large
+    slices each (their numpy calls take the GIL): on the calling thread
+    alone they were 2% of the truth's time on two.
+    """
+    p, n = np.asarray(points), np.asarray(normals)
+    if p.ndim != 2 or p.shape[1] != 3 or n.shape != p.shape:
+        surface(p, n)  # raises the shapes' error
+    frames = np.empty((4, 3, len(p)), np.float32)
+
+    def build(s: slice) -> None:
+        points, normals = surface(p[s], n[s])
+        frames[0][:, s] = offset_ray_origin(points, normals, normals, scale=scene.offset_scale).T
+        _tangent_frame(normals, frames[1][:, s], frames[2][:, s])
+        frames[3][:, s] = normals.T
+
+    scene.map_chunks(build, len(p), threads, per_worker=2)
     return frames
 
 
@@ -510,9 +525,13 @@ def _gather_frames(points, frames, out):  # pragma: no cover - compiled
                 out[a, c, i] = frames[a, c, points[i]]
 
 
-@njit(nogil=True, cache=True)
-def _hemisphere_rays(base_u, base_cos, base_sin, shift_u, shift_cos, shift_sin, frame, out_o, out_d, out_z):  # pragma: no cover - compiled
-    """Sample k of replicate j of the chunk's point i into column ``(k * R + j) * P + i`` of ``out_o``, ``out_d`` (3, n) and ``out_z``.
+@njit(nogil=True, cache=True, error_model="numpy")
+def _hemisphere_rays(base_u, base_cos, base_sin, shift_u, shift_cos, shift_sin, frame, out_o, out_d, out_w):  # pragma: no cover - compiled
+    """Sample k of replicate j of the chunk's point i into column ``(k * R + j) * P + i`` of ``out_o``, ``out_d`` (3, n) and ``out_w``.
+
+    ``out_w`` is the sample's uniform weight, 1 / (1/2 + z) (the densities'
+    ratio, :func:`_replicate_summary`): divided here once, in float32 on
+    SIMD registers, not once per definition in float64.
 
     Replicate j of point i is shifted by ``shift_u[j, i]`` and turned by
     (``shift_cos[j, i]``, ``shift_sin[j, i]``) (each (R, P)); ``frame``
@@ -543,37 +562,40 @@ def _hemisphere_rays(base_u, base_cos, base_sin, shift_u, shift_cos, shift_sin, 
                 out_d[0, ray] = x * t[0, i] + y * b[0, i] + z * n[0, i]
                 out_d[1, ray] = x * t[1, i] + y * b[1, i] + z * n[1, i]
                 out_d[2, ray] = x * t[2, i] + y * b[2, i] + z * n[2, i]
-                out_z[ray] = z
+                out_w[ray] = np.float32(1.0) / (np.float32(0.5) + z)
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def _replicate_summary(t, cos_theta, count, code, radius, totals, fractions, summary, points, out):  # pragma: no cover - compiled
+def _replicate_summary(t, weights, count, code, radius, totals, fractions, summary, points, out):  # pragma: no cover - compiled
     """Under one definition, each replicate j of the chunk's point i from its ``count`` samples, ``fractions[i, j]`` = 1 - mean occlusion, and their :func:`summarise` into ``summary`` (3, P), and from there into the points' columns ``points[i]`` of ``out`` (3, N).
 
     The rays are laid out as :func:`_hemisphere_rays` writes them; ``code``
     is the definition's (weighting, falloff); ``totals`` (R, P) is scratch.
-    A sample of the mixed density (1/2 + z) occludes by its weight, 1 /
-    (1/2 + z) uniform or 2z / (1/2 + z) cosine (both within [0, 2], so
-    neither weighting pays for the other's directions with unbounded
-    weights), times the falloff at its first hit t: [t < r], 1 - t/r or
-    1 - (t/r)^2 (0 beyond r, and for a miss).
+    A sample of the mixed density (1/2 + z) occludes by its weight, ``w =
+    1 / (1/2 + z)`` uniform (``weights``) or 2z / (1/2 + z) = 2 - w cosine
+    (both within [0, 2], so neither weighting pays for the other's
+    directions with unbounded weights), times the falloff at its first hit
+    t: [t < r], 1 - t/r or 1 - (t/r)^2 (0 beyond r, and for a miss). Nothing
+    in the loop over the rays divides: a division per ray kept it several
+    times slower than its loads.
 
     Compiled with numpy's error model: numba's default checks every
-    division for a zero divisor, which keeps the loop from vectorising
-    (several times slower). No divisor here can be 0 (1/2 + z >= 1/2, r > 0,
-    count >= 1), and IEEE division gives the same bits either way.
+    division for a zero divisor, which keeps the loops from vectorising.
+    No divisor here can be 0 (r > 0, count >= 1), and IEEE division gives
+    the same bits either way.
     """
     replicates, n_points = totals.shape
     weighting, falloff = code[0], code[1]
+    per_radius = 1.0 / radius  # 0 for an unbounded radius, which has no falloff
     totals[:, :] = 0.0
-    for k in range(count):
-        for j in range(replicates):
+    for j in range(replicates):  # a replicate's totals (one row) stay in L1 over its samples; all of them would not
+        for k in range(count):
             first = (k * replicates + j) * n_points
             for i in range(n_points):
                 hit = np.float64(t[first + i])
-                z = np.float64(cos_theta[first + i])
-                weight = (1.0 if weighting == 0 else 2.0 * z) / (0.5 + z)
-                q = hit / radius
+                w = np.float64(weights[first + i])
+                weight = w if weighting == 0 else 2.0 - w
+                q = hit * per_radius
                 shape = 1.0 if falloff == 0 else 1.0 - q if falloff == 1 else 1.0 - q * q
                 totals[j, i] += weight * shape if hit < radius else 0.0
     for i in range(n_points):

@@ -291,17 +291,19 @@ class TraceScene:
             return [work(item) for item in items]
         return list(self._pool(workers).map(work, items))
 
-    def map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None = None) -> list:
+    def map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None = None, *, per_worker: int = _CHUNKS_PER_WORKER) -> list:
         """Run ``work`` on consecutive slices of ``range(n)`` on the thread pool, in the chunks the scene's own queries use; results in order.
 
         Also for callers that trace each chunk themselves with
         :meth:`occluded_prepared` and write its result into their own output
         (the hard-shadow truth), so that nothing is gathered afterwards.
         ``work`` must not query this scene itself: it would wait for a free
-        thread of the same pool.
+        thread of the same pool. ``per_worker`` is the fewest chunks per
+        thread: fewer suit work that makes many small numpy calls a chunk
+        (each holds the GIL a moment), more balance uneven chunks.
         """
         workers = _resolve_threads(threads, self.threads)
-        per_worker = max(_CHUNKS_PER_WORKER, math.ceil(n / (workers * _MAX_CHUNK)))
+        per_worker = max(per_worker, math.ceil(n / (workers * _MAX_CHUNK)))
         chunk = max(_MIN_CHUNK, math.ceil(n / (workers * per_worker)))
         slices = [slice(i, min(i + chunk, n)) for i in range(0, n, chunk)]
         if workers == 1 or len(slices) <= 1:

@@ -272,12 +272,13 @@ def _units_simd(normals, directions, start, rays, n_block, d_block, unit_block, 
 def _move_block(flat_p, units, flat_out, scale, bad):  # pragma: no cover - compiled
     """Pass 2 of :func:`_offset_kernel`: each coordinate of the flat points moved along the matching component of ``units``, into ``flat_out`` (bits)."""
     bad_point = overflow = False
+    bits = flat_p.view(np.int32)
     for e in range(flat_p.shape[0]):
         p = flat_p[e]
-        bad_point |= _not_finite(p, 0.0, 0.0)
+        # All exponent bits set: inf or NaN (a test on the bits, cheaper than arithmetic in float64).
+        bad_point |= (bits[e] & _EXPONENT) == _EXPONENT
         moved = _moved(p, units[e], scale)
-        # All exponent bits set: the move overflowed to inf (or NaN).
-        overflow |= (moved & _EXPONENT) == _EXPONENT
+        overflow |= (moved & _EXPONENT) == _EXPONENT  # the same test after the move: it overflowed
         flat_out[e] = moved
     bad[0] |= bad_point
     bad[4] |= overflow
