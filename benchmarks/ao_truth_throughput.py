@@ -15,8 +15,9 @@ noise hits all of them), after one warm-up each:
   the same rays prepared up front (``reference.ambient_occlusion_rays``):
   Embree alone, on one thread;
 - ``raw run, threaded``: the prepared rays in chunks on a persistent, warm
-  pool of the same thread count, in two chunkings: what Embree alone does
-  with every core busy. The ratio column is against the faster of the two.
+  pool of the same thread count, in three ways (``throughput_table``): what
+  Embree alone does with every core busy. The ratio column is against the
+  fastest.
 
 Goal: truth >= 0.9 of the baseline. The AO of ``truth`` and of
 ``raw run`` must be identical, or the script exits non-zero.
@@ -38,6 +39,7 @@ from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
 from hybrid.pipeline.graph import run_pass
 from hybrid.scene.source import parse_resolution
 from reference import TraceScene, ambient_occlusion, ambient_occlusion_rays
+from reference.ambient_occlusion import RAYS_PER_CHUNK
 
 from throughput_table import print_throughput_table, raw_threaded, time_side_by_side  # benchmarks/, beside this script
 
@@ -68,10 +70,15 @@ def main(argv=None):
 
     pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
-    # A DISTANCE query writes each hit into its ray's tfar, so every call gets fresh ones (filled where
-    # the rays are traced, as the truth fills its own): reused, they would shorten the next run's rays.
+    # A DISTANCE query writes each hit into its ray's tfar, so every call fills them afresh (where the
+    # rays are traced, as the truth fills its own): reused, they would shorten the next run's rays.
     reach = np.float32(RADIUS)
-    baselines = raw_threaded(pool, trace.threads, n_rays, lambda s: embree.run(origins[s], directions[s], dists=np.full(s.stop - s.start, reach), query="DISTANCE"))
+
+    def raw_distances(s, out):
+        out.fill(reach)
+        embree.run(origins[s], directions[s], dists=out, query="DISTANCE")  # the hits land in out
+
+    baselines = raw_threaded(pool, trace, n_rays, raw_distances, np.float32, chunk=RAYS_PER_CHUNK)
     methods = {
         "truth (ambient_occlusion)": lambda: ambient_occlusion(
             trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed

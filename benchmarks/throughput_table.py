@@ -2,9 +2,11 @@
 
 The baseline of every ratio is Embree alone on the same prepared rays, in
 chunks on a persistent, warm thread pool of the same thread count as the
-truth (:func:`raw_threaded`): timed in two chunkings, a few large chunks per
-thread and chunks of ``RAYS_PER_CHUNK`` rays (the truth's), and the faster
-is the baseline: the best use of the same cores.
+truth (:func:`raw_threaded`): timed in three ways, a few large chunks per
+thread and chunks of the truth's size, each handed to the pool one by one,
+and the truth's chunks drawn from one queue by a task per thread
+(``TraceScene.map``, the truth's own dispatch); the fastest is the
+baseline: the best use of the same cores.
 """
 
 import math
@@ -14,19 +16,35 @@ import time
 import numpy as np
 
 RAW_THREADED = "raw run, threaded"
-#: The truth's chunk: rays per work item.
+#: The hard-shadow truth's chunk, at most: rays per work item.
 RAYS_PER_CHUNK = 65536
 
 
-def raw_threaded(pool, threads, n, run):
-    """The baseline's methods by name: ``run(s)`` (Embree on the rays of slice ``s``) over ``range(n)`` on ``pool``, in two chunkings."""
+def raw_threaded(pool, scene, n, run, dtype, chunk=RAYS_PER_CHUNK):
+    """The baseline's methods by name: ``run(s, out)`` (Embree on the rays of slice ``s``, its results written into ``out``) over ``range(n)``, on ``pool`` in a few large chunks and in the truth's ``chunk``, and by ``scene.map`` in the truth's ``chunk``.
 
-    def chunked(size):
+    Each method writes into an output of its own, allocated once and
+    returned: the chunks' results land in place, on the workers, with
+    nothing gathered or allocated afterwards (as the truth writes its own).
+    """
+
+    def chunked(size, dispatch):
         slices = [slice(i, min(i + size, n)) for i in range(0, n, size)]
-        return lambda: np.concatenate(list(pool.map(run, slices)))
+        out = np.empty(n, dtype)
 
+        def method():
+            list(dispatch(lambda s: run(s, out[s]), slices))
+            return out
+
+        return method
+
+    threads = scene.threads
     few = math.ceil(n / (4 * threads))
-    return {f"{RAW_THREADED}, {4 * threads} chunks": chunked(few), f"{RAW_THREADED}, {RAYS_PER_CHUNK}-ray chunks": chunked(RAYS_PER_CHUNK)}
+    return {
+        f"{RAW_THREADED}, {4 * threads} chunks": chunked(few, pool.map),
+        f"{RAW_THREADED}, {chunk}-ray chunks": chunked(chunk, pool.map),
+        f"{RAW_THREADED}, {chunk}-ray chunks, a task a thread": chunked(chunk, scene.map),
+    }
 
 
 def time_side_by_side(methods, repeats):

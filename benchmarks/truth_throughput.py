@@ -16,8 +16,8 @@ interleaved (so machine noise hits all of them), after one warm-up each:
   its ray validation but without the offset;
 - ``raw run, threaded``: the prepared rays split into chunks, each one
   ``EmbreeScene.run`` call, on a persistent, warm pool of the same thread
-  count, in two chunkings: what Embree alone does with every core busy. The
-  ratio column is against the faster of the two.
+  count, in three ways (``throughput_table``): what Embree alone does with
+  every core busy. The ratio column is against the fastest.
 
 Goal: ``truth`` >= 0.9 of the baseline. The gap is what validation,
 conversion and the offset cost; rays/s per thread and CPU time say where. The visibilities of
@@ -77,7 +77,10 @@ def main(argv=None):
 
     pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
-    baselines = raw_threaded(pool, trace.threads, n, lambda s: embree.run(origins[s], dirs[s], dists=tfar[s], query="OCCLUDED"))
+    def raw_occluded(s, out):
+        out[:] = embree.run(origins[s], dirs[s], dists=tfar[s], query="OCCLUDED")
+
+    baselines = raw_threaded(pool, trace, n, raw_occluded, np.int32)
     methods = {
         "truth (directional_visibility)": lambda: directional_visibility(trace, points, normals, to_light),
         "raw run (1 call, 1 thread)": lambda: embree.run(origins, dirs, dists=tfar, query="OCCLUDED"),

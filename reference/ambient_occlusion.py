@@ -99,7 +99,7 @@ import numpy as np
 from numba import njit
 
 from .embree_scene import TraceScene
-from .ray_offset import offset_ray_origin
+from .ray_offset import offset_along_normals, offset_error
 from .replicates import (
     PILOT_SAMPLES,
     REPLICATES,
@@ -111,7 +111,7 @@ from .replicates import (
     row_shifts,
     stream_key,
     summarise_rows,
-    surface,
+    surface_rows,
 )
 
 __all__ = [
@@ -131,9 +131,15 @@ WEIGHTINGS = ("uniform", "cosine")
 FALLOFFS = ("none", "linear", "quadratic")
 SEQUENCES = ("sobol", "stratified")
 
-#: Rays traced per work item: large enough that numpy's per-call overhead
-#: is small, small enough that a chunk's arrays stay in cache.
-RAYS_PER_CHUNK = 65536
+#: Rays traced per work item, at most: large, so that the per-item costs
+#: (a few numpy calls, an Embree call) are small. Measured on corner-room
+#: (``benchmarks/ao_truth_throughput.py``): 131072 rays ran about 3% faster
+#: than 65536 or 524288 on two threads; smaller chunks ran slower, though their
+#: arrays stay in cache.
+RAYS_PER_CHUNK = 131072
+#: Work items per thread, at least, where the points allow: several, so
+#: that the threads finish together.
+CHUNKS_PER_THREAD = 4
 
 
 @dataclass(frozen=True)
@@ -293,10 +299,9 @@ def ambient_occlusion_set(
             raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     check_choice("sequence", sequence, SEQUENCES)
     estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
-    frames = _point_frames(scene, points, normals, threads)  # the estimate's and the pilot's
-    sampler = _Sampler(scene, frames, definitions, sequence, estimate_seed)
+    sampler = _Sampler(scene, points, normals, definitions, sequence, estimate_seed)
     if adaptive or selection:
-        pilot = _Sampler(scene, frames, definitions, sequence, pilot_seed)
+        pilot = _Sampler(scene, points, normals, definitions, sequence, pilot_seed)
         pilot_per_replicate = PILOT_SAMPLES // REPLICATES
         pilot_summaries = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
     if adaptive:
@@ -342,8 +347,7 @@ def ambient_occlusion_rays(
     if samples % REPLICATES:
         raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     check_choice("sequence", sequence, SEQUENCES)
-    frames = _point_frames(scene, points, normals, None)
-    sampler = _Sampler(scene, frames, [_checked("uniform", "none", radius)], sequence, np.random.SeedSequence(seed).spawn(2)[0])
+    sampler = _Sampler(scene, points, normals, [_checked("uniform", "none", radius)], sequence, np.random.SeedSequence(seed).spawn(2)[0])
     count = samples // REPLICATES
     base = sampler._base(count)
     # Chunk by chunk as the truth builds them, so the rays come in its order too.
@@ -362,11 +366,11 @@ def ambient_occlusion_rays(
 class _Sampler:
     """The rays of one estimate: offset origins, and per point ``REPLICATES`` independently shifted copies of one point set.
 
-    Every point's ray origin and frame (``frames``, :func:`_point_frames`)
-    are computed once, before any ray, and gathered per chunk by one
-    compiled call: made per chunk, their many small numpy calls held the
-    GIL the other worker waited for (on two threads, about 2% of the
-    truth's time).
+    Each chunk checks its points and builds their ray origins and frames
+    itself, in one compiled call (:func:`_chunk_frames`), on the worker that
+    traces them: built for all points first, on the calling thread, they
+    left the other thread idle for 2% of the truth's time, and as numpy
+    calls per chunk they held the GIL the other worker waited for.
     A (point, replicate) pair is a *row*,
     ``row = point * REPLICATES + replicate``: each row has its own toroidal
     shift of the shared point set (u1 added, the azimuth u2 applied by
@@ -378,12 +382,13 @@ class _Sampler:
     of the ``definitions``, and every definition's occlusion follows from it.
     """
 
-    def __init__(self, scene, frames, definitions, sequence, seed):
+    def __init__(self, scene, points, normals, definitions, sequence, seed):
+        self.points, self.normals = surface_rows(points, normals)
         self.sequence_seed, shift_seed = seed.spawn(2)
         self.key = stream_key(shift_seed)
-        self.scene, self.frames, self.definitions, self.sequence = scene, frames, definitions, sequence
+        self.scene, self.definitions, self.sequence = scene, definitions, sequence
         self.reach = np.float32(max(radius for _, _, radius in definitions))
-        self.n_points = frames.shape[2]
+        self.n_points = len(self.points)
         self._codes = np.array([[_WEIGHTING_CODES[w], _FALLOFF_CODES[f]] for w, f, _ in definitions], dtype=np.int64).reshape(-1, 2)
         self._radii = np.array([radius for _, _, radius in definitions], dtype=np.float64)
         self._bases = {}
@@ -391,10 +396,9 @@ class _Sampler:
     def replicates(self, per_replicate: np.ndarray, threads: int | None) -> np.ndarray:
         """The :func:`~reference.replicates.summarise` of each point's replicates under each definition: (D, 3, N), mean AO, stderr, spread.
 
-        Everything per point past its frame (:func:`_point_frames`, done
-        once for all points), from its shifts to its summary, is done on the
-        worker thread that traces the point's rays, and written into
-        ``summaries`` there: on one thread it would cost a tenth of the
+        Everything per point, from its frame and shifts to its summary, is
+        done on the worker thread that traces the point's rays, and written
+        into ``summaries`` there: on one thread it would cost a tenth of the
         tracing.
         """
         summaries = np.empty((len(self.definitions), 3, self.n_points))
@@ -410,11 +414,12 @@ class _Sampler:
         base = self._base(count)
         # Each chunk writes its own points' places: nothing to gather afterwards.
         work = lambda chunk: self._trace_chunk(chunk, base, summaries)  # noqa: E731
-        self.scene.map(work, self.chunks(points, count), threads=threads)
+        self.scene.map(work, self.chunks(points, count, threads), threads=threads)
 
-    def chunks(self, points: np.ndarray, count: int) -> list:
-        """``points`` cut into work items of about ``RAYS_PER_CHUNK`` rays at ``count`` samples a replicate."""
-        per_chunk = max(1, RAYS_PER_CHUNK // (count * REPLICATES))
+    def chunks(self, points: np.ndarray, count: int, threads: int | None = None) -> list:
+        """``points`` cut into work items of at most ``RAYS_PER_CHUNK`` rays at ``count`` samples a replicate, and at least ``CHUNKS_PER_THREAD`` a thread where there are enough points."""
+        balanced = math.ceil(len(points) / (CHUNKS_PER_THREAD * (threads or self.scene.threads)))
+        per_chunk = max(1, min(RAYS_PER_CHUNK // (count * REPLICATES), balanced))
         return [points[i : i + per_chunk] for i in range(0, len(points), per_chunk)]
 
     def _base(self, count):
@@ -441,13 +446,15 @@ class _Sampler:
 
         ``buffers`` are (3, n), (3, n), (n,) and (n,) float32 arrays for the
         ``n = P * REPLICATES * S`` rays, a (3, REPLICATES, P) one for the
-        rows' shifts and a (4, 3, P) one for the points' frames. One
-        contiguous array per coordinate is what the compiled loop
-        vectorises, and Embree reads the (n, 3) transposed views as fast as
-        packed rays.
+        rows' shifts, a (4, 3, P) one for the points' frames and the
+        points' scratch for :func:`_chunk_frames`. One contiguous array per
+        coordinate is what the compiled loop vectorises, and Embree reads
+        the (n, 3) transposed views as fast as packed rays.
         """
-        origins, directions, weights, tfar, shifts, frame, _ = buffers
-        _gather_frames(points, self.frames, frame)
+        origins, directions, weights, tfar, shifts, frame, surface_scratch, _ = buffers
+        error = _chunk_frames(points, self.points, self.normals, np.float32(self.scene.offset_scale), *surface_scratch, frame)
+        if error:
+            raise ValueError(offset_error(error))
         row_shifts(points, self.key, shifts[:2])
         # cos and sin of the azimuth turn, in numpy's vectorised float32 functions (a tenth of a scalar call's cost).
         turn = np.multiply(shifts[1], np.float32(2.0 * np.pi), out=shifts[1])
@@ -459,28 +466,6 @@ class _Sampler:
         return origins.T, directions.T, weights, tfar
 
 
-def _point_frames(scene: TraceScene, points, normals, threads: int | None) -> np.ndarray:
-    """Each point's ray origin (its Waechter & Binder offset along the unit normal), tangent, bitangent and normal: (4, 3, N) float32.
-
-    Checked and built slice by slice on the scene's threads, a few large
-    slices each (their numpy calls take the GIL): on the calling thread
-    alone they were 2% of the truth's time on two.
-    """
-    p, n = np.asarray(points), np.asarray(normals)
-    if p.ndim != 2 or p.shape[1] != 3 or n.shape != p.shape:
-        surface(p, n)  # raises the shapes' error
-    frames = np.empty((4, 3, len(p)), np.float32)
-
-    def build(s: slice) -> None:
-        points, normals = surface(p[s], n[s])
-        frames[0][:, s] = offset_ray_origin(points, normals, normals, scale=scene.offset_scale).T
-        _tangent_frame(normals, frames[1][:, s], frames[2][:, s])
-        frames[3][:, s] = normals.T
-
-    scene.map_chunks(build, len(p), threads, per_worker=2)
-    return frames
-
-
 _thread_scratch = threading.local()
 
 
@@ -489,17 +474,30 @@ def _scratch(points: int, samples: int):
 
     Fresh pages for every chunk cost as much as building its rays; a
     thread traces one chunk at a time, so its buffers are free again when
-    it takes the next. Every view is C-contiguous: the compiled loops
+    it takes the next, and chunks of one size (all but the last) take the
+    very same views. Every view is C-contiguous: the compiled loops
     vectorise those, and not strided ones.
     """
+    cached = getattr(_thread_scratch, "views", None)
+    if cached is not None and cached[0] == (points, samples):
+        return cached[1]
     rays, rows = points * REPLICATES * samples, points * REPLICATES
-    ray_buffer = _grown("rays", 8 * rays, np.float32).reshape(8, rays)
-    per_point = _grown("per_point", (3 * rows + 12 * points), np.float32)
-    sums = _grown("sums", 2 * rows + 3 * points, np.float64)
-    shifts, frame = per_point[: 3 * rows].reshape(3, REPLICATES, points), per_point[3 * rows :].reshape(4, 3, points)
-    totals, fractions = sums[:rows].reshape(REPLICATES, points), sums[rows : 2 * rows].reshape(points, REPLICATES)
-    summary = sums[2 * rows :].reshape(3, points)
-    return ray_buffer[0:3], ray_buffer[3:6], ray_buffer[6], ray_buffer[7], shifts, frame, (totals, fractions, summary)
+    origins, directions, weights, tfar = _carve(_grown("rays", 8 * rays, np.float32), (3, rays), (3, rays), (rays,), (rays,))
+    shifts, frame, p32, offset = _carve(_grown("per_point", 3 * rows + 18 * points, np.float32), (3, REPLICATES, points), (4, 3, points), (points, 3), (points, 3))
+    totals, fractions, summary, units = _carve(_grown("sums", 2 * rows + 6 * points, np.float64), (REPLICATES, points), (points, REPLICATES), (3, points), (points, 3))
+    views = origins, directions, weights, tfar, shifts, frame, (p32, units, offset.view(np.int32)), (totals, fractions, summary)
+    _thread_scratch.views = ((points, samples), views)
+    return views
+
+
+def _carve(flat: np.ndarray, *shapes) -> list:
+    """Consecutive views of the flat buffer ``flat``, one of each shape."""
+    views, start = [], 0
+    for shape in shapes:
+        size = math.prod(shape)
+        views.append(flat[start : start + size].reshape(shape))
+        start += size
+    return views
 
 
 def _grown(name: str, size: int, dtype) -> np.ndarray:
@@ -516,13 +514,37 @@ _FALLOFF_CODES = {name: code for code, name in enumerate(FALLOFFS)}
 _WEIGHTING_CODES = {name: code for code, name in enumerate(WEIGHTINGS)}
 
 
-@njit(nogil=True, cache=True)
-def _gather_frames(points, frames, out):  # pragma: no cover - compiled
-    """The frames (4, 3, N) of ``points`` into ``out`` (4, 3, P)."""
-    for a in range(frames.shape[0]):
-        for c in range(frames.shape[1]):
-            for i in range(points.shape[0]):
-                out[a, c, i] = frames[a, c, points[i]]
+@njit(nogil=True, cache=True, error_model="numpy")
+def _chunk_frames(chunk, points, normals, scale, p32, units, origin_bits, frame):  # pragma: no cover - compiled
+    """The ray origins, tangents, bitangents and normals of the points ``chunk`` (indices into ``points``, ``normals`` (N, 3)) into ``frame`` (4, 3, P); 0, or the code of what was wrong (:func:`reference.ray_offset.offset_error`).
+
+    Each normal is divided by its length in float64 (a point is refused if
+    it is not finite, a normal if it is not finite or zero), the origin is
+    the point's Waechter & Binder offset along it, and the tangents are
+    Duff et al.'s (:func:`_tangent_frame`). ``p32``, ``units`` and
+    ``origin_bits`` are (P, 3) scratch.
+    """
+    bad_point = bad_normal = zero_normal = False
+    for i in range(chunk.shape[0]):
+        k = chunk[i]
+        x, y, z = np.float64(normals[k, 0]), np.float64(normals[k, 1]), np.float64(normals[k, 2])
+        length = np.sqrt((x * x + y * y) + z * z)
+        bad_normal |= not np.isfinite(length)
+        zero_normal |= length == 0.0
+        units[i, 0], units[i, 1], units[i, 2] = x / length, y / length, z / length
+        for c in range(3):
+            bad_point |= not np.isfinite(points[k, c])
+            p32[i, c] = np.float32(points[k, c])
+    if bad_point or bad_normal or zero_normal:
+        return 1 if bad_point else 2 if bad_normal else 4
+    error = offset_along_normals(p32, units, scale, origin_bits)
+    origins = origin_bits.view(np.float32)
+    for c in range(3):
+        for i in range(chunk.shape[0]):
+            frame[0, c, i] = origins[i, c]
+            frame[3, c, i] = np.float32(units[i, c])
+    _tangent_frame(units, frame[1], frame[2])
+    return error
 
 
 @njit(nogil=True, cache=True, error_model="numpy")

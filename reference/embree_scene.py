@@ -40,6 +40,7 @@ import math
 import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
+from queue import Empty, SimpleQueue
 from typing import Callable
 
 import numpy as np
@@ -289,7 +290,7 @@ class TraceScene:
         workers = min(_resolve_threads(threads, self.threads), len(items))
         if workers <= 1:
             return [work(item) for item in items]
-        return list(self._pool(workers).map(work, items))
+        return _drained(self._pool(workers), workers, work, items)
 
     def map_chunks(self, work: Callable[[slice], object], n: int, threads: int | None = None, *, per_worker: int = _CHUNKS_PER_WORKER) -> list:
         """Run ``work`` on consecutive slices of ``range(n)`` on the thread pool, in the chunks the scene's own queries use; results in order.
@@ -308,7 +309,7 @@ class TraceScene:
         slices = [slice(i, min(i + chunk, n)) for i in range(0, n, chunk)]
         if workers == 1 or len(slices) <= 1:
             return [work(s) for s in slices]
-        return list(self._pool(workers).map(work, slices))
+        return _drained(self._pool(workers), workers, work, slices)
 
     def _pool(self, workers: int) -> ThreadPoolExecutor:
         """The scene's pool of ``workers`` threads, started on first use and kept.
@@ -322,6 +323,39 @@ class TraceScene:
             if key not in self._pools:
                 self._pools[key] = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="TraceScene")
             return self._pools[key]
+
+
+def _drained(pool: ThreadPoolExecutor, workers: int, work: Callable, items: list) -> list:
+    """``[work(item) for item in items]`` by ``workers`` tasks on ``pool``, each taking the next item from one shared queue until none is left.
+
+    One task a worker, not one an item: handing every item to the pool
+    (``pool.map``) woke the waiting caller, and took the GIL, once an item;
+    with hundreds of items on two threads that left each about 5% idle.
+    Free workers still take the next item, so uneven items balance. The
+    first item to raise stops the others from taking more, and its
+    exception is raised here.
+    """
+    queue: SimpleQueue = SimpleQueue()
+    for index in range(len(items)):
+        queue.put(index)
+    results = [None] * len(items)
+    failed = threading.Event()
+
+    def drain() -> None:
+        while not failed.is_set():
+            try:
+                index = queue.get_nowait()
+            except Empty:
+                return
+            try:
+                results[index] = work(items[index])
+            except BaseException:
+                failed.set()
+                raise
+
+    for task in [pool.submit(drain) for _ in range(workers)]:
+        task.result()
+    return results
 
 
 def _resolve_threads(threads: int | None, default: int) -> int:

@@ -42,7 +42,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["offset_ray_origin", "offset_scale", "broadcast_rows", "vector_lengths", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
+__all__ = ["offset_ray_origin", "offset_along_normals", "offset_error", "offset_scale", "broadcast_rows", "vector_lengths", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
 
 #: Below this magnitude a coordinate is offset by an absolute amount.
 ORIGIN = np.float32(1.0 / 32.0)
@@ -314,6 +314,23 @@ def _moved(p, n_a, scale):  # pragma: no cover - compiled
     far = np.float32(p).view(np.int32) + np.int32(ulps * n_a)
     near = np.float32(p + FLOAT_SCALE * scale * n_a).view(np.int32)
     return near if abs(p) < ORIGIN * scale else far
+
+
+@njit(nogil=True, cache=True)
+def offset_along_normals(p32, normals, scale, out_bits):  # pragma: no cover - compiled
+    """For compiled callers: :func:`offset_ray_origin` of float32 points ``p32`` along their own float64 ``normals`` (each (P, 3), C-contiguous) into ``out_bits`` (the int32 view of the (P, 3) origins); 0, or the code that :func:`offset_error` names.
+
+    The AO truth offsets each chunk's points this way inside its own
+    compiled loop, holding no GIL, where a call of :func:`offset_ray_origin`
+    per chunk would make several small numpy calls.
+    """
+    bits = normals.view(np.int64)
+    return _offset_kernel(p32, normals, normals, bits, bits, scale, out_bits)
+
+
+def offset_error(code: int) -> str:
+    """What a nonzero code of :func:`offset_along_normals` found wrong with its input."""
+    return _INPUT_ERRORS[code]
 
 
 def _bit_view(rows: np.ndarray) -> np.ndarray:

@@ -174,16 +174,26 @@ def _rng_keyword(rng: np.random.Generator) -> dict:
     return {"rng": rng} if "rng" in inspect.signature(qmc.Sobol).parameters else {"seed": rng}
 
 
-def surface(points, normals) -> tuple[np.ndarray, np.ndarray]:
-    """Points as given (float32 or float64) and unit float64 normals, validated."""
-    p = np.asarray(points)
+def surface_rows(points, normals) -> tuple[np.ndarray, np.ndarray]:
+    """Points and normals as float (N, 3) arrays (float32 and float64 kept, others made float64), their shapes checked but not their values.
+
+    For callers whose compiled loops check the values as they read them
+    (the AO truth's chunks).
+    """
+    p, n = np.asarray(points), np.asarray(normals)
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got {p.shape}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError("points contain NaN or infinite values")
-    n = np.asarray(normals, dtype=np.float64)
     if n.shape != p.shape:
         raise ValueError(f"normals must have the shape of points {p.shape}, got {n.shape}")
+    return tuple(a if a.dtype in (np.float32, np.float64) else a.astype(np.float64) for a in (p, n))
+
+
+def surface(points, normals) -> tuple[np.ndarray, np.ndarray]:
+    """Points as given (float32 or float64) and unit float64 normals, validated."""
+    p, n = surface_rows(points, normals)
+    if not np.all(np.isfinite(p)):
+        raise ValueError("points contain NaN or infinite values")
+    n = n.astype(np.float64, copy=False)
     length = vector_lengths(*n.T)
     if not np.all(np.isfinite(length)) or np.any(length == 0.0):
         raise ValueError("normals must be finite and non-zero")

@@ -3,6 +3,8 @@ threaded batching, input validation."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 import trimesh
@@ -167,6 +169,43 @@ def test_chunked_rays_are_validated_and_must_match_their_slice():
         scene.occluded_chunked(len(origins), lambda s: (origins[s], [0.0, 0.0, 0.0], 1.0))
     with pytest.raises(ValueError, match="built"):
         scene.occluded_chunked(len(origins), lambda s: (origins[s][:1], UP, 1.0))
+
+
+def test_map_gives_every_items_result_once_and_in_order_however_uneven_the_items():
+    scene = _scene(_floor())
+    taken = []
+
+    def work(item):
+        time.sleep(0.001 * (item % 3))  # uneven items, and the GIL released between them
+        taken.append(item)
+        return item * item
+
+    assert scene.map(work, list(range(40)), threads=2) == [i * i for i in range(40)]
+    assert sorted(taken) == list(range(40))
+
+
+def test_map_raises_the_first_error_and_stops_handing_out_items():
+    scene = _scene(_floor())
+    taken = []
+
+    def work(item):
+        taken.append(item)
+        if item == 0:
+            raise ValueError("item 0 is bad")
+        time.sleep(0.01)
+
+    with pytest.raises(ValueError, match="item 0 is bad"):
+        scene.map(work, list(range(100)), threads=2)
+    assert len(taken) <= 5  # the other thread finishes the item it holds, and takes no more
+
+
+@pytest.mark.parametrize("per_worker", [1, 2, 8])
+def test_map_chunks_covers_the_range_once_in_consecutive_slices(per_worker):
+    scene = _scene(_floor())
+    slices = scene.map_chunks(lambda s: s, 100_003, threads=2, per_worker=per_worker)
+    assert len(slices) >= 2 * per_worker
+    assert slices[0].start == 0 and slices[-1].stop == 100_003
+    assert all(a.stop == b.start for a, b in zip(slices, slices[1:]))
 
 
 def test_a_scalar_tfar_is_rounded_toward_zero_like_an_array_of_it():
