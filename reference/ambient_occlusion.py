@@ -620,9 +620,10 @@ def _replicate_summary(t, weights, count, code, radius, totals, fractions, summa
                 q = hit * per_radius
                 shape = 1.0 if falloff == 0 else 1.0 - q if falloff == 1 else 1.0 - q * q
                 totals[j, i] += weight * shape if hit < radius else 0.0
+    per_count = 1.0 / count  # a multiplication per replicate, not a division (exact for a power-of-two count)
     for i in range(n_points):
         for j in range(replicates):
-            fractions[i, j] = 1.0 - totals[j, i] / count
+            fractions[i, j] = 1.0 - totals[j, i] * per_count
     rays = np.full(n_points, count * replicates)
     summarise_rows(fractions, rays, summary[0], summary[1], summary[2])
     for c in range(3):
