@@ -253,6 +253,17 @@ class TraceScene:
             return np.zeros(0, bool)
         return self._scene.run(o, d, dists=t, query="OCCLUDED") == 0
 
+    def escaped_prepared(self, o, d, out) -> None:
+        """One Embree occlusion call, on this thread, of unbounded rays already in Embree's form: ``out`` (float32 (N,)) gets 1 where a ray escapes, 0 where it is blocked.
+
+        For the directional hard-shadow truth, whose chunks write their
+        visibilities straight into its result: one pass from Embree's int32
+        answers (0 hit, -1 miss), with no bool array between, and ``tfar``
+        from a per-thread array of ``inf`` that an OCCLUDED query only reads.
+        """
+        if len(o):
+            np.negative(self._scene.run(o, d, dists=_unbounded(len(o)), query="OCCLUDED"), out=out, casting="unsafe")
+
     def distance_prepared(self, o, d, t) -> np.ndarray:
         """One Embree DISTANCE call, on this thread, of prepared rays: the first hit's distance, or ``t`` on a miss (float32)."""
         if len(o) == 0:
@@ -323,6 +334,17 @@ class TraceScene:
             if key not in self._pools:
                 self._pools[key] = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="TraceScene")
             return self._pools[key]
+
+
+_thread_unbounded = threading.local()
+
+
+def _unbounded(n: int) -> np.ndarray:
+    """This thread's float32 ``inf`` array, at least ``n`` long, as its first ``n``: the ``tfar`` of unbounded OCCLUDED queries, which embreex reads and never writes."""
+    buffer = getattr(_thread_unbounded, "tfar", None)
+    if buffer is None or len(buffer) < n:
+        buffer = _thread_unbounded.tfar = np.full(max(n, _MAX_CHUNK), np.inf, np.float32)
+    return buffer[:n]
 
 
 def _drained(pool: ThreadPoolExecutor, workers: int, work: Callable, items: list) -> list:

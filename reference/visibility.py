@@ -120,8 +120,7 @@ def directional_visibility(scene: TraceScene, points, normals, to_light) -> np.n
 
     def trace(s: slice) -> None:  # offset_ray_origin checks what it writes; l and tfar are valid by construction
         origins = offset_ray_origin(p[s], n[s], l, scale=scene.offset_scale)
-        blocked = scene.occluded_prepared(origins, shared[s], np.full(len(origins), np.inf, np.float32))
-        np.logical_not(blocked, out=lit[s])  # 1.0 lit, 0.0 shadowed, on the worker: nothing to gather or convert after
+        scene.escaped_prepared(origins, shared[s], lit[s])  # 1.0 lit, 0.0 shadowed, on the worker: nothing to gather or convert after
 
     scene.map_chunks(trace, len(p))
     return lit

@@ -208,6 +208,17 @@ def test_map_chunks_covers_the_range_once_in_consecutive_slices(per_worker):
     assert all(a.stop == b.start for a, b in zip(slices, slices[1:]))
 
 
+def test_unbounded_occlusion_leaves_the_shared_inf_tfar_as_it_was():
+    from reference.embree_scene import _unbounded
+
+    mesh = trimesh.util.concatenate([_floor(), _box((0.0, 2.0, 0.0))])
+    scene = TraceScene(mesh.vertices, mesh.faces, threads=1)  # traced on this thread, with this thread's buffer
+    points = _on_floor(*[(x, 0.0) for x in np.linspace(-3.0, 3.0, 5000)])
+    lit = directional_visibility(scene, points, UP, UP)
+    assert 0 < lit.sum() < len(lit)  # some rays were blocked: Embree had tfar to write, had it written any
+    assert np.all(np.isposinf(_unbounded(5000)))
+
+
 def test_a_scalar_tfar_is_rounded_toward_zero_like_an_array_of_it():
     scene = _scene(_floor())
     origin = np.array([[0.0, 2.0, 0.0]])
