@@ -307,7 +307,7 @@ class TraceScene:
         """Run ``work`` on consecutive slices of ``range(n)`` on the thread pool, in the chunks the scene's own queries use; results in order.
 
         Also for callers that trace each chunk themselves with
-        :meth:`occluded_prepared` and write its result into their own output
+        :meth:`escaped_prepared` and write its result into their own output
         (the hard-shadow truth), so that nothing is gathered afterwards.
         ``work`` must not query this scene itself: it would wait for a free
         thread of the same pool. ``per_worker`` is the fewest chunks per

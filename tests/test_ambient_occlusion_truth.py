@@ -242,3 +242,19 @@ def test_bad_options_are_refused_by_name(options, named):
 def test_zero_normals_are_refused():
     with pytest.raises(ValueError, match="normals"):
         ambient_occlusion(_scene(_floor()), np.zeros((1, 3)), np.zeros((1, 3)))
+
+
+@pytest.mark.parametrize(
+    "bad, named",
+    [("point", "points contain NaN"), ("normal", "normals contain NaN"), ("huge point", "overflow float32")],
+)
+def test_non_finite_points_and_normals_are_refused_by_name_wherever_they_lie(bad, named):
+    points, normals = np.zeros((5000, 3)), _up(5000)  # several chunks: the bad one is the last point's
+    if bad == "point":
+        points[-1, 0] = np.nan
+    elif bad == "normal":
+        normals[-1, 1] = np.inf
+    else:
+        points[-1, 2] = 1e39  # finite in float64, past float32's range
+    with pytest.raises(ValueError, match=named):
+        ambient_occlusion(_scene(_floor()), points, normals)
