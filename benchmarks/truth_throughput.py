@@ -2,7 +2,7 @@
 
 The rays are those of the truth pass ``truth:sun`` of the built-in scene
 ``pillars``: one per G-buffer receiver pixel, from its offset point toward
-the sun, unbounded. Four ways of tracing them are timed side by side,
+the sun, unbounded. These ways of tracing them are timed side by side,
 interleaved (so machine noise hits all of them), after one warm-up each:
 
 - ``truth``: ``reference.directional_visibility(scene, points, normals,
@@ -11,17 +11,22 @@ interleaved (so machine noise hits all of them), after one warm-up each:
   Embree query;
 - ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
   the same offset origins, directions and ``tfar`` prepared up front as
-  float32 arrays: Embree alone, on one thread. This is the baseline;
+  float32 arrays: Embree alone, on one thread;
 - ``occluded``: ``TraceScene.occluded`` on the prepared rays: threaded, with
   its ray validation but without the offset;
+- ``offset only``: the truth's chunks on its threads with the Waechter &
+  Binder offset and no Embree query: what the truth adds to Embree, alone
+  (where it streams its points and normals from memory, as in the truth);
 - ``raw run, threaded``: the prepared rays split into chunks, each one
   ``EmbreeScene.run`` call, on a persistent, warm pool of the same thread
   count, in three ways (``throughput_table``): what Embree alone does with
-  every core busy. The ratio column is against the fastest.
+  every core busy. The fastest is the baseline, and the ratio column is
+  against it.
 
 Goal: ``truth`` >= 0.9 of the baseline. The gap is what validation,
-conversion and the offset cost; rays/s per thread and CPU time say where. The visibilities of
-``truth`` and ``raw run`` must be identical, or the script exits non-zero.
+conversion and the offset cost; ``offset only``, rays/s per thread and CPU
+time say where. The visibilities of ``truth`` and ``raw run`` must be
+identical, or the script exits non-zero.
 """
 
 from __future__ import annotations
@@ -81,10 +86,15 @@ def main(argv=None):
         out[:] = embree.run(origins[s], dirs[s], dists=tfar[s], query="OCCLUDED")
 
     baselines = raw_threaded(pool, trace, n, raw_occluded, np.int32)
+
+    def offset_only(s) -> None:  # the origins dropped, as the truth drops them once traced
+        offset_ray_origin(points[s], normals[s], l32, scale=trace.offset_scale)
+
     methods = {
         "truth (directional_visibility)": lambda: directional_visibility(trace, points, normals, to_light),
         "raw run (1 call, 1 thread)": lambda: embree.run(origins, dirs, dists=tfar, query="OCCLUDED"),
         "occluded (prepared rays)": lambda: trace.occluded(origins, dirs, np.inf),
+        "offset only (the truth's chunks, no Embree)": lambda: trace.map_chunks(offset_only, n),
         **baselines,
     }
     results, times, cpu = time_side_by_side(methods, args.repeats)
