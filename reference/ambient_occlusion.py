@@ -133,9 +133,9 @@ SEQUENCES = ("sobol", "stratified")
 
 #: Rays traced per work item, at most: large, so that the per-item costs
 #: (a few numpy calls, an Embree call) are small. Measured on corner-room
-#: (``benchmarks/ao_truth_throughput.py``): 131072 rays ran about 3% faster
-#: than 65536 or 524288 on two threads; smaller chunks ran slower, though their
-#: arrays stay in cache.
+#: (``benchmarks/ao_truth_throughput.py``, two threads): 131072 and 262144
+#: rays ran about 3% faster than 65536, 524288 and more no faster, and
+#: smaller chunks slower, though their arrays stay in cache.
 RAYS_PER_CHUNK = 131072
 #: Work items per thread, at least, where the points allow: several, so
 #: that the threads finish together.
