@@ -20,6 +20,12 @@ def option(default, help):
     return field(default=default, metadata={"help": help})
 
 
+def check_one_of(name: str, value, choices) -> None:
+    """Refuse an option ``value`` that is none of ``choices``, by name, listing them (for an Options' ``__post_init__``)."""
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+
+
 def register(cls):
     """Class decorator: make a technique available under ``cls.name``."""
     TECHNIQUES[cls.name] = cls

@@ -81,7 +81,7 @@ from ... import names
 from ...names import resource
 from ...pipeline.graph import METRICS, Accounting, Pass
 from ...raster.light_space import PARABOLOID_AXES, fit_dual_paraboloid
-from ..technique import option, register
+from ..technique import check_one_of, option, register
 from .family import ShadowMapFamily, ShadowMapOptions
 
 #: The PARABOLOID define of the shaders, by ``paraboloid_depth``.
@@ -98,10 +98,8 @@ class DualParaboloidOptions(ShadowMapOptions):
 
     def __post_init__(self):
         super().__post_init__()
-        if self.axis not in PARABOLOID_AXES:
-            raise ValueError(f"axis must be one of {', '.join(PARABOLOID_AXES)}, got '{self.axis}'")
-        if self.paraboloid_depth not in PARABOLOID_DEPTHS:
-            raise ValueError(f"paraboloid_depth must be one of {', '.join(PARABOLOID_DEPTHS)}, got '{self.paraboloid_depth}'")
+        check_one_of("axis", self.axis, PARABOLOID_AXES)
+        check_one_of("paraboloid_depth", self.paraboloid_depth, PARABOLOID_DEPTHS)
 
 
 @register

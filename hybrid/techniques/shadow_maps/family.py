@@ -46,7 +46,7 @@ from ...raster.gl import check_texture_size, deferred_read
 from ...raster.shader_loader import load_program
 from ...scene.transforms import gl_matrix
 from ..hard_shadow import HardShadowTechnique
-from ..technique import option
+from ..technique import check_one_of, option
 
 DEPTH_SHADER = "shadow_depth"
 LOOKUP_SHADER = "shadow_lookup"
@@ -82,8 +82,7 @@ class ShadowMapOptions:
     moment_bias: float = option(3e-5, "MSM's moment bias alpha (Peters & Klein 2015)")
 
     def __post_init__(self):
-        if self.filter not in FILTERS:
-            raise ValueError(f"filter must be one of {', '.join(FILTERS)}, got '{self.filter}'")
+        check_one_of("filter", self.filter, FILTERS)
         if self.size < 1 or self.filter_width < 1 or not 1 <= self.samples <= MAX_POISSON_SAMPLES:
             raise ValueError(f"size and filter_width must be >= 1 and samples in 1..{MAX_POISSON_SAMPLES}")
         if not (0.0 < self.evsm_positive <= 42.0 and 0.0 < self.evsm_negative <= 42.0):

@@ -20,7 +20,7 @@ import numpy as np
 from ...raster.light_space import fit_directional, fit_directional_stable, frustum_slice_corners
 from .family import MAX_SPLITS, ShadowMapFamily, ShadowMapOptions
 from .split_schemes import SCHEMES, split_positions
-from ..technique import option, register
+from ..technique import check_one_of, option, register
 
 DEPTH_RANGES = ("receivers", "camera")
 
@@ -40,8 +40,7 @@ class PSSMOptions(ShadowMapOptions):
             raise ValueError(f"splits must be 1 to {MAX_SPLITS}, got {self.splits}")
         if self.scheme not in SCHEMES or not 0.0 <= self.lambda_ <= 1.0:
             raise ValueError(f"scheme must be one of {', '.join(SCHEMES)} and lambda_ in [0, 1]")
-        if self.depth_range not in DEPTH_RANGES:
-            raise ValueError(f"depth_range must be one of {', '.join(DEPTH_RANGES)}, got '{self.depth_range}'")
+        check_one_of("depth_range", self.depth_range, DEPTH_RANGES)
 
 
 @register

@@ -69,7 +69,7 @@ from ...raster.light_space import box_corners
 from ...raster.shader_loader import load_program
 from ...scene.transforms import gl_matrix, normalize
 from ..hard_shadow import HardShadowTechnique
-from ..technique import option, register
+from ..technique import check_one_of, option, register
 from .silhouette import edge_adjacency, light_facing, silhouette_edges
 
 SHADER = "shadow_volume"
@@ -92,10 +92,8 @@ class ShadowVolumeOptions:
     mode: str = option("auto", "zpass | zfail (Carmack's reverse) | auto: zfail where a volume may reach the near plane")
 
     def __post_init__(self):
-        if self.method not in METHODS:
-            raise ValueError(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
-        if self.mode not in MODES:
-            raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        check_one_of("method", self.method, METHODS)
+        check_one_of("mode", self.mode, MODES)
 
 
 @dataclass(frozen=True)
