@@ -18,7 +18,7 @@ from ... import names
 from ...pipeline.graph import Accounting, Deferred, Pass
 from ...raster.gl import deferred_read
 from ...raster.shader_loader import load_program
-from ...results import HARD_SHADOWS, Definition, HardShadow, SoftShadow
+from ...results import Definition, HardShadow, SoftShadow
 from ..hard_shadow import HardShadowTechnique
 from ..screen_space_ao.family import EXTRA_UNIT, AOOptions, AOTechnique, ScreenSpaceAOPass
 from ..technique import option, register
