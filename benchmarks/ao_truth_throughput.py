@@ -19,8 +19,11 @@ noise hits all of them), after one warm-up each:
   Embree alone does with every core busy. The ratio column is against the
   fastest.
 
-Goal: truth >= 0.9 of the baseline. The AO of ``truth`` and of
-``raw run`` must be identical, or the script exits non-zero.
+Goal: truth >= 0.9 of the baseline. The last line, the baseline's CPU
+time over the truth's, is the ratio the truth's own work (offset, frames,
+shifts, directions, sums) allows with no thread ever idle. The AO of
+``truth`` and of ``raw run`` must be identical, or the script exits
+non-zero.
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ from hybrid.scene.source import parse_resolution
 from reference import TraceScene, ambient_occlusion, ambient_occlusion_rays
 from reference.ambient_occlusion import RAYS_PER_CHUNK
 
-from throughput_table import print_throughput_table, raw_threaded, time_side_by_side  # benchmarks/, beside this script
+from throughput_table import print_cpu_bound, print_throughput_table, raw_threaded, time_side_by_side  # benchmarks/, beside this script
 
 SCENE = "corner-room"
 RADIUS = 1.0
@@ -103,6 +106,7 @@ def main(argv=None):
     base = print_throughput_table(times, cpu, n_rays, trace.threads)
     truth_ms = statistics.median(times["truth (ambient_occlusion)"])
     print(f"ratio truth / raw run threaded on {trace.threads} threads = {base / truth_ms:.2f} (goal >= 0.9)")
+    print_cpu_bound(times, cpu, "truth (ambient_occlusion)")
     print(f"AO the same (truth == the estimator on raw hits, to 1e-5): {'yes' if same else 'NO'} (mean AO {raw_ao.mean():.4f})")
     return 0 if same else 1
 

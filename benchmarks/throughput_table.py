@@ -61,9 +61,14 @@ def time_side_by_side(methods, repeats):
     return results, wall, cpu
 
 
+def _baseline(wall) -> str:
+    """The name of the fastest raw threaded method: the baseline."""
+    return min((name for name in wall if name.startswith(RAW_THREADED)), key=lambda name: statistics.median(wall[name]))
+
+
 def print_throughput_table(wall, cpu, rays, threads):
     """One row per method: median wall and CPU ms, Mrays/s in all and per thread, ratio to the faster raw threaded run (returned)."""
-    base = min(statistics.median(times) for name, times in wall.items() if name.startswith(RAW_THREADED))
+    base = statistics.median(wall[_baseline(wall)])
     width = max(len(name) for name in wall) + 2
     print(f"{'method':<{width}}{'rays':>10}{'wall ms':>9}{'CPU ms':>9}{'Mrays/s':>9}{'/thread':>9}{'ratio':>7}")
     for name in wall:
@@ -71,3 +76,17 @@ def print_throughput_table(wall, cpu, rays, threads):
         rate = rays / ms / 1e3
         print(f"{name:<{width}}{rays:>10}{ms:>9.1f}{cpu_ms:>9.1f}{rate:>9.2f}{rate / threads:>9.2f}{base / ms:>7.2f}")
     return base
+
+
+def print_cpu_bound(wall, cpu, truth):
+    """The truth's own work in CPU time (its CPU ms less the baseline's, Embree alone), and the ratio that CPU time allows: the baseline's CPU ms over the truth's, what the wall ratio would be if no thread of either ever idled (returned).
+
+    Work the truth must do and the baseline is handed (offset origins, ray
+    directions, the AO sums) bounds the wall ratio this way, whatever the
+    dispatch.
+    """
+    embree, total = statistics.median(cpu[_baseline(wall)]), statistics.median(cpu[truth])
+    bound = embree / total
+    print(f"CPU time: truth {total:.1f} ms, Embree alone {embree:.1f} ms: the truth's own work is {total - embree:.1f} ms "
+          f"({(total - embree) / embree:.0%} of Embree's), which allows a ratio of {bound:.2f} with no thread idle")
+    return bound

@@ -25,8 +25,10 @@ interleaved (so machine noise hits all of them), after one warm-up each:
 
 Goal: ``truth`` >= 0.9 of the baseline. The gap is what validation,
 conversion and the offset cost; ``offset only``, rays/s per thread and CPU
-time say where. The visibilities of ``truth`` and ``raw run`` must be
-identical, or the script exits non-zero.
+time say where; the last line, the baseline's CPU time over the truth's,
+is the ratio the truth's own work allows with no thread ever idle. The
+visibilities of ``truth`` and ``raw run`` must be identical, or the script
+exits non-zero.
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ from hybrid.scene.source import parse_resolution
 from hybrid.truth.receivers import receivers
 from reference import TraceScene, directional_visibility, offset_ray_origin
 
-from throughput_table import print_throughput_table, raw_threaded, time_side_by_side  # benchmarks/, beside this script
+from throughput_table import print_cpu_bound, print_throughput_table, raw_threaded, time_side_by_side  # benchmarks/, beside this script
 
 
 
@@ -111,6 +113,7 @@ def main(argv=None):
     base = print_throughput_table(times, cpu, n, trace.threads)
     truth_ms = statistics.median(times["truth (directional_visibility)"])
     print(f"ratio truth / raw run threaded on {trace.threads} threads = {base / truth_ms:.2f} (goal >= 0.9)")
+    print_cpu_bound(times, cpu, "truth (directional_visibility)")
     print(f"visibility identical in every method (truth == raw run): {'yes' if same else 'NO'} "
           f"({int(raw_lit.sum())} lit, {int((~raw_lit).sum())} shadowed)")
     return 0 if same else 1
