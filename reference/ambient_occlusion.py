@@ -455,13 +455,8 @@ class _Sampler:
         error = _chunk_frames(points, self.points, self.normals, np.float32(self.scene.offset_scale), *surface_scratch, frame)
         if error:
             raise ValueError(offset_error(error))
-        row_shifts(points, self.key, shifts[:2])
-        # cos and sin of the azimuth turn, in numpy's vectorised float32 functions (a tenth of a scalar call's cost).
-        turn = np.multiply(shifts[1], np.float32(2.0 * np.pi), out=shifts[1])
-        np.cos(turn, out=shifts[2])
-        np.sin(turn, out=shifts[1])
-        shift_u, shift_sin, shift_cos = shifts
-        _hemisphere_rays(*base, shift_u, shift_cos, shift_sin, frame, origins, directions, weights)
+        row_shifts(points, self.key, shifts)
+        _hemisphere_rays(*base, *shifts, frame, origins, directions, weights)
         tfar[:] = self.reach  # not in the loop above: a ninth stream there kept LLVM from vectorising it
         return origins.T, directions.T, weights, tfar
 

@@ -12,9 +12,9 @@ and the measured calibration: the docstring of :mod:`reference.ambient_occlusion
 The shifts come from a counter-based generator, SplitMix64 (G. Steele,
 D. Lea, C. Flood, "Fast splittable pseudorandom number generators",
 OOPSLA 2014) evaluated once per row, its output split into the row's two
-24-bit shifts: a row's shifts depend on its index and the seed alone, so
-any chunk of rows can draw its own on a worker thread, in any order, and
-get the same bits.
+24-bit shifts (the second a turn, taken as its cosine and sine): a row's
+shifts depend on its index and the seed alone, so any chunk of rows can
+draw its own on a worker thread, in any order, and get the same bits.
 """
 
 from __future__ import annotations
@@ -115,12 +115,13 @@ def stream_key(seed: np.random.SeedSequence) -> np.uint64:
     return seed.generate_state(1, np.uint64)[0]
 
 
-@njit(nogil=True, cache=True)
+@njit(nogil=True, cache=True, error_model="numpy")
 def row_shifts(points, key, out):  # pragma: no cover - compiled
-    """Shifts of the rows ``points[i] * R + j`` into ``out[k, j, i]`` (``out`` (2, R, P)): two independent uniforms in [0, 1) per row.
+    """Shifts of the rows ``points[i] * R + j`` into ``out[:, j, i]`` (``out`` (3, R, P)): per row a uniform shift u in [0, 1), and the cosine and sine of an independent uniform turn 2 pi v.
 
-    Float32 with 24 random bits each, the top and the next 24 bits of
-    SplitMix64's output at counter ``row + 1`` of the stream ``key``.
+    u and v are float32 with 24 random bits each, the top and the next 24
+    bits of SplitMix64's output at counter ``row + 1`` of the stream
+    ``key``; the turn's cosine and sine are :func:`turn`'s.
     """
     replicates = out.shape[1]
     for j in range(replicates):
@@ -130,7 +131,36 @@ def row_shifts(points, key, out):  # pragma: no cover - compiled
             z = (z ^ (z >> np.uint64(27))) * _MIX_2
             z = z ^ (z >> np.uint64(31))
             out[0, j, i] = np.float32(z >> np.uint64(40)) * np.float32(2.0**-24)
-            out[1, j, i] = np.float32((z >> np.uint64(16)) & np.uint64(0xFFFFFF)) * np.float32(2.0**-24)
+            out[1, j, i], out[2, j, i] = turn(np.int64((z >> np.uint64(16)) & np.uint64(0xFFFFFF)))
+
+
+#: 2 pi / 2^24 in float32 (2 pi rounded, times a power of two).
+_TURN_STEP = np.float32(2.0 * np.pi) * np.float32(2.0**-24)
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def turn(m):  # pragma: no cover - compiled
+    """cos and sin of the angle 2 pi m / 2^24 for an integer 0 <= m < 2^24, in float32, to about an ulp.
+
+    The nearest quarter turn n = round(4 m / 2^24) is taken off exactly, in
+    integers; the rest, within an eighth of a turn, goes through the
+    minimax polynomials of Cephes' ``sinf`` and ``cosf`` (S. L. Moshier,
+    *Methods and Programs for Mathematical Functions*, 1989) and the
+    quarter turn swaps and negates them. Nothing branches, so a loop over
+    rows runs on SIMD registers, where numpy's cos and sin over the rows
+    took about a quarter of the AO truth's own time.
+    """
+    n = (m + (1 << 21)) >> 22
+    x = np.float32(m - (n << 22)) * _TURN_STEP  # exact rest in [-2^21, 2^21], rounded once here
+    z = x * x
+    s = ((np.float32(-1.9515295891e-4) * z + np.float32(8.3321608736e-3)) * z - np.float32(1.6666654611e-1)) * z * x + x
+    c = ((np.float32(2.443315711809948e-5) * z - np.float32(1.388731625493765e-3)) * z + np.float32(4.166664568298827e-2)) * z * z - np.float32(0.5) * z + np.float32(1.0)
+    quarter = n & 3  # cos, sin of n quarter turns plus x: (c, s), (-s, c), (-c, -s), (s, -c)
+    cos = s if quarter & 1 else c
+    sin = c if quarter & 1 else s
+    cos = -cos if (quarter + 1) & 2 else cos
+    sin = -sin if quarter & 2 else sin
+    return cos, sin
 
 
 def wrap(u: np.ndarray) -> np.ndarray:

@@ -2,10 +2,11 @@
 
 import numpy as np
 from hypothesis import given, settings
+from numba import njit
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from reference.replicates import REPLICATES, per_replicate_counts, rays_needed, row_shifts, stream_key, summarise
+from reference.replicates import REPLICATES, per_replicate_counts, rays_needed, row_shifts, stream_key, summarise, turn
 
 # A replicate's fraction is 1 - (sum of weights) / count: never subnormal (near 1 floats are 1e-16 apart).
 FRACTIONS = arrays(np.float64, st.tuples(st.integers(1, 20), st.just(REPLICATES)), elements=st.floats(0.0, 1.0, allow_subnormal=False))
@@ -44,23 +45,43 @@ def test_an_estimate_is_the_replicates_mean_with_a_finite_nonnegative_error_bar(
 
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.integers(0, 2**40), min_size=1, max_size=50, unique=True), st.integers(0, 2**64 - 1), st.integers(1, 20))
-def test_a_rows_shifts_are_in_the_unit_interval_and_depend_on_the_row_and_key_alone(points, key, replicates):
+def test_a_rows_shifts_are_a_unit_interval_shift_and_a_unit_turn_and_depend_on_the_row_and_key_alone(points, key, replicates):
     points = np.array(points, dtype=np.int64)
-    together = np.empty((2, replicates, len(points)), np.float32)
+    together = np.empty((3, replicates, len(points)), np.float32)
     row_shifts(points, np.uint64(key), together)
-    assert np.all((together >= 0.0) & (together < 1.0))
-    alone = np.empty((2, replicates, 1), np.float32)
+    u, cos, sin = together.astype(np.float64)
+    assert np.all((u >= 0.0) & (u < 1.0))
+    np.testing.assert_allclose(cos**2 + sin**2, 1.0, atol=3e-7)
+    alone = np.empty((3, replicates, 1), np.float32)
     row_shifts(points[-1:], np.uint64(key), alone)  # a chunk of one point draws its own rows' shifts
     np.testing.assert_array_equal(alone[:, :, 0], together[:, :, -1])
 
 
+def test_turn_is_the_cosine_and_sine_of_every_24_bit_turn_to_an_ulp():
+    """Against float64 cos and sin of 2 pi m / 2^24, over every m: within 1.2e-7 (an ulp of float32 at 1)."""
+    m = np.arange(2**24)
+    cos, sin = _turns(m)
+    angle = 2.0 * np.pi * m / 2**24
+    assert np.abs(cos - np.cos(angle)).max() < 1.2e-7
+    assert np.abs(sin - np.sin(angle)).max() < 1.2e-7
+
+
+@njit
+def _turns(m):
+    out = np.empty((2, len(m)), np.float32)
+    for i in range(len(m)):
+        out[0, i], out[1, i] = turn(m[i])
+    return out
+
+
 def test_row_shifts_are_uniform_and_their_two_dimensions_independent():
-    """Against the uniform distribution over 2^20 rows: means, variances and the correlation of the two fields."""
+    """Against the uniform distribution over 2^20 rows: the shift's and the turn's means, variances and their correlation."""
     from scipy.stats import kstest
 
-    shifts = np.empty((2, REPLICATES, 2**16), np.float32)
+    shifts = np.empty((3, REPLICATES, 2**16), np.float32)
     row_shifts(np.arange(2**16), stream_key(np.random.SeedSequence(3)), shifts)
-    u, v = shifts.reshape(2, -1).astype(np.float64)
+    u, cos, sin = shifts.reshape(3, -1).astype(np.float64)
+    v = np.arctan2(sin, cos) / (2.0 * np.pi) % 1.0  # the turn, as a fraction of a whole one
     for x in (u, v):
         assert kstest(x, "uniform").pvalue > 1e-3
     assert abs(np.corrcoef(u, v)[0, 1]) < 5 / np.sqrt(u.size)  # five standard errors of a correlation of independent draws
