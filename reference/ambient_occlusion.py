@@ -131,12 +131,15 @@ WEIGHTINGS = ("uniform", "cosine")
 FALLOFFS = ("none", "linear", "quadratic")
 SEQUENCES = ("sobol", "stratified")
 
-#: Rays traced per work item, at most: large, so that the per-item costs
-#: (a few numpy calls, an Embree call) are small. Measured on corner-room
-#: (``benchmarks/ao_truth_throughput.py``, two threads): 131072 and 262144
-#: rays ran about 3% faster than 65536, 524288 and more no faster, and
-#: smaller chunks slower, though their arrays stay in cache.
+#: Rays and points per work item, at most: enough that the per-item costs
+#: (about 8 us: two compiled calls and an Embree call) are small, few
+#: enough that the points' scratch (frames, shifts, sums) and rays keep to
+#: a core's L2. Measured on corner-room (``benchmarks/ao_truth_throughput.py``,
+#: two threads of an AMD EPYC, 1 MB L2 each): at 64 rays a point, chunks of
+#: 512 points ran about 3% faster than of 2048 (131072 rays) or of 256; at
+#: 256 rays a point they were as fast as 131072 rays.
 RAYS_PER_CHUNK = 131072
+POINTS_PER_CHUNK = 512
 #: Work items per thread, at least, where the points allow: several, so
 #: that the threads finish together.
 CHUNKS_PER_THREAD = 4
@@ -417,9 +420,9 @@ class _Sampler:
         self.scene.map(work, self.chunks(points, count, threads), threads=threads)
 
     def chunks(self, points: np.ndarray, count: int, threads: int | None = None) -> list:
-        """``points`` cut into work items of at most ``RAYS_PER_CHUNK`` rays at ``count`` samples a replicate, and at least ``CHUNKS_PER_THREAD`` a thread where there are enough points."""
+        """``points`` cut into work items of at most ``RAYS_PER_CHUNK`` rays at ``count`` samples a replicate and ``POINTS_PER_CHUNK`` points, and at least ``CHUNKS_PER_THREAD`` a thread where there are enough points."""
         balanced = math.ceil(len(points) / (CHUNKS_PER_THREAD * (threads or self.scene.threads)))
-        per_chunk = max(1, min(RAYS_PER_CHUNK // (count * REPLICATES), balanced))
+        per_chunk = max(1, min(RAYS_PER_CHUNK // (count * REPLICATES), POINTS_PER_CHUNK, balanced))
         return [points[i : i + per_chunk] for i in range(0, len(points), per_chunk)]
 
     def _base(self, count):
@@ -452,12 +455,9 @@ class _Sampler:
         the (n, 3) transposed views as fast as packed rays.
         """
         origins, directions, weights, tfar, shifts, frame, surface_scratch, _ = buffers
-        error = _chunk_frames(points, self.points, self.normals, np.float32(self.scene.offset_scale), *surface_scratch, frame)
+        error = _chunk_rays(points, self.points, self.normals, self.scene.offset_scale, self.key, base, self.reach, surface_scratch, frame, shifts, origins, directions, weights, tfar)
         if error:
             raise ValueError(offset_error(error))
-        row_shifts(points, self.key, shifts)
-        _hemisphere_rays(*base, *shifts, frame, origins, directions, weights)
-        tfar[:] = self.reach  # not in the loop above: a ninth stream there kept LLVM from vectorising it
         return origins.T, directions.T, weights, tfar
 
 
@@ -507,6 +507,18 @@ def _grown(name: str, size: int, dtype) -> np.ndarray:
 #: Falloffs and weightings as the compiled loops number them.
 _FALLOFF_CODES = {name: code for code, name in enumerate(FALLOFFS)}
 _WEIGHTING_CODES = {name: code for code, name in enumerate(WEIGHTINGS)}
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _chunk_rays(chunk, points, normals, scale, key, base, reach, surface_scratch, frame, shifts, out_o, out_d, out_w, out_t):  # pragma: no cover - compiled
+    """:meth:`_Sampler.rays` of the points ``chunk`` in one compiled call (one dispatch a chunk, not four): frames, shifts, rays, and ``tfar`` = ``reach``; 0, or the code of what was wrong with a point."""
+    error = _chunk_frames(chunk, points, normals, np.float32(scale), *surface_scratch, frame)
+    if error:
+        return error
+    row_shifts(chunk, key, shifts)
+    _hemisphere_rays(*base, shifts[0], shifts[1], shifts[2], frame, out_o, out_d, out_w)
+    out_t[:] = reach  # not in the loop above: a ninth stream there kept LLVM from vectorising it
+    return 0
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
