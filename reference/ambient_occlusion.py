@@ -511,7 +511,7 @@ _WEIGHTING_CODES = {name: code for code, name in enumerate(WEIGHTINGS)}
 
 @njit(nogil=True, cache=True, error_model="numpy")
 def _chunk_rays(chunk, points, normals, scale, key, base, reach, surface_scratch, frame, shifts, out_o, out_d, out_w, out_t):  # pragma: no cover - compiled
-    """:meth:`_Sampler.rays` of the points ``chunk`` in one compiled call (one dispatch a chunk, not four): frames, shifts, rays, and ``tfar`` = ``reach``; 0, or the code of what was wrong with a point."""
+    """:meth:`_Sampler.rays` of the points ``chunk`` in one compiled call (one dispatch a chunk): frames, shifts, rays, and ``tfar`` = ``reach``; 0, or the code of what was wrong with a point."""
     error = _chunk_frames(chunk, points, normals, np.float32(scale), *surface_scratch, frame)
     if error:
         return error

@@ -2,9 +2,9 @@
 
 import numpy as np
 from hypothesis import given, settings
-from numba import njit
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from numba import njit
 
 from reference.replicates import REPLICATES, per_replicate_counts, rays_needed, row_shifts, stream_key, summarise, turn
 
