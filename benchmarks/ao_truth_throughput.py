@@ -42,7 +42,7 @@ from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
 from hybrid.pipeline.graph import run_pass
 from hybrid.scene.source import parse_resolution
 from reference import TraceScene, ambient_occlusion, ambient_occlusion_rays
-from reference.ambient_occlusion import POINTS_PER_CHUNK, RAYS_PER_CHUNK
+from reference.ambient_occlusion import REPLICATES, points_per_chunk
 
 from throughput_table import print_cpu_bound, print_throughput_table, raw_threaded, time_side_by_side  # benchmarks/, beside this script
 
@@ -81,7 +81,7 @@ def main(argv=None):
         out.fill(reach)
         embree.run(origins[s], directions[s], dists=out, query="DISTANCE")  # the hits land in out
 
-    truth_chunk = min(RAYS_PER_CHUNK, POINTS_PER_CHUNK * args.samples)  # the rays of the truth's work items
+    truth_chunk = points_per_chunk(len(points), args.samples // REPLICATES, trace.threads) * args.samples  # the rays of the truth's work items
     baselines = raw_threaded(pool, trace, n_rays, raw_distances, np.float32, chunk=truth_chunk)
     methods = {
         "truth (ambient_occlusion)": lambda: ambient_occlusion(

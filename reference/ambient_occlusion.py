@@ -145,6 +145,12 @@ POINTS_PER_CHUNK = 512
 CHUNKS_PER_THREAD = 4
 
 
+def points_per_chunk(points: int, count: int, threads: int) -> int:
+    """The points of each work item when ``points`` points are traced at ``count`` samples a replicate on ``threads`` threads: at most ``RAYS_PER_CHUNK`` rays and ``POINTS_PER_CHUNK`` points, and at least ``CHUNKS_PER_THREAD`` items a thread where there are enough points."""
+    balanced = math.ceil(points / (CHUNKS_PER_THREAD * threads))
+    return max(1, min(RAYS_PER_CHUNK // (count * REPLICATES), POINTS_PER_CHUNK, balanced))
+
+
 @dataclass(frozen=True)
 class AOEstimate:
     """Per-point ambient occlusion with its standard error.
@@ -420,9 +426,8 @@ class _Sampler:
         self.scene.map(work, self.chunks(points, count, threads), threads=threads)
 
     def chunks(self, points: np.ndarray, count: int, threads: int | None = None) -> list:
-        """``points`` cut into work items of at most ``RAYS_PER_CHUNK`` rays at ``count`` samples a replicate and ``POINTS_PER_CHUNK`` points, and at least ``CHUNKS_PER_THREAD`` a thread where there are enough points."""
-        balanced = math.ceil(len(points) / (CHUNKS_PER_THREAD * (threads or self.scene.threads)))
-        per_chunk = max(1, min(RAYS_PER_CHUNK // (count * REPLICATES), POINTS_PER_CHUNK, balanced))
+        """``points`` cut into work items of :func:`points_per_chunk` points."""
+        per_chunk = points_per_chunk(len(points), count, threads or self.scene.threads)
         return [points[i : i + per_chunk] for i in range(0, len(points), per_chunk)]
 
     def _base(self, count):
