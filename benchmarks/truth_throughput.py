@@ -10,8 +10,9 @@ interleaved (so machine noise hits all of them), after one warm-up each:
   on the scene's thread pool, the Waechter & Binder origin offset and the
   Embree query;
 - ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
-  the same offset origins, directions and ``tfar`` prepared up front as
-  float32 arrays: Embree alone, on one thread;
+  the same offset origins and ``tfar`` prepared up front as float32 arrays,
+  and the direction as one row (which embreex reuses for every ray, as the
+  truth's shared direction is): Embree alone, on one thread;
 - ``occluded``: ``TraceScene.occluded`` on the prepared rays: threaded, with
   its ray validation but without the offset;
 - ``offset only``: the truth's chunks on its threads with the Waechter &
@@ -79,13 +80,14 @@ def main(argv=None):
     l32 = (to_light / np.linalg.norm(to_light)).astype(np.float32)
     origins = offset_ray_origin(points, normals, l32)
     dirs = np.ascontiguousarray(np.broadcast_to(l32, origins.shape))
+    shared_dir = l32[None, :]  # embreex reuses a one-row direction for every ray: the raw call's best use
     tfar = np.full(n, np.inf, np.float32)
     embree = trace._scene
 
     pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
     def raw_occluded(s, out):
-        out[:] = embree.run(origins[s], dirs[s], dists=tfar[s], query="OCCLUDED")
+        out[:] = embree.run(origins[s], shared_dir, dists=tfar[s], query="OCCLUDED")
 
     baselines = raw_threaded(pool, trace, n, raw_occluded, np.int32)
 
@@ -94,7 +96,7 @@ def main(argv=None):
 
     methods = {
         "truth (directional_visibility)": lambda: directional_visibility(trace, points, normals, to_light),
-        "raw run (1 call, 1 thread)": lambda: embree.run(origins, dirs, dists=tfar, query="OCCLUDED"),
+        "raw run (1 call, 1 thread)": lambda: embree.run(origins, shared_dir, dists=tfar, query="OCCLUDED"),
         "occluded (prepared rays)": lambda: trace.occluded(origins, dirs, np.inf),
         "offset only (the truth's chunks, no Embree)": lambda: trace.map_chunks(offset_only, n),
         **baselines,
