@@ -69,3 +69,55 @@ def test_the_front_files_carry_each_configurations_fastest_and_slowest_repeat(tm
     write_front_files(tmp_path, [_record(10.0, mae=0.1)], ["mae"])
     (row,) = csv.DictReader((tmp_path / "pareto.csv").open())
     assert (float(row["time_min_ms"]), float(row["time_ms"]), float(row["time_max_ms"])) == (9.0, 10.0, 12.0)
+
+
+def _soft(time, **metrics):
+    return {"result": "pcss:disk", "technique": "pcss", "options": {}, "metrics": metrics, "time_ms": {"wall": time}}
+
+
+def test_default_metrics_follow_the_effects_of_the_techniques_swept():
+    from hybrid.pipeline.sweep import default_metrics
+
+    hard = {**_record(1.0), "technique": "shadow_map"}
+    ao = {"result": "ssao", "technique": "ssao", "options": {}, "metrics": {}, "time_ms": {"wall": 1.0}}
+    assert default_metrics([_soft(1.0)]) == ["rmse_penumbra", "mae"]
+    assert default_metrics([ao]) == ["rmse_occluded", "mae"]
+    assert default_metrics([_soft(1.0), hard]) == ["misclassified", "edge_aliasing", "mae", "rmse_penumbra"]
+
+
+def test_only_numbers_count_as_measured():
+    from hybrid.report.pareto import measured_metrics
+
+    records = [_soft(1.0, rmse_penumbra=0.1, mae="unresolved", flip=float("nan"), width=[0.1, None], masked=None)]
+    assert measured_metrics(records) == ["rmse_penumbra"]
+
+
+def test_a_metric_no_configuration_measured_gets_no_chart_file(tmp_path):
+    import pytest
+
+    from hybrid.report.pareto import plot_fronts
+
+    with pytest.raises(ValueError, match="nothing to chart"):
+        plot_fronts(tmp_path, [_soft(1.0, mae="unresolved")], "mae", renderer="test")
+    assert not list(tmp_path.iterdir())
+
+
+def test_unresolved_points_are_left_off_a_chart_and_counted_in_its_title(tmp_path, monkeypatch):
+    from matplotlib.axes import Axes
+
+    from hybrid.report.pareto import plot_fronts
+
+    titles = []
+    monkeypatch.setattr(Axes, "set_title", lambda self, text, **kw: titles.append(text))
+    records = [_soft(1.0, mae=0.1), _soft(2.0, mae="unresolved"), _soft(3.0, mae=float("nan"))]
+    assert plot_fronts(tmp_path, records, "mae", renderer="test") == "pareto_mae"
+    assert (tmp_path / "pareto_mae.png").stat().st_size > 0 and "1 unresolved, not shown" in titles[0]
+
+
+def test_charts_of_metrics_not_charted_now_are_removed(tmp_path):
+    from hybrid.report.pareto import remove_other_charts
+
+    for name in ("pareto_mae.png", "pareto_mae.svg", "pareto_misclassified.png", "pareto_misclassified.svg", "truth.png"):
+        (tmp_path / name).write_text("")
+    remove_other_charts(tmp_path, ["pareto_mae"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pareto_mae.png", "pareto_mae.svg", "truth.png"]

@@ -1,5 +1,6 @@
-"""Sweeps: grids, error against map size, resuming after SIGKILL, and a Dask cluster of two workers."""
+"""Sweeps: grids, error against map size, resuming after SIGKILL, a Dask cluster of two workers, and the metrics charted."""
 
+import csv
 import json
 import os
 import signal
@@ -156,3 +157,42 @@ def test_a_light_size_sweep_gives_a_fixed_pcf_kernel_more_error_under_a_larger_l
                            "--metric", "rmse", "--max-error", "1"], capture_output=True, text=True)  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert "in light.disk.radius=0.25" in done.stdout and "in light.disk.radius=1.5" in done.stdout
+
+
+def _soft_record(**metrics):
+    return {"result": "pcss:disk", "technique": "pcss", "options": {}, "metrics": metrics, "time_ms": {"wall": 1.0}}
+
+
+def test_an_asked_for_metric_no_configuration_measured_is_one_error_naming_the_measured_ones():
+    from hybrid.cli.sweep import charted_metrics
+    from hybrid.errors import HybridError
+
+    records = [_soft_record(rmse_penumbra=0.1, mae="unresolved")]
+    with pytest.raises(HybridError, match=r"--metric misclassified: no configuration measured it; measured: rmse_penumbra \(the records are kept\)"):
+        charted_metrics(records, ["rmse_penumbra", "misclassified"], quiet=True)
+    with pytest.raises(HybridError, match="1 of 1 results have it unresolved"):
+        charted_metrics(records, ["mae"], quiet=True)
+
+
+def test_a_default_metric_no_configuration_measured_is_left_out_in_one_line(capsys):
+    from hybrid.cli.sweep import charted_metrics
+
+    assert charted_metrics([_soft_record(rmse_penumbra=0.1, mae="unresolved")], None, quiet=False) == ["rmse_penumbra"]
+    assert capsys.readouterr().err.splitlines() == ["no chart of mae: no configuration measured it (1 of 1 results have it unresolved: a finer --truth resolves it)"]
+
+
+@pytest.mark.gl
+def test_a_soft_shadow_sweep_charts_its_own_metrics_by_default_and_never_an_empty_chart(tmp_path):
+    out = tmp_path / "report"
+    base = [*HYBRID, "sweep", "spheres-under-area-light", "--param", "pcss.size=256", "--param", "light.disk.radius=0.5,2", *TINY, "--out", str(out), "--truth", "max_samples=64"]
+    subprocess.run(base, check=True)
+    assert (out / "pareto_rmse_penumbra.png").stat().st_size > 0
+    assert not list(out.glob("pareto_misclassified.*")) and not list(out.glob("pareto_edge_aliasing.*"))
+    charted = {path.stem.removeprefix("pareto_") for path in out.glob("pareto_*.png")}
+    rows = list(csv.DictReader((out / "pareto.csv").open()))
+    assert {row["metric"] for row in rows} == charted and sum(row["metric"] == "rmse_penumbra" for row in rows) == 2  # both variants
+
+    done = subprocess.run([*base, "--metric", "misclassified"], capture_output=True, text=True)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert "--metric misclassified: no configuration measured it; measured:" in done.stderr and "rmse_penumbra" in done.stderr
+    assert not list(out.glob("pareto_misclassified.*"))

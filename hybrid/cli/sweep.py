@@ -8,10 +8,10 @@ import typer
 
 from ..compare.error_classes import DEFAULT_EDGE_WIDTH
 from ..errors import HybridError
+from ..pipeline.sweep import DEFAULT_METRICS, default_metrics
 from .common import SceneArg, TruthOption, analysis_settings, app, say
 
-
-DEFAULT_SWEEP_METRICS = ("misclassified", "edge_aliasing", "mae")
+_DEFAULTS_HELP = "; ".join(f"{effect.replace('_', ' ')}: {', '.join(metrics)}" for effect, metrics in DEFAULT_METRICS.items())
 
 
 @app.command()
@@ -21,7 +21,7 @@ def sweep(
     file: Annotated[Optional[Path], typer.Option("--file", help="A TOML sweep file: [param] \"technique.option\" = [values]; optional scene, resolution.")] = None,
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE]; records go to OUT/sweep/.")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
-    metric: Annotated[Optional[list[str]], typer.Option("--metric", "-m", help="Error metrics to chart against time (repeatable) [default: misclassified, edge_aliasing, mae].")] = None,
+    metric: Annotated[Optional[list[str]], typer.Option("--metric", "-m", help=f"Error metrics to chart against time (repeatable); one no configuration measured is an error naming those measured [default: by the effect swept, {_DEFAULTS_HELP}].")] = None,
     seed: Annotated[int, typer.Option(help="Seed of every stochastic estimate.")] = 0,
     repeats: Annotated[int, typer.Option(min=0, help="Timed repeats after a warm-up run; times are their median.")] = 3,
     workers: Annotated[int, typer.Option(min=0, help="Run configurations on a local Dask cluster of N worker processes.")] = 0,
@@ -37,7 +37,7 @@ def sweep(
     from functools import partial
 
     from ..pipeline.sweep import SweepStore, configurations, load_sweep_file, parse_params, run_configuration, run_sweep
-    from ..report.pareto import coinciding, plot_fronts, write_front_files
+    from ..report.pareto import coinciding, plot_fronts, remove_other_charts, write_front_files
     from ..scene.source import load_scene
     from ..scene.variants import apply_scene_settings
 
@@ -73,17 +73,41 @@ def sweep(
         with _SweepProgress(quiet, len(pending)) as progress, _dask_client(workers, scheduler) as client:
             run_sweep(store, pending, run, client=client, on_done=progress)
     records = store.records()
-    metrics = list(metric or DEFAULT_SWEEP_METRICS)
-    measured = {name for record in records for name in record["metrics"]}
-    unknown = [m for m in metric or [] if m not in measured]
-    if unknown:
-        raise HybridError(f"--metric {unknown[0]}: no configuration measured it (measured: {', '.join(sorted(measured))}); the records are kept")
+    metrics = charted_metrics(records, metric, quiet)
     write_front_files(out, records, metrics)
     renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
     title = f"({loaded.name}, {size[0]}x{size[1]})"
     charts = [plot_fronts(out, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, metrics).items()]
-    say(quiet, f"wrote {out}/pareto.csv, pareto.json and {', '.join(c + '.png/.svg' for c in charts)}")
+    remove_other_charts(out, charts)
+    say(quiet, f"wrote {out}/pareto.csv, pareto.json" + "".join(f", {c}.png/.svg" for c in charts))
     _refresh_html(out)
+
+
+def charted_metrics(records, asked, quiet):
+    """The metrics to chart: ``asked`` (--metric), else the defaults of the effects swept; only those some configuration measured.
+
+    An asked-for metric no configuration measured is a usage error (exit 2)
+    naming the ones measured, before any file is written; a default one is
+    left out, said in one line.
+    """
+    from ..report.pareto import measured_metrics
+
+    measured = measured_metrics(records)
+    wanted = list(dict.fromkeys(asked or default_metrics(records)))
+    missing = [m for m in wanted if m not in measured]
+    if asked and missing:
+        raise HybridError(f"--metric {missing[0]}: {_not_measured(records, missing[0])}; measured: {', '.join(measured) or 'nothing'} (the records are kept)")
+    for m in missing:
+        say(quiet, f"no chart of {m}: {_not_measured(records, m)}")
+    return [m for m in wanted if m in measured]
+
+
+def _not_measured(records, metric):
+    """Why ``metric``, which no record measured, has no chart."""
+    from ..report.pareto import unresolved
+
+    count = unresolved(records, metric)
+    return "no configuration measured it" + (f" ({count} of {len(records)} results have it unresolved: a finer --truth resolves it)" if count else "")
 
 
 def _refresh_html(out):

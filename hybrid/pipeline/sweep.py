@@ -11,7 +11,8 @@ computed once. Each configuration's record is written atomically to
 killed part-way and started again skips what it has and computes the rest.
 With ``workers`` or ``scheduler`` the configurations run on a Dask cluster,
 each worker with its own EGL context and truth cache; results merge into the
-same store.
+same store. Without ``--metric`` a sweep charts :data:`DEFAULT_METRICS` of
+the effects its techniques serve (:func:`default_metrics`).
 """
 
 import hashlib
@@ -25,10 +26,28 @@ from pathlib import Path
 from .. import names
 from ..errors import HybridError
 from ..report.atomic import atomic_write_text
+from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
 
 #: The grid's entry for scene parameters (a technique cannot be called this: it is not an identifier).
 SCENE = "light."
+
+#: What a sweep charts without ``--metric``, per effect (the kind of a technique's results): each effect's own error, then mae.
+DEFAULT_METRICS = {
+    HARD_SHADOWS: ("misclassified", "edge_aliasing", "mae"),  # mae equals misclassified here, so it shares that chart
+    SOFT_SHADOWS: ("rmse_penumbra", "mae"),  # the penumbra is where soft-shadow techniques differ
+    AMBIENT_OCCLUSION: ("rmse_occluded", "mae"),  # likewise the occluded pixels for AO
+    TRANSLUCENT_SHADOWS: ("mae",),
+}
+
+
+def default_metrics(records):
+    """The :data:`DEFAULT_METRICS` of the effects of the records' techniques, in :data:`EFFECTS` order, each once."""
+    from ..techniques import TECHNIQUES, load_all
+
+    load_all()
+    effects = {getattr(TECHNIQUES.get(record["technique"]), "effect", None) for record in records}  # a record of an uninstalled technique has none
+    return list(dict.fromkeys(metric for effect in EFFECTS if effect in effects for metric in DEFAULT_METRICS[effect]))
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,11 @@ so a reader sees which orderings in time the noise could swap. A metric
 whose values equal another's on every configuration (for hard shadows,
 ``mae`` is ``misclassified``) gets no chart of its own: the first chart
 names it.
+
+Only measured values are charted and listed: a configuration whose metric is
+masked (None), NaN or ``"unresolved"`` (:mod:`hybrid.compare.noisy_truth`) is
+left off, and the chart's title counts the unresolved ones. A metric no
+configuration measured gets no chart (:func:`measured_metrics`).
 """
 
 import csv
@@ -19,6 +24,7 @@ import math
 
 import numpy as np
 
+from ..compare.noisy_truth import UNRESOLVED
 from .atomic import atomic_write_bytes, atomic_write_text
 from .units import axis_label
 
@@ -67,8 +73,18 @@ def variant_label(record):
 
 
 def is_number(value):
-    """True for a measured error: not None (masked), not a string (unresolved), not a bool."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    """True for a measured error: not None (masked), not a string (unresolved), not a bool, not NaN or infinite."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def measured_metrics(records):
+    """The metrics some record measured (a number), sorted: the ones a chart can show."""
+    return sorted({name for record in records for name, value in record["metrics"].items() if is_number(value)})
+
+
+def unresolved(records, metric):
+    """How many records have ``metric`` unresolved: measured, but not told apart from zero by the truth's noise."""
+    return sum(record["metrics"].get(metric) == UNRESOLVED for record in records)
 
 
 def coinciding(records, metrics):
@@ -125,14 +141,20 @@ def write_front_files(out_dir, records, metrics):
 
 
 def plot_fronts(out_dir, records, metric, *, renderer, title="", same=()):
-    """One chart (PNG and SVG) with every technique's configurations and Pareto front for ``metric``; ``same``: the metrics equal to it, named in its title."""
+    """One chart (PNG and SVG) with every technique's configurations and Pareto front for ``metric``; ``same``: the metrics equal to it, named in its title.
+
+    ValueError where no record measured ``metric``: an empty chart is never written.
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
+    groups = fronts(records, metric)
+    if not groups:
+        raise ValueError(f"{metric}: no configuration measured it, so there is nothing to chart")
     figure = Figure(figsize=(7, 4.5), dpi=110)
     FigureCanvasAgg(figure)
     axes = figure.add_subplot()
-    for key, (group, front) in sorted(fronts(records, metric).items()):
+    for key, (group, front) in sorted(groups.items()):
         times = np.array([r["time_ms"]["wall"] for r in group])
         errors = [r["metrics"][metric] for r in group]
         low, high = np.array([spread(r) for r in group]).T
@@ -145,7 +167,9 @@ def plot_fronts(out_dir, records, metric, *, renderer, title="", same=()):
     axes.set_xlabel(f"time per frame, ms (median; bars: fastest to slowest repeat)\nwall after ctx.finish() on {renderer}", fontsize=8)
     axes.set_ylabel(axis_label(metric))
     named = metric + "".join(f" (= {other})" for other in same)
-    axes.set_title(f"{named} against time\nPareto fronts {title}".strip(), fontsize=10)
+    left_off = unresolved(records, metric)
+    note = f"; {left_off} unresolved, not shown" if left_off else ""
+    axes.set_title(f"{named} against time\nPareto fronts {title}{note}".strip(), fontsize=10)
     axes.grid(True, alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()
@@ -155,6 +179,13 @@ def plot_fronts(out_dir, records, metric, *, renderer, title="", same=()):
         figure.savefig(buffer, format=extension)
         atomic_write_bytes(out_dir / f"{stem}.{extension}", buffer.getvalue())
     return stem
+
+
+def remove_other_charts(out_dir, stems):
+    """Remove the ``pareto_*`` charts not among ``stems``: those of an earlier sweep's metrics would contradict pareto.csv."""
+    for path in [*out_dir.glob("pareto_*.png"), *out_dir.glob("pareto_*.svg")]:
+        if path.stem not in stems:
+            path.unlink(missing_ok=True)
 
 
 def _label(options, group):
