@@ -82,6 +82,23 @@ def test_every_soft_shadow_technique_is_compared_per_region_with_intervals(run_t
     assert results["truth:panel"]["metrics"]["rays"] > 0
 
 
+def test_on_spheres_under_area_light_every_overall_mae_resolves_ranks_the_techniques_and_is_its_regions_weighted(run_techniques):
+    """The headline a user reads first: pcf_soft worst, then pcss, rt_soft best, each a number (not "unresolved")."""
+    analysis = run_techniques("spheres-under-area-light", (96, 72), {"pcf_soft": {}, "pcss": {}, "rt_soft": {}})
+    results = analysis.document["results"]
+    mae = {}
+    for name in ("pcf_soft", "pcss", "rt_soft"):
+        metrics = results[f"{name}:disk"]["metrics"]
+        assert isinstance(metrics["mae"], float), (name, metrics["mae"], metrics["mae_interval"])
+        mae[name] = metrics["mae"]
+        for end in (0, 1):
+            weighted = sum(metrics[f"fraction_{r}"] * metrics[f"mae_{r}_interval"][end] for r in ("umbra", "penumbra", "lit"))
+            assert metrics["mae_interval"][end] == pytest.approx(weighted, rel=1e-9)
+    assert mae["pcf_soft"] > mae["pcss"] > mae["rt_soft"], mae
+    for what in ("stderr", "spread", "samples", "selection", "irradiance_stderr"):  # the truth's error bars reach report.exr
+        assert f"truth:disk.{what}" in analysis.layers, what
+
+
 @pytest.mark.parametrize(
     "light, named",
     [

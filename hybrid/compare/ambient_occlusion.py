@@ -52,7 +52,7 @@ from .. import names
 from ..pipeline.graph import METRICS, Pass
 from ..results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion, Definition
 from . import compares, truths_of
-from .noisy_truth import Z, error_estimates
+from .noisy_truth import Z, SampledTruth, error_estimates
 from .shading import AOShadePass
 
 # A pixel is *occluded* where the truth's pilot puts its AO below 1 minus this:
@@ -174,7 +174,7 @@ class AOComparisonPass(Pass):
         self.name = result.resource("compare")
         self.result = result.key
         self.description = f"{result.producer} against {own} (estimator error) and {classic} (definitional bias)"
-        truth = [names.resource(subject, what) for subject in (own, classic) for what in ("ao", "stderr", "spread")]
+        truth = [names.resource(subject, what) for subject in (own, classic) for what in ("ao", "stderr", "spread", "samples")]
         self.inputs = (
             result.ao,
             *truth,
@@ -191,22 +191,21 @@ class AOComparisonPass(Pass):
         return {"definition": asdict(self.definition), "truth": self.definition.truth, "occluded_threshold": OCCLUDED_THRESHOLD}
 
     def execute(self, frame, inputs):
-        ao, own, own_se, own_v, classic, classic_se, classic_v, selection, halo, coverage, agree, image, own_image = (inputs[name] for name in self.inputs)
-        own_v, classic_v = own_v.astype(np.float64) ** 2, classic_v.astype(np.float64) ** 2  # spreads -> variances
+        ao, own, own_se, own_spread, own_n, classic, classic_se, classic_spread, classic_n, selection, halo, coverage, agree, image, own_image = (
+            inputs[name] for name in self.inputs
+        )
+        # A ray's occlusion weighs at most 2 (reference.ambient_occlusion: the densities' ratio).
+        own_truth = SampledTruth.from_layers(own, own_se, own_spread, own_n, weight=2.0)
+        classic_truth = SampledTruth.from_layers(classic, classic_se, classic_spread, classic_n, weight=2.0)
         domain = coverage & agree
         error = np.where(domain, ao.astype(np.float64) - own, 0.0)
         unresolved = domain & (np.abs(error) < Z * own_se)
         occluded = domain & (selection < 1.0 - OCCLUDED_THRESHOLD)  # chosen by the pilot: independent of `own`'s noise
 
-        def errors(test, truth, stderr, variance, mask, suffix=""):
-            return error_estimates(test, truth, stderr, variance, mask, replicates=REPLICATES, suffix=suffix)
-
         regions = {"": domain, "_occluded": occluded, "_halo": domain & halo, "_interior": domain & ~halo}
-        metrics = {}
-        for suffix, mask in regions.items():
-            metrics.update(errors(ao, own, own_se, own_v, mask, suffix))
-        metrics.update(errors(ao, classic, classic_se, classic_v, domain, "_classic"))
-        bias = errors(own, classic, np.hypot(own_se, classic_se), own_v + classic_v, domain)
+        metrics = error_estimates(ao, own_truth, regions, replicates=REPLICATES)
+        metrics.update(error_estimates(ao, classic_truth, {"_classic": domain}, replicates=REPLICATES))
+        bias = error_estimates(own, own_truth.joint(classic_truth), {"": domain}, replicates=REPLICATES)
         metrics.update({f"definitional_bias_{key}": value for key, value in bias.items()})
         metrics.update(
             {

@@ -19,9 +19,10 @@ from reference import REPLICATES
 from .. import names
 from ..pipeline.graph import METRICS, Pass
 from ..results import SOFT_SHADOWS, SoftShadow
+from ..truth.soft_shadow import WHAT as TRUTH_LAYERS
 from . import compares, truths_of
 from .ambient_occlusion import fraction, masked_flip, masked_ssim
-from .noisy_truth import error_estimates
+from .noisy_truth import SampledTruth, error_estimates
 from .penumbra import request_penumbrae
 from .shading import request_preview, request_truth_preview
 
@@ -31,13 +32,13 @@ UMBRA, LIT = 0.05, 0.95  # regions by the truth's pilot (independent of the esti
 @compares(SoftShadow)
 def compare_soft_shadow(result, graph):
     truth = graph.truth_visibility(graph.scene.light(result.light))
-    graph.request(truth)
+    graph.request(*truth_layers(result.light))
     request_truth_preview(graph)
     request_penumbrae(result.key, result.visibility, result.light, graph)
     request_penumbrae(names.result_key(names.TRUTH, result.light), truth, result.light, graph)
     comparison = SoftShadowComparisonPass(result)
     graph.add(comparison)
-    graph.request(result.visibility, *comparison.outputs, names.resource(names.TRUTH, "irradiance", result.light))
+    graph.request(result.visibility, *comparison.outputs)
     request_preview(result.producer, graph)
 
 
@@ -47,9 +48,14 @@ def soft_shadow_truths(graph):
     for light in graph.scene.lights:
         if light.kind == "area":
             truth = graph.truth_visibility(light)
-            graph.request(truth, names.resource(names.TRUTH, "irradiance", light.name))
+            graph.request(*truth_layers(light.name))
             request_penumbrae(names.result_key(names.TRUTH, light.name), truth, light.name, graph)
     request_truth_preview(graph)
+
+
+def truth_layers(light):
+    """Every layer of an area light's truth, its error bars with it (``truth:<l>.stderr``, ``.spread``, ``.samples``, ...), as the AO truth writes its own."""
+    return tuple(names.resource(names.TRUTH, what, light) for what in TRUTH_LAYERS)
 
 
 class SoftShadowComparisonPass(Pass):
@@ -60,7 +66,7 @@ class SoftShadowComparisonPass(Pass):
         self.name = result.resource("compare")
         self.result = result.key
         self.description = f"{result.producer}'s visible fraction of '{light}' against the ray-traced one"
-        truth = [names.resource(names.TRUTH, what, light) for what in ("visibility", "stderr", "spread", "selection")]
+        truth = [names.resource(names.TRUTH, what, light) for what in ("visibility", "stderr", "spread", "samples", "selection")]
         images = (names.image(names.TRUTH), names.image(result.producer))  # the previews, shaded alike
         self.inputs = (result.visibility, *truth, names.receivers(light), names.PRIMARY_AGREEMENT, *images)
         self.outputs = (result.resource("error"),)
@@ -69,13 +75,12 @@ class SoftShadowComparisonPass(Pass):
         return {"umbra_below": UMBRA, "lit_above": LIT}
 
     def execute(self, frame, inputs):
-        test, truth, stderr, spread, selection, receivers, agree, truth_image, image = (inputs[name] for name in self.inputs)
+        test, truth, stderr, spread, samples, selection, receivers, agree, truth_image, image = (inputs[name] for name in self.inputs)
         domain = receivers & agree
-        variance = spread.astype(np.float64) ** 2
+        sampled = SampledTruth.from_layers(truth, stderr, spread, samples)  # a ray's share of the light weighs at most 1
         regions = {"": domain, "_umbra": domain & (selection < UMBRA), "_penumbra": domain & (selection >= UMBRA) & (selection <= LIT), "_lit": domain & (selection > LIT)}
-        metrics = {}
+        metrics = error_estimates(test, sampled, regions, replicates=REPLICATES)
         for suffix, mask in regions.items():
-            metrics.update(error_estimates(test, truth, stderr, variance, mask, replicates=REPLICATES, suffix=suffix))
             metrics[f"fraction{suffix or '_all'}"] = fraction(mask, domain)
             metrics[f"flip{suffix}"] = masked_flip(truth_image, image, mask)
         metrics["ssim"] = masked_ssim(truth, test, domain)
