@@ -71,6 +71,14 @@ only: its count is independent of its values, so stopping cannot bias it (a
 rule that stops when the estimate's own error looks small stops on lucky
 runs: +29 standard errors of bias on sphere-over-plane before this).
 
+The pilot's AO is also the ``selection`` by which comparisons pick regions
+(the occluded pixels). Its stream is one and the same for every seed
+(:func:`reference.replicates.pilot_stream`), so a new seed redraws the
+estimate over the same regions and counts: a region drawn anew with each
+seed moves a region's error by more than its interval allows. The
+estimate's stream (:func:`reference.replicates.estimate_stream`) is never
+the pilot's, so it stays independent of the counts and regions.
+
 Everything is seeded: the same inputs and seed give bit-identical results,
 whatever the thread count.
 
@@ -105,7 +113,9 @@ from .replicates import (
     REPLICATES,
     check_choice,
     check_count,
+    estimate_stream,
     per_replicate_counts,
+    pilot_stream,
     point_set,
     rays_needed,
     row_shifts,
@@ -224,7 +234,8 @@ def ambient_occlusion(
     falloff : {"none", "linear", "quadratic"}
     sequence : {"sobol", "stratified"}
     seed : int
-        Seed of the point set and the per-replicate shifts.
+        Seed of the estimate's point set and per-replicate shifts (the
+        pilot's are the same for every seed: module docstring).
     threads : int, optional
         Worker threads; the scene's by default.
     selection : bool
@@ -307,10 +318,9 @@ def ambient_occlusion_set(
         if samples % REPLICATES:
             raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     check_choice("sequence", sequence, SEQUENCES)
-    estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
-    sampler = _Sampler(scene, points, normals, definitions, sequence, estimate_seed)
+    sampler = _Sampler(scene, points, normals, definitions, sequence, estimate_stream(seed))
     if adaptive or selection:
-        pilot = _Sampler(scene, points, normals, definitions, sequence, pilot_seed)
+        pilot = _Sampler(scene, points, normals, definitions, sequence, pilot_stream())
         pilot_per_replicate = PILOT_SAMPLES // REPLICATES
         pilot_summaries = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
     if adaptive:
@@ -356,7 +366,7 @@ def ambient_occlusion_rays(
     if samples % REPLICATES:
         raise ValueError(f"samples must be a multiple of {REPLICATES} (the replicates), got {samples}")
     check_choice("sequence", sequence, SEQUENCES)
-    sampler = _Sampler(scene, points, normals, [_checked("uniform", "none", radius)], sequence, np.random.SeedSequence(seed).spawn(2)[0])
+    sampler = _Sampler(scene, points, normals, [_checked("uniform", "none", radius)], sequence, estimate_stream(seed))
     count = samples // REPLICATES
     base = sampler._base(count)
     # Chunk by chunk as the truth builds them, so the rays come in its order too.

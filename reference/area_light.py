@@ -17,7 +17,10 @@ Sobol' (or stratified) set in [0, 1)^2 per point (:mod:`reference.replicates`),
 mapped to the light (a rectangle directly, a disk by the concentric map of
 Shirley & Chiu 1997, a sphere's cone uniformly in solid angle); the standard
 errors are the replicates' spread, and the adaptive mode takes its counts from
-a discarded pilot, as the AO truth does. Shadow rays start at Waechter &
+a discarded pilot, as the AO truth does; the pilot's visible fraction
+(``selection``) picks the comparisons' umbra, penumbra and lit regions, and,
+drawn from one stream whatever the seed, picks the same ones for every seed
+(:func:`reference.replicates.pilot_stream`). Shadow rays start at Waechter &
 Binder's offset origin and stop just short of the light (which is no
 occluder itself). Everything is seeded.
 
@@ -35,7 +38,7 @@ import numpy as np
 
 from .embree_scene import TraceScene
 from .ray_offset import offset_ray_origin
-from .replicates import PILOT_SAMPLES, REPLICATES, check_choice, check_count, per_replicate_counts, point_set, rays_needed, summarise, surface, wrap
+from .replicates import PILOT_SAMPLES, REPLICATES, check_choice, check_count, estimate_stream, per_replicate_counts, pilot_stream, point_set, rays_needed, summarise, surface, wrap
 
 __all__ = ["AreaLightGeometry", "AreaLightEstimate", "area_light_visibility", "adaptive_area_light_visibility"]
 
@@ -94,12 +97,11 @@ def area_light_visibility(scene: TraceScene, points, normals, light: AreaLightGe
     check_count("replicates", replicates)
     if samples % replicates:
         raise ValueError(f"samples must be a multiple of {replicates} (the replicates), got {samples}")
-    estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
-    sampler = _LightSampler(scene, points, normals, light, sequence, estimate_seed, replicates)
+    sampler = _LightSampler(scene, points, normals, light, sequence, estimate_stream(seed), replicates)
     estimate = sampler.estimate(np.full(sampler.n_points, samples // replicates, dtype=np.int64), threads)
     if not selection:
         return estimate
-    pilot = _LightSampler(scene, points, normals, light, sequence, pilot_seed)
+    pilot = _LightSampler(scene, points, normals, light, sequence, pilot_stream())
     visible, _ = pilot.replicates(np.full(pilot.n_points, PILOT_SAMPLES // REPLICATES, dtype=np.int64), threads)
     return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=visible.mean(axis=1))
 
@@ -110,13 +112,12 @@ def adaptive_area_light_visibility(scene, points, normals, light, *, tolerance, 
         check_count(name, value)
     if not tolerance > 0.0 or min_samples > max_samples or max_samples < REPLICATES:
         raise ValueError(f"need tolerance > 0 and {REPLICATES} <= min_samples <= max_samples")
-    estimate_seed, pilot_seed = np.random.SeedSequence(seed).spawn(2)
-    pilot = _LightSampler(scene, points, normals, light, sequence, pilot_seed)
+    pilot = _LightSampler(scene, points, normals, light, sequence, pilot_stream())
     pilot_per_replicate = PILOT_SAMPLES // REPLICATES
     visible, _ = pilot.replicates(np.full(pilot.n_points, pilot_per_replicate, dtype=np.int64), threads)
     mean, _, spread, rays = summarise(visible, np.full(pilot.n_points, pilot_per_replicate))
     counts = per_replicate_counts(rays_needed(mean, spread, rays, tolerance), min_samples, max_samples)
-    estimate = _LightSampler(scene, points, normals, light, sequence, estimate_seed).estimate(counts, threads)
+    estimate = _LightSampler(scene, points, normals, light, sequence, estimate_stream(seed)).estimate(counts, threads)
     return replace(estimate, pilot=PILOT_SAMPLES * pilot.n_points, selection=mean)
 
 

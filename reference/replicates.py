@@ -6,8 +6,13 @@ stratified) point set, each moved by its own random toroidal shift
 their spread an honest standard error (:func:`summarise`); where every ray
 agreed the error is the Laplace bound, about 1/n. An adaptive estimate
 takes its counts from a discarded pilot (:func:`rays_needed`,
-:func:`per_replicate_counts`), so stopping brings no bias. The reasoning
-and the measured calibration: the docstring of :mod:`reference.ambient_occlusion`.
+:func:`per_replicate_counts`), so stopping brings no bias. The pilot draws
+from one fixed stream whatever the truth's seed (:func:`pilot_stream`), so
+what it chooses, the counts and the regions the comparisons pick with its
+estimate (``selection``), belongs to the geometry, not to a seed; the
+estimate draws from the seed's own stream (:func:`estimate_stream`), never
+the pilot's. The reasoning and the measured calibration: the docstring of
+:mod:`reference.ambient_occlusion`.
 
 The shifts come from a counter-based generator, SplitMix64 (G. Steele,
 D. Lea, C. Flood, "Fast splittable pseudorandom number generators",
@@ -34,6 +39,22 @@ from .ray_offset import vector_lengths
 REPLICATES = 16
 #: Rays per point of an adaptive estimate's pilot (2 per replicate).
 PILOT_SAMPLES = 32
+#: The pilot's seed, the same for every truth seed: seeded with the truth's,
+#: the regions it picks (``selection``) moved with the seed, which a
+#: region's error interval leaves out (``rmse_occluded`` alarmed in 14 of
+#: 100 seeds at a 1% level: benchmarks/regress_false_alarms.py). 0 keeps
+#: every truth at seed 0, the default, as it was.
+PILOT_SEED = 0
+
+
+def estimate_stream(seed: int) -> np.random.SeedSequence:
+    """The seed of an estimate's point set and shifts for the truth ``seed``: its child 0 (a pilot's is child 1, of ``PILOT_SEED``, so never an estimate's)."""
+    return np.random.SeedSequence(seed, spawn_key=(0,))
+
+
+def pilot_stream() -> np.random.SeedSequence:
+    """The seed of every pilot's point set and shifts: child 1 of ``PILOT_SEED``, whatever the truth's seed."""
+    return np.random.SeedSequence(PILOT_SEED, spawn_key=(1,))
 
 
 def rays_needed(mean: np.ndarray, spread: np.ndarray, rays: np.ndarray, tolerance: float) -> np.ndarray:

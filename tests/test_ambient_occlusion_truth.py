@@ -29,6 +29,7 @@ import pytest
 import trimesh
 
 from reference import TraceScene, adaptive_ambient_occlusion, ambient_occlusion
+from reference.replicates import PILOT_SAMPLES, PILOT_SEED
 
 UP = np.array([0.0, 1.0, 0.0])
 HUGE = 1000.0
@@ -217,6 +218,29 @@ def test_adaptive_sampling_run_to_the_maximum_is_the_fixed_count_estimate():
     adaptive = adaptive_ambient_occlusion(scene, points, _up(50), tolerance=1e-9, max_samples=256, seed=3)
     np.testing.assert_array_equal(adaptive.samples, 256)
     np.testing.assert_array_equal(adaptive.ao, fixed.ao)
+
+
+def test_the_pilot_and_so_the_counts_and_the_selection_are_the_same_for_every_seed_and_the_estimate_is_not():
+    """A new seed redraws the estimate over the same regions (reference.replicates.pilot_stream)."""
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
+    points = _partly_occluded_points(100)
+    runs = [adaptive_ambient_occlusion(scene, points, _up(100), tolerance=0.02, max_samples=512, seed=s) for s in (0, 1, 12345)]
+    for run in runs[1:]:
+        np.testing.assert_array_equal(run.selection, runs[0].selection)
+        np.testing.assert_array_equal(run.samples, runs[0].samples)
+        assert not np.array_equal(run.ao, runs[0].ao)
+    fixed = [ambient_occlusion(scene, points, _up(100), samples=64, seed=s, selection=True) for s in (0, 1)]
+    np.testing.assert_array_equal(fixed[0].selection, runs[0].selection)
+    assert not np.array_equal(fixed[0].ao, fixed[1].ao)
+
+
+@pytest.mark.parametrize("seed", [0, 1, PILOT_SEED])
+def test_no_seed_draws_its_estimate_from_the_pilots_stream(seed):
+    """At the pilot's own count an estimate drawn from the pilot's stream would be the selection itself."""
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
+    points = _partly_occluded_points(100)
+    estimate = ambient_occlusion(scene, points, _up(100), samples=PILOT_SAMPLES, seed=seed, selection=True)
+    assert np.mean(estimate.ao == estimate.selection) < 0.5
 
 
 # -- input checks -------------------------------------------------------------------

@@ -14,6 +14,7 @@ import pytest
 import trimesh
 
 from reference import AreaLightGeometry, TraceScene, adaptive_area_light_visibility, area_light_visibility
+from reference.replicates import PILOT_SAMPLES, PILOT_SEED
 
 UP = np.array([0.0, 1.0, 0.0])
 DOWN = -UP
@@ -118,6 +119,24 @@ def test_adaptive_counts_follow_the_penumbra_and_bring_no_bias():
     z = (adaptive.visibility - fixed.visibility) / np.hypot(adaptive.visibility_stderr, fixed.visibility_stderr).clip(1e-9)
     assert abs(z[in_penumbra].mean()) < 4 / math.sqrt(in_penumbra.sum())  # no systematic offset
     assert adaptive.selection is not None and adaptive.rays == adaptive.samples.sum() + 32 * 40
+
+
+def test_the_pilot_and_so_the_counts_and_the_regions_are_the_same_for_every_seed_and_the_estimate_is_not():
+    """A new seed redraws the estimate over the same umbra, penumbra and lit pixels (reference.replicates.pilot_stream)."""
+    light = AreaLightGeometry("rect", np.array([0.0, 3.0, 0.0]), DOWN, X, (1.0, 1.0))
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=0.5)
+    sphere.vertices += [0.0, 1.0, 0.0]
+    scene = _scene(_floor(), sphere)
+    points = np.column_stack([np.linspace(0.0, 2.5, 40), np.zeros(40), np.zeros(40)])
+    runs = [adaptive_area_light_visibility(scene, points, _up(40), light, tolerance=0.02, max_samples=512, seed=s) for s in (0, 1, 12345)]
+    for run in runs[1:]:
+        np.testing.assert_array_equal(run.selection, runs[0].selection)
+        np.testing.assert_array_equal(run.samples, runs[0].samples)
+        assert not np.array_equal(run.visibility, runs[0].visibility)
+    for seed in (0, 1, PILOT_SEED):  # at the pilot's count, an estimate from the pilot's stream would be the selection itself
+        fixed = area_light_visibility(scene, points, _up(40), light, samples=PILOT_SAMPLES, seed=seed, selection=True)
+        np.testing.assert_array_equal(fixed.selection, runs[0].selection)
+        assert np.mean(fixed.visibility == fixed.selection) < 1.0
 
 
 @pytest.mark.parametrize("options, named", [({"samples": 40}, "multiple of 16")])

@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -66,20 +67,60 @@ def test_a_worsened_ao_technique_is_caught_through_the_truths_noise(tmp_path):
 
 @pytest.mark.gl
 def test_truth_noise_alone_raises_no_false_alarm_over_twenty_truth_seeds(tmp_path):
-    """The unchanged technique at a bound equal to its value with a fine truth, rerun with 20 truth seeds.
+    """The unchanged technique at bounds equal to its values with a fine truth, rerun with 20 truth seeds.
 
-    A bound at the exact value is the hardest case: a one-sided 5% test
-    fails about 5% of the runs, i.e. about one of 20; more than three would
-    mean the intervals are too narrow. (benchmarks/regress_false_alarms.py
-    measures 100 seeds.)
+    A bound at the exact value is the hardest case: the file's two one-sided
+    tests at 2.5% each fail at most 5% of the runs, i.e. about one of 20;
+    more than three would mean the intervals are too narrow, or, for
+    ``rmse_occluded``, that its pixels move with the truth's seed (as they
+    did with a pilot of the truth's seed: 14 alarms in 100 seeds at 1% in
+    benchmarks/regress_false_alarms.py, which measures 100 seeds).
     """
-    fine = _regress(tmp_path, AO_CHECK.format(options="", seed=99, bound=1.0).replace("tolerance = 0.03, max_samples = 512", "tolerance = 0.005, max_samples = 4096"))
-    assert fine.exit_code == 0
+    fine_check = AO_CHECK.format(options="", seed=99, bound=1.0).replace("tolerance = 0.03, max_samples = 512", "tolerance = 0.005, max_samples = 4096")
+    assert _regress(tmp_path, fine_check + "rmse_occluded = {max = 1.0}\n").exit_code == 0
     from hybrid.pipeline.regress import load_baseline, run_checks
 
-    exact = run_checks(load_baseline(tmp_path / "baseline.toml"), tmp_path)[0].metrics["rmse"]
-    alarms = sum(_regress(tmp_path, AO_CHECK.format(options="", seed=seed, bound=exact)).exit_code == 1 for seed in range(20))
-    assert alarms <= 3
+    exact = run_checks(load_baseline(tmp_path / "baseline.toml"), tmp_path)[0].metrics
+
+    def alarm(seed):
+        text = AO_CHECK.format(options="", seed=seed, bound=exact["rmse"]) + f"rmse_occluded = {{max = {exact['rmse_occluded']!r}}}\n"
+        return _regress(tmp_path, text).exit_code == 1
+
+    assert sum(alarm(seed) for seed in range(20)) <= 3
+
+
+REGIONS_CHECK = """
+[[check]]
+scene = "corner-room"
+resolution = [48, 36]
+technique = "ssao"
+truth = {{tolerance = 0.03, max_samples = 256, seed = {seed}}}
+[check.metrics]
+rmse_occluded = {{max = 1.0}}
+[[check]]
+scene = "spheres-under-area-light"
+resolution = [48, 36]
+technique = "pcss"
+truth = {{tolerance = 0.03, max_samples = 256, seed = {seed}}}
+[check.metrics]
+rmse_penumbra = {{max = 1.0}}
+"""
+
+
+@pytest.mark.gl
+def test_a_new_truth_seed_redraws_the_truth_over_the_same_regions(tmp_path):
+    """The occluded and penumbra pixels come from the truth's pilot, the same for every seed: a region's metric moves by its estimate's noise alone."""
+    from hybrid.pipeline.regress import load_baseline, run_checks
+
+    runs = []
+    for seed in (1, 2):
+        (tmp_path / "baseline.toml").write_text(REGIONS_CHECK.format(seed=seed))
+        runs.append(run_checks(load_baseline(tmp_path / "baseline.toml"), tmp_path))
+    for first, second, selection, estimate in zip(*runs, ("truth.ao.selection", "truth:disk.selection"), ("truth.ao.ao", "truth:disk.visibility")):
+        np.testing.assert_array_equal(first.analysis.layers[selection], second.analysis.layers[selection])
+        assert not np.array_equal(first.analysis.layers[estimate], second.analysis.layers[estimate])
+    assert runs[0][0].metrics["occluded_fraction"] == runs[1][0].metrics["occluded_fraction"] > 0
+    assert runs[0][1].metrics["fraction_penumbra"] == runs[1][1].metrics["fraction_penumbra"] > 0
 
 
 @pytest.mark.parametrize(

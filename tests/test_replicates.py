@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from numba import njit
 
-from reference.replicates import REPLICATES, per_replicate_counts, rays_needed, row_shifts, stream_key, summarise, turn
+from reference.replicates import PILOT_SEED, REPLICATES, estimate_stream, per_replicate_counts, pilot_stream, rays_needed, row_shifts, stream_key, summarise, turn
 
 # A replicate's fraction is 1 - (sum of weights) / count: never subnormal (near 1 floats are 1e-16 apart).
 FRACTIONS = arrays(np.float64, st.tuples(st.integers(1, 20), st.just(REPLICATES)), elements=st.floats(0.0, 1.0, allow_subnormal=False))
@@ -86,3 +86,14 @@ def test_row_shifts_are_uniform_and_their_two_dimensions_independent():
         assert kstest(x, "uniform").pvalue > 1e-3
     assert abs(np.corrcoef(u, v)[0, 1]) < 5 / np.sqrt(u.size)  # five standard errors of a correlation of independent draws
     assert abs(np.corrcoef(u[:-1], u[1:])[0, 1]) < 5 / np.sqrt(u.size)  # consecutive rows too
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.one_of(st.just(PILOT_SEED), st.integers(0, 2**128 - 1)))
+def test_no_seed_draws_an_estimate_from_the_pilots_stream_and_every_seed_shares_the_pilots(seed):
+    """The pilot's stream and its children (point set, shifts) are no estimate's, whatever the seed, the pilot's own included."""
+    pilot, estimate = pilot_stream(), estimate_stream(seed)
+    assert np.array_equal(pilot.generate_state(4), pilot_stream().generate_state(4))
+    pilots = [pilot, *pilot.spawn(2)]
+    for stream in (estimate, *estimate.spawn(2)):
+        assert not any(np.array_equal(stream.generate_state(4), other.generate_state(4)) for other in pilots)

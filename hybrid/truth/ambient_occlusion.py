@@ -30,7 +30,8 @@ class TruthSampling:
     instead. Counts are multiples of the 16 replicates whose spread is the
     standard error. ``seed`` seeds the truth alone (-1: the analysis seed,
     which also seeds the techniques' noise): a new truth seed draws a new
-    truth of an unchanged technique.
+    truth of an unchanged technique, over the same counts and regions (the
+    pilot's seed is fixed: :func:`reference.replicates.pilot_stream`).
     """
 
     tolerance: float = 0.01

@@ -3,7 +3,8 @@
 Sampled as the AO truth is (:class:`hybrid.truth.ambient_occlusion.TruthSampling`,
 the analysis's one truth sampling): replicates for the error bars, a
 discarded pilot for the counts, which also selects regions (umbra,
-penumbra) independently of the estimate's noise.
+penumbra) independently of the estimate's noise and, its seed being fixed,
+of the truth's seed.
 """
 
 from dataclasses import replace
