@@ -412,8 +412,8 @@ def test_results_go_to_stdout_as_a_table_or_as_json_and_progress_to_stderr(tmp_p
     document = json.loads(done.stdout)
     assert document["scene"] == "sphere-over-plane" and "misclassified" in document["results"]["shadow_map:sun"]["metrics"]
     table = run_hybrid("analyze", "sphere-over-plane", "--resolution", "48x36", "-t", "shadow_map", "--out", tmp_path / "t", cwd=tmp_path)
-    def rows(text):  # the table's row of the result: its name, then shares in percent
-        return [line for line in text.splitlines() if re.match(r"\s*shadow_map:sun\s+[\d.]+%", line)]
+    def rows(text):  # the ranked table's row of the result: its place, its name, then shares in percent
+        return [line for line in text.splitlines() if re.match(r"\s*1\s+shadow_map:sun\s+[\d.]+%", line)]
 
     assert rows(table.stdout) and not rows(table.stderr) and "wrote" in table.stderr
 

@@ -9,6 +9,7 @@ import pytest
 from hybrid.compare.penumbra import disk_ramp_share
 from hybrid.errors import HybridError
 from hybrid.report.penumbra_plot import penumbra_series
+from hybrid.report.ranking import rank
 from hybrid.scene.builtin import builtin_scene
 from hybrid.scene.scene_file import scene_from_dict
 
@@ -95,6 +96,9 @@ def test_on_spheres_under_area_light_every_overall_mae_resolves_ranks_the_techni
             weighted = sum(metrics[f"fraction_{r}"] * metrics[f"mae_{r}_interval"][end] for r in ("umbra", "penumbra", "lit"))
             assert metrics["mae_interval"][end] == pytest.approx(weighted, rel=1e-9)
     assert mae["pcf_soft"] > mae["pcss"] > mae["rt_soft"], mae
+    (table,) = rank(analysis.document)  # the summary ranks by the penumbra's RMSE, and agrees
+    assert [row.key for row in table.rows] == ["rt_soft:disk", "pcss:disk", "pcf_soft:disk"]
+    assert {key: results[key]["role"] for key in ("gbuffer", "truth:disk", "pcss:disk")} == {"gbuffer": "scene", "truth:disk": "truth", "pcss:disk": "technique"}
     for what in ("stderr", "spread", "samples", "selection", "irradiance_stderr"):  # the truth's error bars reach report.exr
         assert f"truth:disk.{what}" in analysis.layers, what
 

@@ -135,48 +135,41 @@ def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, 
     return analysis
 
 
-SUMMARY_COLUMNS = (  # (metric, heading, format): one row per result, blank where it does not apply
-    ("misclassified", "wrong", "{:.2%}"),
-    ("edge_aliasing", "edge", "{:.2%}"),
-    ("bias_error", "bias", "{:.2%}"),
-    ("mae", "MAE", "{:.4f}"),
-    ("mae_occluded", "MAE occl.", "{:.4f}"),
-    ("mae_penumbra", "MAE pen.", "{:.4f}"),
-    ("d_median", "d med", "{:.3f}"),
-)
-
-
 def _summary(document, out, written):
+    """One ranked table per effect with its sentence, then the costs outside the techniques (:mod:`hybrid.report.ranking`)."""
     from rich import box
     from rich.console import Console
     from rich.table import Table
 
-    title = f"{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}"
-    caption = (
-        "wrong/edge/bias: misclassified, edge-aliasing, bias-error share of receivers; MAE (occl.): AO error "
-        "over all (occluded) pixels, the truth's noise taken out; MAE pen.: soft-shadow error in the penumbra; "
-        "d med: median d; ms: wall per frame"
-    )
-    table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD)
-    table.add_column("result", no_wrap=True, min_width=max(len(key) for key in document["results"]))
-    for name, heading, _ in SUMMARY_COLUMNS:
-        table.add_column(heading, justify="right", no_wrap=True, min_width=len("unresolved") if name.startswith("mae") else None)
-    table.add_column("ms", justify="right")
-    for key, result in document["results"].items():
-        metrics = result["metrics"]
-        cells = [_cell(metrics.get(name), fmt) for name, _, fmt in SUMMARY_COLUMNS]
-        table.add_row(key, *cells, f"{result['time_ms']['wall']:.1f}")
+    from ..report.ranking import costs, format_value, rank
+
     console = Console()  # results on stdout; progress and messages on stderr
     if not console.is_terminal:
-        console.width = max(console.width, 110)  # a log or pipe does not wrap: keep the table whole
-    console.print(table)
+        console.width = max(console.width, 110)  # a log or pipe does not wrap: keep the tables whole
+    console.print(f"[bold]{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}[/bold]")
+    for table in rank(document):
+        grid = Table(title=f"{table.title}: ranked by {table.metric}", title_justify="left", box=box.SIMPLE_HEAD)
+        grid.add_column("#", justify="right")
+        grid.add_column("result", no_wrap=True)
+        grid.add_column(table.metric, justify="right", no_wrap=True)
+        grid.add_column("95% interval", justify="right", no_wrap=True)
+        for name in table.details:
+            grid.add_column(name, justify="right", no_wrap=True)
+        grid.add_column("ms", justify="right")
+        for place, row in enumerate(table.rows, 1):
+            value = format_value(table.metric, row.value) if row.value is not None else "not ranked"
+            interval = "" if row.interval is None else f"[{format_value(table.metric, row.interval[0])}, {format_value(table.metric, row.interval[1])}]"
+            details = [format_value(name, row.details.get(name)) if name in row.details else "" for name in table.details]
+            grid.add_row(str(place) if row.value is not None else "", row.key, value, interval, *details, f"{row.wall_ms:.1f}")
+        console.print(grid)
+        console.print(table.verdict, soft_wrap=False)
+        console.print()
+    spent = costs(document)
+    if spent:
+        grid = Table(title="costs outside the techniques", title_justify="left", box=box.SIMPLE_HEAD)
+        for heading in ("of", "what", "ms"):
+            grid.add_column(heading, justify="right" if heading == "ms" else "left")
+        for cost in spent:
+            grid.add_row(cost.key, cost.what, f"{cost.ms:.1f}")
+        console.print(grid)
     Console(stderr=True).print(f"wrote {len(written)} files to {out}/ — open {out / 'index.html'}")
-
-
-def _cell(value, fmt):
-    """A metric as text: blank if absent, as-is if not a number ("unresolved"), inf for a masked one."""
-    if value is None:
-        return ""
-    if isinstance(value, str):
-        return value
-    return fmt.format(value) if value == value and abs(value) != float("inf") else str(value)

@@ -13,6 +13,7 @@ only the passes the requested layers need.
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba.core import event
 
 from .. import __version__, names
 from ..compare import comparison_for, request_truths
@@ -211,7 +212,9 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
     graph = build_graph(scene, techniques, settings)
     the_plan = plan(list(graph.passes.values()), [*graph.requested, *graph.measured])
     frame = frame or Frame(scene, seed=settings.seed)
-    run = execute(the_plan, frame, repeats=repeats, on_step=on_step, reuse=reuse)
+    compiled = []
+    with event.install_timer("numba:compile", compiled.append):  # the truth's kernels compile on first use only (numba's cache)
+        run = execute(the_plan, frame, repeats=repeats, on_step=on_step, reuse=reuse)
     document = {
         "scene": scene.name,
         "resolution": [scene.camera.width, scene.camera.height],
@@ -220,7 +223,8 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
         "camera": camera_matrices(scene),
         "lights": [{"name": light.name, "kind": light.kind} for light in scene.lights],  # so a report can say which a technique leaves unshadowed
         "versions": _versions(frame),
-        "results": _results(the_plan, run, techniques),
+        "results": _results(the_plan, run, techniques, graph),
+        "compile_ms": 1e3 * sum(compiled),
     }
     layers = {name: np.asarray(run.resources[name]).astype(np.float32) for name in graph.requested}
     return Analysis(document=document, layers=layers)
@@ -234,13 +238,13 @@ def camera_matrices(scene):
     return {"world_to_camera": view.tolist(), "world_to_ndc": (scene.camera.projection_matrix() @ view).tolist()}
 
 
-def _results(the_plan, run, techniques):
+def _results(the_plan, run, techniques, graph):
     results = {}
     for step in the_plan.steps:
         pass_ = step.pass_
         if pass_.result is None:
             continue
-        entry = results.setdefault(pass_.result, {"options": {}, "metrics": {}, "time_ms": None})
+        entry = results.setdefault(pass_.result, {"options": {}, "metrics": {}, "time_ms": None, **_role(pass_, graph)})
         technique = techniques.get(names.parse(pass_.result).subject)
         if technique is not None and not entry["options"]:
             entry["options"].update(technique.options_dict())
@@ -258,6 +262,15 @@ def _results(the_plan, run, techniques):
         if "rays" in entry["metrics"] and entry["time_ms"]["wall"] > 0:
             entry["metrics"]["rays_per_s"] = entry["metrics"]["rays"] / (entry["time_ms"]["wall"] / 1e3)
     return results
+
+
+def _role(pass_, graph):
+    """What a result is (``technique``, ``truth`` or ``scene``: the G-buffer, a scene approximation) and the effect it serves."""
+    produced = {result.key: result.effect for result in graph.results}
+    if pass_.result in produced:
+        return {"role": "technique", "effect": produced[pass_.result]}
+    role = "truth" if names.is_truth(pass_.result) else "scene"
+    return {"role": role, "effect": graph.effects.get(pass_.name)}
 
 
 def _add_cost(total, timing):

@@ -1,0 +1,200 @@
+"""The summary a user reads first: one ranked table per effect, a sentence that answers it, and the costs apart.
+
+Each effect a scene calls for has one *headline* metric (:data:`HEADLINES`),
+lower being better: hard shadows the misclassified share of receivers, soft
+shadows the RMSE in the penumbra, AO the RMSE on occluded pixels,
+translucency the transmittance MAE, and a camera path's flicker its summed
+flicker. :func:`rank` sorts the technique results of each effect by it, with
+its 95% interval where the truth is sampled, and says in one sentence which
+is best, which is the cheapest within :data:`CHEAPEST_FACTOR` of the best's
+error, and which could not be ranked and why (an interval that reaches zero,
+an empty region). Results are told apart by the ``role`` and ``effect``
+metrics.json gives each; the scene's and the truths' results are not ranked
+but listed as :func:`costs`, with the first-use compilation of the truth's
+kernels. The CLI's table and the HTML page both show what this module
+decides.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from hybrid.report.units import is_fraction
+from hybrid.results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+
+UNRESOLVED = "unresolved"  # hybrid.compare.noisy_truth's word: an interval that reaches zero
+FLICKER = "flicker"  # not a result kind: the camera path's measure of hard shadows
+
+#: effect -> (headline metric, what the table is titled); the order is the page's.
+HEADLINES = {
+    HARD_SHADOWS: ("misclassified", "hard shadows"),
+    SOFT_SHADOWS: ("rmse_penumbra", "soft shadows"),
+    AMBIENT_OCCLUSION: ("rmse_occluded", "ambient occlusion"),
+    TRANSLUCENT_SHADOWS: ("mae", "translucent shadows"),
+    FLICKER: ("flicker_total", "flicker along the camera path"),
+}
+#: Each effect's further columns, after the headline.
+DETAILS = {
+    HARD_SHADOWS: ("edge_aliasing", "bias_error", "d_median"),
+    SOFT_SHADOWS: ("mae", "mae_penumbra"),
+    AMBIENT_OCCLUSION: ("mae", "rmse"),
+    TRANSLUCENT_SHADOWS: ("large_error",),
+    FLICKER: ("flicker_max",),
+}
+#: Why a headline may have no value: the region it is taken over was empty.
+EMPTY_REGION = {
+    "misclassified": "no receivers (the light reaches no pixel the camera sees)",
+    "rmse_penumbra": "no penumbra: every receiver is fully lit or fully shadowed by the truth",
+    "rmse_occluded": "no occluded pixel: the truth's AO is above 0.95 everywhere (an AO radius below every gap?)",
+    "mae": "no receivers",
+    "flicker_total": "no camera path",
+}
+#: "Cheapest" is the fastest result whose error is within this factor of the best's.
+CHEAPEST_FACTOR = 2.0
+TECHNIQUE, TRUTH, SCENE = "technique", "truth", "scene"
+
+
+@dataclass(frozen=True)
+class Ranked:
+    """One result's line: its headline value (None where not ranked, and why), interval, details and time."""
+
+    key: str
+    value: float | None
+    interval: tuple[float, float] | None
+    details: dict
+    wall_ms: float
+    setup_ms: float | None
+    why_not: str | None = None  # set where the result could not be ranked
+
+
+@dataclass(frozen=True)
+class EffectTable:
+    """One effect's ranked results (best first; those not ranked last) and the sentence that answers it."""
+
+    effect: str
+    title: str
+    metric: str
+    details: tuple[str, ...]
+    rows: list[Ranked]
+    verdict: str
+
+
+@dataclass(frozen=True)
+class Cost:
+    """What a run spent outside the techniques: a scene pass, a truth, a scene approximation's build, compilation."""
+
+    key: str
+    what: str
+    ms: float
+
+
+def role(key: str, result: Mapping) -> str:
+    """A result's role, from metrics.json (a document written before it had roles: by its name)."""
+    if "role" in result:
+        return result["role"]
+    return TRUTH if key.startswith("truth") else SCENE if key.startswith(("gbuffer", "volume")) else TECHNIQUE
+
+
+def rank(document: Mapping) -> list[EffectTable]:
+    """One :class:`EffectTable` per effect some technique result of ``document`` belongs to, in :data:`HEADLINES`' order."""
+    techniques = {key: result for key, result in document["results"].items() if role(key, result) == TECHNIQUE}
+    tables = []
+    for effect, (metric, title) in HEADLINES.items():
+        members = {key: result for key, result in techniques.items() if _belongs(result, effect)}
+        if members:
+            rows = _ranked_rows(members, metric, DETAILS[effect])
+            tables.append(EffectTable(effect, title, metric, DETAILS[effect], rows, verdict(rows, metric)))
+    return tables
+
+
+def _belongs(result: Mapping, effect: str) -> bool:
+    if effect == FLICKER:
+        return "flicker_total" in result["metrics"]
+    return result.get("effect") == effect
+
+
+def _ranked_rows(members: Mapping, metric: str, details: tuple[str, ...]) -> list[Ranked]:
+    rows = [_row(key, result, metric, details) for key, result in members.items()]
+    ranked = sorted((row for row in rows if row.value is not None), key=lambda row: (row.value, row.wall_ms))
+    return ranked + [row for row in rows if row.value is None]
+
+
+def _row(key: str, result: Mapping, metric: str, details: tuple[str, ...]) -> Ranked:
+    metrics, time = result["metrics"], result["time_ms"]
+    value, interval = metrics.get(metric), metrics.get(f"{metric}_interval")
+    interval = tuple(interval) if interval is not None else None
+    number = value if isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) else None
+    shown = {name: metrics[name] for name in details if name in metrics}
+    return Ranked(key, number, interval, shown, float(time.get("wall", 0.0)), time.get("setup"), None if number is not None else _why_not(metric, value, metrics))
+
+
+def _why_not(metric: str, value, metrics: Mapping) -> str:
+    if value == UNRESOLVED:
+        more = metrics.get(f"{metric}_more_samples")
+        low, high = metrics.get(f"{metric}_interval", (0.0, float("nan")))
+        hint = f"; about {more:.3g}x the truth's rays would resolve it" if isinstance(more, int | float) and math.isfinite(more) else ""
+        return f"error below what the truth resolves: its 95% interval [{format_value(metric, low)}, {format_value(metric, high)}] reaches 0 (it may be the best){hint}"
+    if value is None:
+        return EMPTY_REGION.get(metric, "its region is empty")
+    return f"{metric} is {value!r}, not a number"
+
+
+def verdict(rows: list[Ranked], metric: str) -> str:
+    """The sentence under an effect's table: best, cheapest within :data:`CHEAPEST_FACTOR` of it, and what was not ranked."""
+    ranked = [row for row in rows if row.value is not None]
+    parts = []
+    if ranked:
+        best = ranked[0]
+        parts.append(f"Best: {best.key} ({metric} {format_value(metric, best.value)}{_interval_text(metric, best.interval)})")
+        tied = [row.key for row in ranked[1:] if _overlaps(best.interval, row.interval)]
+        if tied:
+            parts.append(f"not separated from {', '.join(tied)} by their 95% intervals")
+        within = [row for row in ranked if row.value <= CHEAPEST_FACTOR * best.value]
+        cheapest = min(within, key=lambda row: row.wall_ms)
+        if cheapest is best:
+            parts.append(f"it is also the cheapest within {CHEAPEST_FACTOR:g}x of its error ({best.wall_ms:.1f} ms)")
+        else:
+            parts.append(f"cheapest within {CHEAPEST_FACTOR:g}x of its error: {cheapest.key} ({format_value(metric, cheapest.value)}, {cheapest.wall_ms:.1f} ms against {best.wall_ms:.1f} ms)")
+    else:
+        parts.append("No result could be ranked")
+    sentence = "; ".join(parts) + "."
+    unranked = [row for row in rows if row.value is None]
+    if unranked:
+        sentence += " Not ranked: " + "; ".join(f"{row.key}: {row.why_not}" for row in unranked) + "."
+    return sentence
+
+
+def _overlaps(a, b) -> bool:
+    return a is not None and b is not None and a[1] >= b[0] and b[1] >= a[0]
+
+
+def _interval_text(metric: str, interval) -> str:
+    return "" if interval is None else f", 95% interval [{format_value(metric, interval[0])}, {format_value(metric, interval[1])}]"
+
+
+def format_value(metric: str, value) -> str:
+    """A summary value as text: a share of receivers in %, an error to 4 decimals, d to 3 digits."""
+    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
+        return "—" if value is None else str(value)
+    if is_fraction(metric) or metric.startswith("flicker"):
+        return f"{100.0 * value:.2f}%"
+    if metric == "d" or metric.startswith("d_"):
+        return f"{value:.3g}"
+    return f"{value:.4f}"
+
+
+def costs(document: Mapping) -> list[Cost]:
+    """What the run spent outside the techniques: the scene's and truths' passes, scene approximations' builds, first-use compilation."""
+    out = []
+    for key, result in document["results"].items():
+        time, kind = result["time_ms"], role(key, result)
+        if kind != TECHNIQUE and time.get("wall", 0.0) > 0:
+            out.append(Cost(key, "ray-traced truth" if kind == TRUTH else "scene pass", float(time["wall"])))
+        if kind != TECHNIQUE and time.get("setup"):  # a technique's own set-up is its cost, shown with it
+            out.append(Cost(key, "scene approximation build, once", float(time["setup"])))
+    compile_ms = document.get("compile_ms")
+    if compile_ms:
+        out.append(Cost("numba", "first-use compilation of the truth's kernels (cached for later runs)", float(compile_ms)))
+    return out
