@@ -21,13 +21,14 @@ invents one: a bound fails only where the metric's interval, widened for
 the number of such tests in the file (Bonferroni: a one-sided level of
 0.05 / m each), lies wholly outside it; a bound inside the interval holds
 "within the truth's noise", and the line says how many times more truth
-rays would decide it. The family-wise false-alarm rate is then at most 5%
-for metrics over a fixed set of pixels (``benchmarks/regress_false_alarms.py``
-measured 2 alarms in 100 truth seeds for ``rmse`` at a bound equal to its
-value). The ``_occluded`` metrics also vary with which pixels the truth's
-pilot calls occluded, which the interval leaves out (17 in 100 for
-``rmse_occluded`` at such a bound, 0 for ``mae_occluded``): give them a
-margin, as tests/regression/builtins.toml does.
+rays would decide it. The family-wise false-alarm rate is then at most 5%.
+The regions a sampled truth's metrics are taken over (``_occluded``,
+``_penumbra``) come from a pilot of a fixed seed, the same for every truth
+seed, so they are fixed sets of pixels too:
+``benchmarks/regress_false_alarms.py`` measured at most 1 alarm in 100
+truth seeds for each metric of tests/regression/builtins.toml at a bound
+equal to its value (``rmse_occluded`` 14 in 100 when the pilot followed the
+truth seed), 1 in 100 family-wise.
 """
 
 import math
