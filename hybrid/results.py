@@ -38,6 +38,13 @@ SOFT_SHADOWS = "soft_shadows"
 AMBIENT_OCCLUSION = "ambient_occlusion"
 TRANSLUCENT_SHADOWS = "translucent_shadows"
 EFFECTS = (HARD_SHADOWS, SOFT_SHADOWS, AMBIENT_OCCLUSION, TRANSLUCENT_SHADOWS)
+#: Each effect's headline error, lower better: what the summary ranks by and a sweep charts first.
+HEADLINE_METRICS = {
+    HARD_SHADOWS: "misclassified",
+    SOFT_SHADOWS: "rmse_penumbra",  # the penumbra is where soft-shadow techniques differ
+    AMBIENT_OCCLUSION: "rmse_occluded",  # the occluded pixels, where an AO error cannot hide among open ground
+    TRANSLUCENT_SHADOWS: "mae",
+}
 
 DEFAULT_AO_RADIUS = 1.0
 WEIGHTINGS = ("uniform", "cosine")

@@ -92,7 +92,7 @@ def analyze(
         from ..report.metrics_json import dumps
 
         document = analysis.document
-        print(dumps({key: document[key] for key in ("scene", "resolution", "seed", "results")}))
+        print(dumps({key: document[key] for key in ("scene", "resolution", "seed", "compile_ms", "results")}))
 
 
 def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, check=None, verbose=False):

@@ -14,7 +14,7 @@ from .sweep import sweep_identity
 @app.command()
 def recommend(
     scene: SceneArg = "pillars",
-    metric: Annotated[str, typer.Option(help="The error metric the budget is on.")] = "edge_aliasing",
+    metric: Annotated[Optional[str], typer.Option(help="The error metric the budget is on [default: the swept effect's headline: misclassified, rmse_penumbra, rmse_occluded or mae].")] = None,
     max_error: Annotated[float, typer.Option(help="The largest acceptable value of --metric.")] = 0.01,
     out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder of the sweep [default: reports/SCENE].")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="The sweep's image size, if not the scene's.")] = None,
@@ -26,7 +26,7 @@ def recommend(
     Exit status 0 when one meets the budget, 1 when none does (the closest is named).
     A sweep over the scene (light.NAME.KEY) is answered for each variant; exit 1 if any has none.
     """
-    from ..pipeline.sweep import SweepStore
+    from ..pipeline.sweep import SweepStore, default_metrics
     from ..report.recommend import describe
     from ..report.recommend import recommend as choose
     from ..report.recommend import variants
@@ -43,6 +43,7 @@ def recommend(
     records = store.records()
     if not records:
         raise HybridError(f"no sweep of {loaded.name} at this resolution and seed in {out}/sweep; run 'hybrid sweep {scene}' first")
+    metric = metric or default_metrics(records)[0]
     answers = {label: choose(group, metric, max_error) for label, group in variants(records).items()}
     if all(closest is None for _, closest in answers.values()):
         raise HybridError(f"--metric {metric}: no stored configuration measured it")

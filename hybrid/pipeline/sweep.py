@@ -26,18 +26,18 @@ from pathlib import Path
 from .. import names
 from ..errors import HybridError
 from ..report.atomic import atomic_write_text
-from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
 
 #: The grid's entry for scene parameters (a technique cannot be called this: it is not an identifier).
 SCENE = "light."
 
-#: What a sweep charts without ``--metric``, per effect (the kind of a technique's results): each effect's own error, then mae.
+#: What a sweep charts without ``--metric``, per effect (the kind of a technique's results): each effect's headline, then mae.
 DEFAULT_METRICS = {
-    HARD_SHADOWS: ("misclassified", "edge_aliasing", "mae"),  # mae equals misclassified here, so it shares that chart
-    SOFT_SHADOWS: ("rmse_penumbra", "mae"),  # the penumbra is where soft-shadow techniques differ
-    AMBIENT_OCCLUSION: ("rmse_occluded", "mae"),  # likewise the occluded pixels for AO
-    TRANSLUCENT_SHADOWS: ("mae",),
+    HARD_SHADOWS: (HEADLINE_METRICS[HARD_SHADOWS], "edge_aliasing", "mae"),  # mae equals misclassified here, so it shares that chart
+    SOFT_SHADOWS: (HEADLINE_METRICS[SOFT_SHADOWS], "mae"),
+    AMBIENT_OCCLUSION: (HEADLINE_METRICS[AMBIENT_OCCLUSION], "mae"),
+    TRANSLUCENT_SHADOWS: (HEADLINE_METRICS[TRANSLUCENT_SHADOWS],),
 }
 
 

@@ -1,6 +1,7 @@
 """The summary a user reads first: one ranked table per effect, a sentence that answers it, and the costs apart.
 
-Each effect a scene calls for has one *headline* metric (:data:`HEADLINES`),
+Each effect a scene calls for has one *headline* metric
+(:data:`hybrid.results.HEADLINE_METRICS`, which a sweep charts first too),
 lower being better: hard shadows the misclassified share of receivers, soft
 shadows the RMSE in the penumbra, AO the RMSE on occluded pixels,
 translucency the transmittance MAE, and a camera path's flicker its summed
@@ -22,17 +23,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from hybrid.report.units import is_fraction
-from hybrid.results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+from hybrid.results import AMBIENT_OCCLUSION, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
 UNRESOLVED = "unresolved"  # hybrid.compare.noisy_truth's word: an interval that reaches zero
 FLICKER = "flicker"  # not a result kind: the camera path's measure of hard shadows
 
 #: effect -> (headline metric, what the table is titled); the order is the page's.
 HEADLINES = {
-    HARD_SHADOWS: ("misclassified", "hard shadows"),
-    SOFT_SHADOWS: ("rmse_penumbra", "soft shadows"),
-    AMBIENT_OCCLUSION: ("rmse_occluded", "ambient occlusion"),
-    TRANSLUCENT_SHADOWS: ("mae", "translucent shadows"),
+    HARD_SHADOWS: (HEADLINE_METRICS[HARD_SHADOWS], "hard shadows"),
+    SOFT_SHADOWS: (HEADLINE_METRICS[SOFT_SHADOWS], "soft shadows"),
+    AMBIENT_OCCLUSION: (HEADLINE_METRICS[AMBIENT_OCCLUSION], "ambient occlusion"),
+    TRANSLUCENT_SHADOWS: (HEADLINE_METRICS[TRANSLUCENT_SHADOWS], "translucent shadows"),
     FLICKER: ("flicker_total", "flicker along the camera path"),
 }
 #: Each effect's further columns, after the headline.
