@@ -397,3 +397,97 @@ def test_a_results_table_shows_its_wall_times_spread_over_the_repeats(tmp_path):
     result = _result({"misclassified": 0.01}) | {"time_ms": {"wall": 1.5, "wall_min": 1.25, "wall_max": 2.5, "repeats": 3, "source": "wall"}}
     page = render_page(tmp_path, _document({"shadow_map:sun": result}), [])
     assert "wall time, fastest to slowest repeat" in page and "1.25 ms to 2.5 ms" in page
+
+
+WIDTHS = (1024, 1400, 1920)  # a laptop, a desktop window, a full HD screen
+
+
+@pytest.fixture(scope="module")
+def wide_report(tmp_path_factory):
+    """A report folder like the demo's, from drawn PNGs (no GL): 512x384 maps with legends, charts and a preview wider than a narrow page."""
+    from PIL import Image
+
+    from hybrid.report.penumbra_plot import PENUMBRA_PNG
+    from hybrid.report.previews import save_class_map_png, save_heatmap_png
+
+    out = tmp_path_factory.mktemp("wide")
+    width, height = 512, 384
+    ramp = np.linspace(0.0, 1.0, width)[None, :].repeat(height, axis=0)
+    classes = (ramp * 3).astype(int) % 3
+    labels = {0: ("correct: lit", "#d8d8d8"), 1: ("correct: shadow", "#808080"), 2: ("false shadow, edge aliasing", "#f4a0a0")}
+    for name in ("shadow_map.png", "pssm.png", "truth.png", "ssao.png", "truth.ao.cosine.png"):
+        save_image_png(out / name, np.dstack([ramp] * 3))
+    for stem in ("shadow_map-sun", "pssm-sun"):
+        save_class_map_png(out / f"{stem}.error_class.png", classes, labels)
+        save_heatmap_png(out / f"{stem}.d.png", ramp + 0.01, np.ones_like(ramp, bool), label="d: shadow-map texel size in screen pixels")
+    save_heatmap_png(out / "ssao.error.png", ramp - 0.5, np.ones_like(ramp, bool), label="AO error", log=False, center=0.0)
+    wide = (("pareto_misclassified.png", (1100, 500)), ("pareto_edge_aliasing.png", (770, 495)), (PENUMBRA_PNG, (660, 440)),
+            ("shadow_map-sun.crops.png", (1100, 240)))  # fmt: skip
+    for name, size in wide:
+        Image.new("RGB", size, "white").save(out / name)  # the charts' sizes, a chart and a preview wider than a 1024 px page's card
+    long_options = {"definitions": [{"weighting": "uniform", "falloff": "quadratic", "radius": 1.0}] * 4}  # one unbreakable-looking option
+    results = {
+        "truth:sun": _result({"rays": 24}),
+        "shadow_map:sun": _result({"misclassified": 0.25, "d_median": 1.5, "excluded_primary_disagreement": 3}, {"size": 256}),
+        "pssm:sun": _result({"misclassified": 0.125, "d_median": 0.5, **{f"misclassified_metric_{i}": 0.1 for i in range(30)}}),
+        "truth.ao.cosine": _result({"rays": 99}, long_options),
+        "ssao": _result({"mae": 0.1}, {"truth": "truth.ao.cosine"}),
+    }
+    document = _document(results, scene="wide") | {"resolution": [width, height]}
+    write_html_report(out, document, sorted(out.glob("*.png")))
+    return out
+
+
+# Per page: its scroll and client widths, each figure or image not inside its card's content box (an image of the
+# glance shows through its clip), each figure whose content overflows it (cut in a scroll box), and each result's
+# figures as [src, top, shown width, own width, room] (room: the width its row of figures has).
+_LAYOUT = """() => {
+  const inner = e => { const r = e.getBoundingClientRect(), s = getComputedStyle(e);
+    return {left: r.left + parseFloat(s.borderLeftWidth) + parseFloat(s.paddingLeft),
+            right: r.right - parseFloat(s.borderRightWidth) - parseFloat(s.paddingRight)}; };
+  const src = e => (e.querySelector('img') || e).getAttribute('src');
+  const outside = [], clipped = [], cards = {};
+  for (const e of document.querySelectorAll('figure, figure img')) {
+    const box = (e.closest('.map-only') || e).getBoundingClientRect(), card = inner(e.closest('section.result, main'));
+    if (box.left < card.left - 0.5 || box.right > card.right + 0.5) outside.push([e.tagName, src(e)]);
+    if (e.tagName === 'FIGURE' && (e.scrollWidth > e.clientWidth || e.scrollHeight > e.clientHeight)) clipped.push(src(e));
+  }
+  for (const card of document.querySelectorAll('section.result')) {
+    cards[card.querySelector('h3').textContent] = [...card.querySelectorAll('figure img')].map(i => {
+      const row = i.closest('.figures'); const box = i.getBoundingClientRect();
+      return [i.getAttribute('src'), Math.round(box.top), box.width, +i.getAttribute('width') + 2, row.clientWidth]; });
+  }
+  const root = document.documentElement;
+  return {scroll: [root.scrollWidth, root.clientWidth], outside, clipped, cards};
+}"""
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium binary (Debian: apt-get install chromium; .ci/run does)")
+def test_the_page_fits_1024_1400_and_1920_px_with_no_chart_cut_and_maps_side_by_side_where_they_fit(wide_report):
+    from playwright.sync_api import sync_playwright
+
+    layouts = {}
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, timeout=60_000)
+        try:
+            page = browser.new_page(viewport={"width": WIDTHS[0], "height": 900})
+            page.goto((wide_report / HTML_NAME).as_uri(), wait_until="load")
+            for width in WIDTHS:
+                page.set_viewport_size({"width": width, "height": 900})
+                layouts[width] = page.evaluate(_LAYOUT)
+        finally:
+            browser.close()
+    for width, layout in layouts.items():
+        scroll, client = layout["scroll"]
+        assert client == width and scroll <= client, (width, layout["scroll"])  # no sideways scroll
+        assert layout["outside"] == [], width  # every figure and image inside its card
+        assert layout["clipped"] == [], width  # no chart or map cut in a scroll box
+        for key, images in layout["cards"].items():
+            for src, _, shown, own, room in images:  # at its own pixels where it fits, else exactly as wide as its row
+                assert shown == pytest.approx(min(own, room), abs=0.5), (width, key, src, shown, own, room)
+    tops = {width: {src: top for src, top, *_ in layout["cards"]["ssao"]} for width, layout in layouts.items()}
+    assert tops[1920]["ssao.png"] == tops[1920]["truth.ao.cosine.png"] == tops[1920]["ssao.error.png"]  # image, truth, error in a row
+    assert tops[1400]["ssao.png"] == tops[1400]["truth.ao.cosine.png"] < tops[1400]["ssao.error.png"]  # the error map wraps below
+    assert tops[1024]["ssao.png"] < tops[1024]["truth.ao.cosine.png"]  # 1024: one 514 px panel a row
+    shrunk = {src for src, _, shown, own, _ in layouts[1024]["cards"]["shadow_map:sun"] if shown < own}
+    assert shrunk == {"shadow_map-sun.crops.png"}  # the one preview wider than a 1024 px card
