@@ -491,3 +491,26 @@ def test_the_page_fits_1024_1400_and_1920_px_with_no_chart_cut_and_maps_side_by_
     assert tops[1024]["ssao.png"] < tops[1024]["truth.ao.cosine.png"]  # 1024: one 514 px panel a row
     shrunk = {src for src, _, shown, own, _ in layouts[1024]["cards"]["shadow_map:sun"] if shown < own}
     assert shrunk == {"shadow_map-sun.crops.png"}  # the one preview wider than a 1024 px card
+
+
+def test_the_summary_ranks_each_effect_by_its_headline_with_the_sentence_and_lists_costs_apart(tmp_path):
+    """The page's first table: soft shadows ranked by the penumbra's RMSE (the worst has the lowest overall MAE), truths and the G-buffer as costs."""
+
+    def soft(rmse, mae, wall):
+        entry = _result({"rmse_penumbra": rmse, "rmse_penumbra_interval": [rmse - 0.001, rmse + 0.001], "mae": mae})
+        return entry | {"role": "technique", "effect": "soft_shadows", "time_ms": {"wall": wall, "gpu": None}}
+
+    results = {
+        "pcf_soft:disk": soft(0.22, 0.007, 20.0),
+        "pcss:disk": soft(0.08, 0.003, 23.0),
+        "rt_soft:disk": soft(0.05, 0.002, 95.0),
+        "gbuffer": _result({}) | {"role": "scene", "effect": "scene"},
+        "truth:disk": _result({"rays": 1}) | {"role": "truth", "effect": "soft_shadows", "time_ms": {"wall": 6583.7, "gpu": None}},
+    }
+    _write(tmp_path, _document(results), [])
+    summary = (tmp_path / HTML_NAME).read_text(encoding="utf-8").split("<h2>Techniques</h2>")[0]
+    assert "soft shadows: ranked by rmse_penumbra" in summary
+    ranked = re.findall(r'<tr><td class="num">(\d*)</td><td><a href="#[^"]+">([^<]+)</a></td><td class="num">([^<]+)</td>', summary)
+    assert ranked == [("1", "rt_soft:disk", "0.0500"), ("2", "pcss:disk", "0.0800"), ("3", "pcf_soft:disk", "0.2200")]
+    assert '<p class="verdict">Best: rt_soft:disk (rmse_penumbra 0.0500, 95% interval [0.0490, 0.0510]); cheapest within 2x of its error: pcss:disk' in summary
+    assert "<td>truth:disk</td><td>ray-traced truth</td><td class=\"num\">6,584 ms</td>" in summary

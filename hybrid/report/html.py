@@ -34,7 +34,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from fnmatch import fnmatch
@@ -47,13 +46,13 @@ from PIL import Image, UnidentifiedImageError
 from hybrid import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
 from hybrid.report.penumbra_plot import PENUMBRA_PNG
+from hybrid.report.ranking import TECHNIQUE, costs, format_value, rank, role
 from hybrid.report.units import is_fraction
 
 HTML_NAME = "index.html"
 PARETO_PATTERN = "pareto_*.png"  # one chart per error metric, written by `hybrid sweep` (with an .svg twin)
 PARETO_DATA = ("pareto.csv", "pareto.json")
 LINKED_FILES = ("metrics.json", "report.exr")
-REFERENCE_PREFIXES = ("truth", "gbuffer")  # results that are truth, not techniques
 
 # Previews of a result, in page order, with their captions; other kinds follow, by name.
 KIND_CAPTIONS = {
@@ -70,7 +69,6 @@ KIND_CAPTIONS = {
 }
 # Kinds written pixel for pixel; every other preview with a map records the zoom it was drawn at.
 IMAGE_KINDS = frozenset({"image", "truth"})
-SUMMARY_METRICS = ("misclassified", "edge_aliasing", "bias_error", "d_median", "mae", "rmse")
 ZOOM_TEXT = "Zoom"  # the PNG text in which hybrid.report.previews records a map's whole zoom
 
 #: Groups of a result's metrics table, in page order: (heading, does a metric name belong).
@@ -132,20 +130,31 @@ class GlanceMap:
 
 @dataclass(frozen=True)
 class SummaryRow:
-    """A technique result's line of the summary table, linked to its card."""
+    """A technique result's line of an effect's table, linked to its card: its place ("" where not ranked) and cells."""
 
+    place: str
     key: str
     anchor: str
-    cells: list[str]  # one per summary column, "" where the result has no such metric
+    cells: list[str]  # the headline, its interval, then the effect's further metrics ("" where the result has none)
     wall: str
 
 
 @dataclass(frozen=True)
-class Summary:
-    """The summary table: the headline metrics some technique has (:data:`SUMMARY_METRICS`), and notes beneath it."""
+class SummaryTable:
+    """One effect's ranked table (:mod:`hybrid.report.ranking`) and the sentence that answers it."""
 
+    title: str
     columns: list[str]
     rows: list[SummaryRow]
+    verdict: str
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The summary: a ranked table per effect, the costs outside the techniques, and notes beneath."""
+
+    tables: list[SummaryTable]
+    costs: list[tuple[str, str, str]]  # (result, what, ms)
     notes: list[str]  # the scene lights a technique does not shadow
 
 
@@ -187,8 +196,8 @@ def render_page(out: Path, document: Mapping, names: list[str]) -> str:
     results = document["results"]
     previews = [name for name in names if not fnmatch(name, PARETO_PATTERN) and name != PENUMBRA_PNG]
     groups, unmatched = group_previews(results, previews)
-    techniques = [key for key in results if not _is_reference(key)]
-    references = [key for key in results if _is_reference(key)]
+    techniques = [key for key in results if role(key, results[key]) == TECHNIQUE]
+    references = [key for key in results if key not in techniques]
     anchors = {key: f"result-{index}" for index, key in enumerate(results)}
     zoom = _frame_zoom(out, previews)
     cards = {
@@ -273,10 +282,6 @@ def _longest_stem(stem: str, stems: Mapping[str, str]) -> str | None:
     return max(owners, key=len, default=None)
 
 
-def _is_reference(key: str) -> bool:
-    return re.split(r"[:.]", key, maxsplit=1)[0] in REFERENCE_PREFIXES
-
-
 def _with_truth(key: str, result: Mapping, previews: Mapping[str, str], names: list[str]) -> Mapping[str, str]:
     """A result's previews and, as kind ``truth``, the image of the truth it is measured against where the folder has it."""
     truth = _truth_subject(key, result)
@@ -290,7 +295,7 @@ def _truth_subject(key: str, result: Mapping) -> str | None:
     The option names a subject, not a result: every AO definition's truth
     (``truth.ao.cosine``) reports to the one result ``truth.ao``.
     """
-    if _is_reference(key):
+    if role(key, result) != TECHNIQUE:
         return None
     named = result.get("options", {}).get("truth")
     if isinstance(named, str):
@@ -315,21 +320,27 @@ def _facts(document: Mapping) -> list[tuple[str, str]]:
 
 
 def _summary(document: Mapping, techniques: list[str], anchors: Mapping[str, str]) -> Summary | None:
-    """One row per technique result with the headline metrics the page has; None without techniques."""
+    """The ranked tables of :func:`hybrid.report.ranking.rank`, the costs, the notes; None without techniques."""
     if not techniques:
         return None
-    results = document["results"]
-    columns = [m for m in SUMMARY_METRICS if any(m in results[key]["metrics"] for key in techniques)]
-    rows = [
-        SummaryRow(
-            key=key,
-            anchor=anchors[key],
-            cells=[format_metric(m, results[key]["metrics"][m]) if m in results[key]["metrics"] else "" for m in columns],
-            wall=_ms(results[key]["time_ms"].get("wall")),
+    tables = [
+        SummaryTable(
+            f"{table.title}: ranked by {table.metric}",
+            [table.metric, "95% interval", *table.details],
+            [_summary_row(table, row, place, anchors) for place, row in enumerate(table.rows, 1)],
+            table.verdict,
         )
-        for key in techniques
+        for table in rank(document)
     ]
-    return Summary(columns, rows, _unshadowed_light_notes(document.get("lights", []), techniques))
+    spent = [(cost.key, cost.what, _ms(cost.ms)) for cost in costs(document)]
+    return Summary(tables, spent, _unshadowed_light_notes(document.get("lights", []), techniques))
+
+
+def _summary_row(table, row, place: int, anchors: Mapping[str, str]) -> SummaryRow:
+    interval = "" if row.interval is None else f"[{format_value(table.metric, row.interval[0])}, {format_value(table.metric, row.interval[1])}]"
+    value = format_value(table.metric, row.value) if row.value is not None else "not ranked"
+    details = [format_value(name, row.details[name]) if name in row.details else "" for name in table.details]
+    return SummaryRow(str(place) if row.value is not None else "", row.key, anchors[row.key], [value, interval, *details], _ms(row.wall_ms))
 
 
 def _unshadowed_light_notes(lights: list[Mapping], techniques: list[str]) -> list[str]:
@@ -495,4 +506,6 @@ def _png_header(path: Path) -> tuple[int, int, dict[str, str]]:
 
 
 def _ms(value) -> str:
-    return "—" if value is None else f"{value:.3g} ms"
+    if value is None:
+        return "—"
+    return f"{value:.3g} ms" if abs(value) < 1000 else f"{value:,.0f} ms"
