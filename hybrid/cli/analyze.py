@@ -152,7 +152,8 @@ def _summary(document, out, written):
         grid.add_column("#", justify="right")
         grid.add_column("result", no_wrap=True)
         grid.add_column(table.metric, justify="right", no_wrap=True)
-        grid.add_column("95% interval", justify="right", no_wrap=True)
+        if table.has_intervals:
+            grid.add_column("95% interval", justify="right", no_wrap=True)
         for name in table.details:
             grid.add_column(name, justify="right", no_wrap=True)
         grid.add_column("ms", justify="right")
@@ -160,7 +161,8 @@ def _summary(document, out, written):
             value = format_value(table.metric, row.value) if row.value is not None else "not ranked"
             interval = "" if row.interval is None else f"[{format_value(table.metric, row.interval[0])}, {format_value(table.metric, row.interval[1])}]"
             details = [format_value(name, row.details.get(name)) if name in row.details else "" for name in table.details]
-            grid.add_row(str(place) if row.value is not None else "", row.key, value, interval, *details, f"{row.wall_ms:.1f}")
+            cells = [value, *([interval] if table.has_intervals else []), *details]
+            grid.add_row(str(place) if row.value is not None else "", row.key, *cells, f"{row.wall_ms:.1f}")
         console.print(grid)
         console.print(table.verdict, soft_wrap=False)
         console.print()

@@ -326,7 +326,7 @@ def _summary(document: Mapping, techniques: list[str], anchors: Mapping[str, str
     tables = [
         SummaryTable(
             f"{table.title}: ranked by {table.metric}",
-            [table.metric, "95% interval", *table.details],
+            [table.metric, *(["95% interval"] if table.has_intervals else []), *table.details],
             [_summary_row(table, row, place, anchors) for place, row in enumerate(table.rows, 1)],
             table.verdict,
         )
@@ -340,7 +340,8 @@ def _summary_row(table, row, place: int, anchors: Mapping[str, str]) -> SummaryR
     interval = "" if row.interval is None else f"[{format_value(table.metric, row.interval[0])}, {format_value(table.metric, row.interval[1])}]"
     value = format_value(table.metric, row.value) if row.value is not None else "not ranked"
     details = [format_value(name, row.details[name]) if name in row.details else "" for name in table.details]
-    return SummaryRow(str(place) if row.value is not None else "", row.key, anchors[row.key], [value, interval, *details], _ms(row.wall_ms))
+    cells = [value, *([interval] if table.has_intervals else []), *details]
+    return SummaryRow(str(place) if row.value is not None else "", row.key, anchors[row.key], cells, _ms(row.wall_ms))
 
 
 def _unshadowed_light_notes(lights: list[Mapping], techniques: list[str]) -> list[str]:

@@ -81,6 +81,11 @@ class EffectTable:
     rows: list[Ranked]
     verdict: str
 
+    @property
+    def has_intervals(self) -> bool:
+        """Whether any row has a 95% interval (a sampled truth's); an exact truth's table has no such column."""
+        return any(row.interval is not None for row in self.rows)
+
 
 @dataclass(frozen=True)
 class Cost:
