@@ -121,7 +121,6 @@ def test_scene_parameters_multiply_the_grid_and_a_plain_configuration_keeps_its_
         ("light.disk.radius=big", "'big' is not a number"),
         ("light.disk.radius=-1", "positive finite"),
         ("light.disk=1", "light.NAME.KEY=VALUE"),
-        ("light.disk.radius=1", "scene parameters alone sweep nothing"),
     ],
 )
 def test_a_bad_scene_parameter_is_one_line(param, message):
@@ -129,6 +128,18 @@ def test_a_bad_scene_parameter_is_one_line(param, message):
 
     with pytest.raises(HybridError, match=message):
         parse_params([param])
+
+
+def test_scene_parameters_alone_sweep_the_scenes_default_techniques_at_their_own_options():
+    from hybrid.pipeline.sweep import with_default_techniques
+    from hybrid.scene.builtin import builtin_scene
+
+    grid = with_default_techniques(parse_params(["light.disk.radius=0.5,1"]), builtin_scene("spheres-under-area-light"))
+    found = configurations(grid)
+    assert {c.technique for c in found} == {"pcf_soft", "pcss", "rt_soft"} and {c.options for c in found} == {()}
+    assert len(found) == 6  # three techniques in two variants
+    technique_grid = parse_params(["pcss.size=512", "light.disk.radius=0.5,1"])
+    assert with_default_techniques(technique_grid, builtin_scene("spheres-under-area-light")) == technique_grid  # a technique named: only it
 
 
 @pytest.mark.parametrize(

@@ -36,7 +36,7 @@ def sweep(
     """
     from functools import partial
 
-    from ..pipeline.sweep import SweepStore, configurations, load_sweep_file, parse_params, run_configuration, run_sweep
+    from ..pipeline.sweep import SweepStore, configurations, load_sweep_file, parse_params, run_configuration, run_sweep, with_default_techniques
     from ..report.pareto import coinciding, plot_fronts, remove_other_charts, write_front_files
     from ..scene.source import load_scene
     from ..scene.variants import apply_scene_settings
@@ -55,6 +55,7 @@ def sweep(
     except ValueError as err:
         raise HybridError(f"--param {err}") from None
     loaded = load_scene(scene, resolution)
+    grid = with_default_techniques(grid, loaded)
     out = out or Path("reports") / loaded.name
     if out.exists() and not out.is_dir():
         raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")

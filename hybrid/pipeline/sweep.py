@@ -88,9 +88,16 @@ def parse_params(params):
                 continue
             technique, option, value = parse_setting(f"{target}={raw}")
             grid.setdefault(technique, {}).setdefault(option, []).append(value)
-    if set(grid) == {SCENE}:
-        raise HybridError("sweep: scene parameters alone sweep nothing; give a technique option too (e.g. --param pcss.size=1024)")
     return grid
+
+
+def with_default_techniques(grid, scene):
+    """A grid of scene parameters alone sweeps the scene's default techniques, each at its own options, in every variant."""
+    if set(grid) != {SCENE}:
+        return grid
+    from .analysis import select_techniques
+
+    return {**grid, **{name: {} for name in select_techniques(scene)}}
 
 
 def load_sweep_file(path):
@@ -135,9 +142,9 @@ def configurations(grid):
 
 
 def _product(settings):
-    """Every combination of the values of ``settings`` {name: [values]}: tuples of sorted (name, value) pairs."""
+    """Every combination of the values of ``settings`` {name: [values]}: tuples of sorted (name, value) pairs; no settings, one: ()."""
     names = sorted(settings)
-    return [tuple(zip(names, values)) for values in itertools.product(*(settings[n] for n in names))] if names else []
+    return [tuple(zip(names, values)) for values in itertools.product(*(settings[n] for n in names))]
 
 
 class SweepStore:
