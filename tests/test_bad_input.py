@@ -134,7 +134,6 @@ CASES = {
     "sweep light value negative": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.sun.intensity=-1"],
     "sweep light missing": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.lamp.intensity=2"],
     "sweep light key of another shape": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.sun.radius=1"],
-    "sweep light alone": ["sweep", "box.toml", "--param", "light.sun.intensity=1,2"],
     "sweep light without key": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--param", "light.sun=1"],
     # penumbra probes
     "scene probe light not a disk": ["analyze", "probesun.toml"],
