@@ -29,7 +29,7 @@ import sys
 import numpy as np
 
 from hybrid.pipeline.frame import Frame
-from hybrid.pipeline.graph import run_pass
+from hybrid.core.graph import run_pass
 from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
 from hybrid.scene.builtin import builtin_scene
 from hybrid.scene.source import parse_resolution

@@ -28,9 +28,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from hybrid import names  # noqa: E402
+from hybrid.core import names  # noqa: E402
 from hybrid.pipeline.frame import Frame  # noqa: E402
-from hybrid.pipeline.graph import run_pass  # noqa: E402
+from hybrid.core.graph import run_pass  # noqa: E402
 from hybrid.raster.gbuffer import GBufferPass  # noqa: E402
 from hybrid.scene.builtin import builtin_scene  # noqa: E402
 from hybrid.scene.source import parse_resolution  # noqa: E402

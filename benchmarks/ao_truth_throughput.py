@@ -39,7 +39,7 @@ import numpy as np
 from hybrid.scene.builtin import builtin_scene
 from hybrid.pipeline.frame import Frame
 from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
-from hybrid.pipeline.graph import run_pass
+from hybrid.core.graph import run_pass
 from hybrid.scene.source import parse_resolution
 from reference import TraceScene, ambient_occlusion, ambient_occlusion_rays
 from reference.ambient_occlusion import REPLICATES, points_per_chunk

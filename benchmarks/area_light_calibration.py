@@ -21,9 +21,9 @@ import sys
 
 import numpy as np
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.pipeline.frame import Frame
-from hybrid.pipeline.graph import run_pass
+from hybrid.core.graph import run_pass
 from hybrid.raster.gbuffer import GBufferPass
 from hybrid.scene.builtin import builtin_scene
 from hybrid.scene.source import parse_resolution

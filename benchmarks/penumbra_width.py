@@ -13,7 +13,7 @@ import argparse
 import sys
 from dataclasses import replace
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
 from hybrid.scene.builtin import BLOCKER_HEIGHTS, builtin_scene
 from hybrid.scene.source import parse_resolution

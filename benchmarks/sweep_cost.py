@@ -31,7 +31,7 @@ GROUPS = ("technique (warm-up + timed repeats)", "d (sampling error)", "other an
 def measure(resolution, sizes, repeats):
     """Per-group wall ms of each configuration, after a first one that fills the reuse cache."""
     from hybrid.pipeline.analysis import Settings, analyze, select_techniques
-    from hybrid.pipeline.graph import Accounting
+    from hybrid.core.graph import Accounting
     from hybrid.pipeline.frame import Frame
     from hybrid.scene.builtin import builtin_scene
     from dataclasses import replace

@@ -45,7 +45,7 @@ import numpy as np
 from hybrid.scene.builtin import DEFAULT_SCENE, builtin_scene
 from hybrid.pipeline.frame import Frame
 from hybrid.raster.gbuffer import COVERAGE, NORMAL, POSITION, GBufferPass
-from hybrid.pipeline.graph import run_pass
+from hybrid.core.graph import run_pass
 from hybrid.scene.source import parse_resolution
 from hybrid.truth.receivers import receivers
 from reference import TraceScene, directional_visibility, offset_ray_origin

@@ -17,7 +17,7 @@ import tempfile
 from dataclasses import replace
 from pathlib import Path
 
-from . import names
+from .core import names
 
 
 def assert_close_to_truth(scene, technique, *, metric, max_error, options=None, resolution=None, result=None, out=None, seed=0):

@@ -1,4 +1,4 @@
-"""Temporal stability along a camera path (hybrid.pipeline.camera_path, hybrid.scene.model.CameraPath) and stable cascades."""
+"""Temporal stability along a camera path (hybrid.techniques.shadow_maps.camera_path, hybrid.scene.model.CameraPath) and stable cascades."""
 
 import numpy as np
 import pytest

@@ -115,7 +115,7 @@ def test_a_users_texel_coordinates_and_map_frustum_give_the_builtins_d(tmp_path,
 
     from hybrid.pipeline.analysis import build_graph, select_techniques
     from hybrid.pipeline.frame import Frame
-    from hybrid.pipeline.graph import execute, plan
+    from hybrid.core.graph import execute, plan
     from hybrid.scene.builtin import builtin_scene
     from dataclasses import replace
 

@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.raster.light_space import CUBE_FACES, fit_cube
 
 
@@ -46,7 +46,7 @@ def test_the_lookup_picks_the_face_the_direction_names_and_stays_within_one_perc
 
 @pytest.mark.gl
 def test_a_cube_map_is_offered_for_point_lights_only(run_scene):
-    from hybrid.errors import HybridError
+    from hybrid.core.errors import HybridError
 
     with pytest.raises(HybridError, match="supports point lights"):
         run_scene("spot-room", (32, 24), cube_map={})

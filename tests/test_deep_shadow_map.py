@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hybrid import names
+from hybrid.core import names
 
 PANES = "translucent-panes"
 RESOLUTION = (240, 180)

@@ -5,7 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.raster.light_space import (
     PARABOLOID_AXES,
     fit_cube,
@@ -157,7 +157,7 @@ def test_coarse_casters_err_at_least_four_times_as_much_as_the_same_casters_fine
 
 @pytest.mark.gl
 def test_a_dual_paraboloid_map_is_offered_for_point_lights_only(run_scene):
-    from hybrid.errors import HybridError
+    from hybrid.core.errors import HybridError
 
     with pytest.raises(HybridError, match="supports point lights"):
         run_scene("spot-room", (32, 24), dual_paraboloid={})

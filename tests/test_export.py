@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.external.export import export_scene
 from hybrid.pipeline.frame import Frame
-from hybrid.pipeline.graph import run_pass
+from hybrid.core.graph import run_pass
 from hybrid.raster.gbuffer import GBufferPass
 from hybrid.scene.builtin import builtin_scene
 from hybrid.scene.scene_file import load_scene_file

@@ -6,7 +6,7 @@ import numpy as np
 
 from hybrid.pipeline.analysis import build_graph, select_techniques
 from hybrid.pipeline.frame import Frame
-from hybrid.pipeline.graph import Plan, execute, plan
+from hybrid.core.graph import Plan, execute, plan
 from hybrid.scene.builtin import builtin_scene
 
 MAPS = {"shadow_map": {"size": 512}, "pssm": {"size": 512, "splits": 1}, "lispsm": {"size": 512}}

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from hybrid.raster import gl
-from hybrid.errors import HybridError
+from hybrid.core.errors import HybridError
 from hybrid.raster.gl import GLUnavailableError, create_context, read_texture, renderer_name
 
 # Writes each pixel's window-space y (OpenGL counts rows from the bottom).

@@ -4,7 +4,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from hybrid.pipeline.graph import Accounting, Pass, PlanError, execute, plan
+from hybrid.core.graph import Accounting, Pass, PlanError, execute, plan
 
 NO_GL = SimpleNamespace(open_gl=None)  # a frame without a GL context
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
 from hybrid.scene import hard_cases
 from hybrid.scene.builtin import builtin_scene

@@ -375,7 +375,7 @@ def test_a_note_names_each_scene_light_a_technique_does_not_shadow(tmp_path):
     results = {
         "shadow_map:sun": _result({"misclassified": 0.1}),
         "shadow_map:lamp": _result({"misclassified": 0.1}),
-        "pssm:sun": _result({"misclassified": 0.1}),
+        "pssm:sun": _result({"misclassified": 0.1}) | {"light_kinds": ["directional"]},  # as metrics.json records it
         "ssao": _result({"mae": 0.1}),  # AO shadows no light: no note
     }
     lights = [{"name": "sun", "kind": "directional"}, {"name": "lamp", "kind": "spot"}]

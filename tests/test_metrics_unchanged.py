@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from hybrid.names import AO_TRUTH
+from hybrid.core.names import AO_TRUTH
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
 from hybrid.scene.builtin import builtin_scene
 from hybrid.techniques import registered

@@ -1,9 +1,9 @@
-"""The resource grammar: every name built by hybrid.names parses back into its parts."""
+"""The resource grammar: every name built by hybrid.core.names parses back into its parts."""
 
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hybrid import names
+from hybrid.core import names
 
 LIGHT = st.from_regex(r"[A-Za-z0-9][A-Za-z0-9_-]{0,8}", fullmatch=True)
 WORD = st.from_regex(r"[a-z][a-z0-9_-]{0,8}", fullmatch=True)
@@ -30,7 +30,7 @@ def test_the_documented_examples():
 
 
 def test_the_truth_is_named_so_whatever_it_measures():
-    from hybrid import names
+    from hybrid.core import names
 
     assert all(names.is_truth(text) for text in ("truth", "truth:sun", "truth:sun.visibility", "truth.ao", "truth.ao.cosine.ao"))
     assert not any(names.is_truth(text) for text in ("shadow_map:sun", "gtao", "truthy", "light:truth.receivers"))

@@ -10,7 +10,7 @@ scene: reference.ray_offset.offset_scale).
 import numpy as np
 import pytest
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
 from hybrid.scene.builtin import builtin_scene
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hybrid.scene.builtin import builtin_scene
-from hybrid.errors import HybridError
+from hybrid.core.errors import HybridError
 from hybrid.scene.preflight import BYTES_PER_PIXEL, BYTES_PER_TEXEL, available_memory, check_camera_outside, check_memory
 from hybrid.scene.scene_file import scene_from_dict
 

@@ -5,10 +5,10 @@ from dataclasses import replace
 import numpy as np
 from conftest import traced_ao_definitions
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.pipeline.analysis import analyze, build_graph
-from hybrid.pipeline.graph import Pass
-from hybrid.results import AmbientOcclusion, Definition, HardShadow
+from hybrid.core.graph import Pass
+from hybrid.core.results import AmbientOcclusion, Definition, HardShadow
 from hybrid.scene.builtin import builtin_scene
 
 

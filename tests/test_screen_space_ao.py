@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from hybrid.compare.ambient_occlusion import HaloRegionPass
-from hybrid.names import AO_TRUTH as CLASSIC_TRUTH
+from hybrid.core.names import AO_TRUTH as CLASSIC_TRUTH
 from hybrid.pipeline.analysis import Settings, analyze, build_graph, select_techniques
-from hybrid.results import Definition
+from hybrid.core.results import Definition
 from hybrid.truth.ambient_occlusion import AOTruthPass, TruthSampling
 from hybrid.scene.builtin import builtin_scene
 from hybrid.scene.scene_file import scene_from_dict

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from hybrid.compare.penumbra import disk_ramp_share
-from hybrid.errors import HybridError
+from hybrid.core.errors import HybridError
 from hybrid.report.penumbra_plot import penumbra_series
 from hybrid.report.ranking import rank
 from hybrid.scene.builtin import builtin_scene

@@ -93,7 +93,7 @@ def test_dask_cluster_of_two_workers_gives_the_same_results(tmp_path):
 
 
 def test_a_second_sweep_into_a_store_a_live_sweep_holds_is_refused(tmp_path):
-    from hybrid.errors import HybridError
+    from hybrid.core.errors import HybridError
     from hybrid.pipeline.sweep import SweepStore
 
     store = SweepStore(tmp_path, {"scene": "x"})
@@ -124,7 +124,7 @@ def test_scene_parameters_multiply_the_grid_and_a_plain_configuration_keeps_its_
     ],
 )
 def test_a_bad_scene_parameter_is_one_line(param, message):
-    from hybrid.errors import HybridError
+    from hybrid.core.errors import HybridError
 
     with pytest.raises(HybridError, match=message):
         parse_params([param])
@@ -147,7 +147,7 @@ def test_scene_parameters_alone_sweep_the_scenes_default_techniques_at_their_own
     [(("light.lamp.radius", 1.0), "no light 'lamp'"), (("light.disk.width", 1.0), "a disk light, which has no width")],
 )
 def test_a_scene_parameter_the_scene_cannot_take_is_named(setting, message):
-    from hybrid.errors import HybridError
+    from hybrid.core.errors import HybridError
     from hybrid.scene.builtin import builtin_scene
     from hybrid.scene.variants import apply_scene_settings
 
@@ -176,7 +176,7 @@ def _soft_record(**metrics):
 
 def test_an_asked_for_metric_no_configuration_measured_is_one_error_naming_the_measured_ones():
     from hybrid.cli.sweep import charted_metrics
-    from hybrid.errors import HybridError
+    from hybrid.core.errors import HybridError
 
     records = [_soft_record(rmse_penumbra=0.1, mae="unresolved")]
     with pytest.raises(HybridError, match=r"--metric misclassified: no configuration measured it; measured: rmse_penumbra \(the records are kept\)"):

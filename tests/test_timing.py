@@ -2,7 +2,7 @@
 
 import pytest
 
-from hybrid.pipeline.timing import gpu_time_is_credible, measure
+from hybrid.core.timing import gpu_time_is_credible, measure
 
 
 def test_measure_runs_a_warm_up_and_the_repeats():

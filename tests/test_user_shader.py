@@ -7,7 +7,7 @@ import numpy as np
 from conftest import traced_ao_definitions
 import pytest
 
-from hybrid.errors import HybridError
+from hybrid.core.errors import HybridError
 from hybrid.pipeline.analysis import build_graph, select_techniques
 from hybrid.scene.builtin import builtin_scene
 from hybrid.techniques import TECHNIQUES, resolve

@@ -8,7 +8,7 @@ only bugs show a traceback.
 
 import sys
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 from . import analyze, compare, export, plan, recommend, regress, scenes, sweep  # noqa: F401  (each registers its command)
 from .common import app
 

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 from .common import SceneArg, TruthOption, analysis_settings, app, check_settings_apply, overrides, say
 
 
@@ -103,10 +103,10 @@ def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, 
     folder's previous report whole (:mod:`hybrid.report.report_set`).
     """
     from ..pipeline.analysis import analyze as run_analysis
-    from ..raster.gl import create_context
+    from ..raster.gl import check_gl_limits, create_context
     from ..report.report_set import hold, publish
     from ..report.write import write_report
-    from ..scene.preflight import check_gl_limits, preflight
+    from ..scene.preflight import preflight
 
     map_sizes = [t.atlas_shape() for t in producers.values() if hasattr(t, "atlas_shape")]
     preflight(loaded, map_sizes, source=source)

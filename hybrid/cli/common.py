@@ -5,7 +5,7 @@ from typing import Annotated
 
 import typer
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 
 app = typer.Typer(
     help="Measure real-time shadow and ambient-occlusion techniques against ray-traced (Embree) truth, pixel by pixel.",

@@ -6,7 +6,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 from .common import SceneArg, TruthOption, analysis_settings, app, overrides
 
 
@@ -88,7 +88,7 @@ def _pairs(texts, option, loaded):
 
 
 def _definition(text):
-    from ..results import Definition
+    from ..core.results import Definition
 
     try:
         return Definition.parse(text)
@@ -98,7 +98,7 @@ def _definition(text):
 
 def _check_registration(producer, analysis):
     """Each buffer against its truth over the compared pixels: flipped or shifted ones are refused."""
-    from .. import names
+    from ..core import names
     from ..compare.error_classes import NOT_RECEIVER
     from ..external.buffers import check_registration
 

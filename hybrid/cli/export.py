@@ -21,9 +21,9 @@ def export(
     """
     from ..external.export import export_scene
     from ..pipeline.frame import Frame
-    from ..pipeline.graph import run_pass
+    from ..core.graph import run_pass
     from ..raster.gbuffer import GBufferPass
-    from ..errors import HybridError
+    from ..core.errors import HybridError
     from ..scene.source import load_scene
 
     loaded = load_scene(scene, resolution)

@@ -16,7 +16,7 @@ def plan_command(
 ):
     """Print the passes an analysis of SCENE runs, in order, and why each is needed."""
     from ..pipeline.analysis import build_graph, select_techniques
-    from ..pipeline.graph import plan
+    from ..core.graph import plan
     from ..scene.source import load_scene
 
     loaded = load_scene(scene, None)

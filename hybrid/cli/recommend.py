@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 from ..compare.error_classes import DEFAULT_EDGE_WIDTH
 from .common import SceneArg, TruthOption, analysis_settings, app
 from .sweep import sweep_identity

@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 from .common import app
 
 

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..compare.error_classes import DEFAULT_EDGE_WIDTH
-from ..errors import HybridError
+from ..core.errors import HybridError
 from ..pipeline.sweep import DEFAULT_METRICS, default_metrics
 from .common import SceneArg, TruthOption, analysis_settings, app, say
 

@@ -1,7 +1,7 @@
 """The comparison of a result with its truth: one comparison per result kind.
 
 A comparison is a function ``compare(result, graph)``, registered for its
-kind (:mod:`hybrid.results`) with :func:`compares`, that adds to the
+kind (:mod:`hybrid.core.results`) with :func:`compares`, that adds to the
 analysis graph the passes comparing ``result`` with its truth and requests
 the layers a report shows. ``graph`` (:class:`hybrid.pipeline.analysis.GraphBuilder`)
 hands out the truths, which the analysis owns: one per light, one per AO

@@ -1,7 +1,7 @@
-"""The comparison of an AO result (:class:`hybrid.results.AmbientOcclusion`) with ray-traced AO.
+"""The comparison of an AO result (:class:`hybrid.core.results.AmbientOcclusion`) with ray-traced AO.
 
 Every producer of AO (``ssao``, ``hbao``, ``gtao``, anything else)
-estimates AO under a :class:`hybrid.results.Definition` of its own: a
+estimates AO under a :class:`hybrid.core.results.Definition` of its own: a
 weighting of the hemisphere (uniform or cosine), a falloff of occluders with
 distance, and a radius r (``reference.ambient_occlusion`` defines each).
 :func:`compare_ambient_occlusion` gives each the same comparison:
@@ -48,9 +48,9 @@ import numpy as np
 
 from reference import REPLICATES
 
-from .. import names
-from ..pipeline.graph import METRICS, Pass
-from ..results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion, Definition
+from ..core import names
+from ..core.graph import METRICS, Pass
+from ..core.results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion, Definition
 from . import compares, truths_of
 from .noisy_truth import Z, SampledTruth, error_estimates
 from .shading import AOShadePass

@@ -25,8 +25,8 @@ Fractions are of receiver pixels.
 
 import numpy as np
 
-from .. import names
-from ..pipeline.graph import METRICS, Pass
+from ..core import names
+from ..core.graph import METRICS, Pass
 from .same_plane import NEIGHBOURS
 
 DEFAULT_EDGE_WIDTH = 2
@@ -170,7 +170,7 @@ def class_fractions(classes, raster, truth, receivers):
 
 
 class ErrorClassPass(Pass):
-    """Error classes of a :class:`~hybrid.results.HardShadow` result against ``truth:<light>.visibility``.
+    """Error classes of a :class:`~hybrid.core.results.HardShadow` result against ``truth:<light>.visibility``.
 
     Classified are the light's receivers whose G-buffer point Embree's
     primary ray confirms; the others (a silhouette pixel, a back face the

@@ -1,4 +1,4 @@
-"""The comparison of a hard-shadow result (:class:`hybrid.results.HardShadow`) with the light's truth.
+"""The comparison of a hard-shadow result (:class:`hybrid.core.results.HardShadow`) with the light's truth.
 
 For every light a producer shadows: the light's ray-traced visibility (owned
 by the analysis, one per light), the error classes of each receiver
@@ -9,7 +9,7 @@ shadow-map texel coordinates, the sampling-error metric d
 with its visibility of every light, beside the truth's (:mod:`hybrid.compare.shading`).
 """
 
-from ..results import HARD_SHADOWS, HardShadow
+from ..core.results import HARD_SHADOWS, HardShadow
 from . import compares, truths_of
 from .error_classes import ErrorClassPass
 from .same_plane import SamePlanePass

@@ -20,8 +20,8 @@ import math
 
 import numpy as np
 
-from .. import names
-from ..pipeline.graph import METRICS, Accounting, Pass
+from ..core import names
+from ..core.graph import METRICS, Accounting, Pass
 
 LOW, HIGH = 0.1, 0.9
 

@@ -11,8 +11,8 @@ Depends on the G-buffer alone, so an analysis computes it once
 
 import numpy as np
 
-from .. import names
-from ..pipeline.graph import Accounting, Pass
+from ..core import names
+from ..core.graph import Accounting, Pass
 
 # Neighbours count as the same plane when their normals agree this closely and
 # their offset leaves the plane by at most this fraction of its length.

@@ -34,9 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import names
+from ..core import names
 from ..scene.transforms import perpendicular_basis
-from ..pipeline.graph import METRICS, Accounting, Pass
+from ..core.graph import METRICS, Accounting, Pass
 from .error_classes import FALSE_LIGHT_EDGE, FALSE_SHADOW_EDGE, MISCLASSIFIED, NO_RECEIVERS
 from .same_plane import same_plane_neighbours
 
@@ -214,7 +214,7 @@ class ReceiverGeometryPass(Pass):
 class SamplingErrorPass(Pass):
     """d per pixel with its split's texel size (analytic, with both factors, and measured), and what d explains.
 
-    Attached to every :class:`~hybrid.results.HardShadow` result written with
+    Attached to every :class:`~hybrid.core.results.HardShadow` result written with
     ``texels=True``: its ``map`` resource gives each split's texel size in the
     world, ``texel`` and ``split`` the lookup's texel coordinates and map.
     What depends on the receivers alone comes from :class:`ReceiverGeometryPass`

@@ -7,8 +7,8 @@ an AO image.
 
 import numpy as np
 
-from .. import names
-from ..pipeline.graph import Accounting, Pass
+from ..core import names
+from ..core.graph import Accounting, Pass
 
 BACKGROUND = (0.05, 0.06, 0.08)
 # The ambient light AO-shaded images are lit by: a uniform white sky.

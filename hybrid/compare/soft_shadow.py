@@ -1,4 +1,4 @@
-"""The comparison of a soft-shadow result (:class:`hybrid.results.SoftShadow`) with the area light's truth.
+"""The comparison of a soft-shadow result (:class:`hybrid.core.results.SoftShadow`) with the area light's truth.
 
 The visible fraction a producer writes against the ray-traced one, over the
 light's receivers that the G-buffer check confirms: MAE, RMSE and mean
@@ -16,9 +16,9 @@ import numpy as np
 
 from reference import REPLICATES
 
-from .. import names
-from ..pipeline.graph import METRICS, Pass
-from ..results import SOFT_SHADOWS, SoftShadow
+from ..core import names
+from ..core.graph import METRICS, Pass
+from ..core.results import SOFT_SHADOWS, SoftShadow
 from ..truth.soft_shadow import WHAT as TRUTH_LAYERS
 from . import compares, truths_of
 from .ambient_occlusion import fraction, masked_flip, masked_ssim

@@ -1,4 +1,4 @@
-"""The comparison of a transmittance result (:class:`hybrid.results.Transmittance`) with the ray-traced transmittance.
+"""The comparison of a transmittance result (:class:`hybrid.core.results.Transmittance`) with the ray-traced transmittance.
 
 A producer's fraction of a point-like light that passes the translucent
 casters, against the truth that walks every crossing
@@ -12,9 +12,9 @@ than :data:`LARGE_ERROR`; SSIM; and the per-pixel signed error.
 
 import numpy as np
 
-from .. import names
-from ..pipeline.graph import METRICS, Pass
-from ..results import TRANSLUCENT_SHADOWS, Transmittance
+from ..core import names
+from ..core.graph import METRICS, Pass
+from ..core.results import TRANSLUCENT_SHADOWS, Transmittance
 from . import compares, truths_of
 from .ambient_occlusion import fraction, masked_ssim
 from .shading import request_preview, request_truth_preview

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 
 PNG_CHANNELS = "RGBA"
 # A buffer is called flipped (shifted) when that transform lowers its

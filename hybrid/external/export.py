@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import names
+from ..core import names
 from ..report.atomic import atomic_write_bytes, atomic_write_text
 from ..report.exr import write_exr
 

@@ -9,9 +9,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .. import names
-from ..pipeline.graph import Accounting, Pass
-from ..results import AmbientOcclusion, HardShadow
+from ..core import names
+from ..core.graph import Accounting, Pass
+from ..core.results import AmbientOcclusion, HardShadow
 
 
 class BufferPass(Pass):
@@ -51,7 +51,7 @@ class ExternalProducer:
     """Buffers of one external renderer called ``name``: visibility per light and/or AO under a definition.
 
     ``visibility``: {light name: (spec, (H, W) values)}; ``ao``: (spec,
-    values, :class:`~hybrid.results.Definition`) or None; ``texels``:
+    values, :class:`~hybrid.core.results.Definition`) or None; ``texels``:
     {light name: (spec, (H, W, 2) texel coordinates, frustum)} where the
     user also gives the shadow map's texel coordinates and frustum, for the
     sampling-error metric d.

@@ -3,7 +3,7 @@
 :class:`GraphBuilder` collects the candidate passes of an analysis: the
 scene's own (G-buffer, primary check, each light's receivers), every
 technique's raster passes, and for each result a technique declares
-(:mod:`hybrid.results`) the comparison registered for its kind
+(:mod:`hybrid.core.results`) the comparison registered for its kind
 (:mod:`hybrid.compare`). The truths belong to the builder, one per light and
 one per AO definition, sampled as :class:`Settings` says; a comparison asks
 for them by light or definition, never by pass name. The planner then keeps
@@ -15,12 +15,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba.core import event
 
-from .. import __version__, names
+from .. import __version__
+from ..core import names
 from ..compare import comparison_for, request_truths
 from ..compare.error_classes import DEFAULT_EDGE_WIDTH
-from ..errors import HybridError
+from ..core.errors import HybridError
 from ..raster.gbuffer import GBufferPass
-from ..results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+from ..core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from ..techniques import TECHNIQUES, registered
 from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
 from ..truth.hard_shadow import HardShadowTruthPass
@@ -30,7 +31,7 @@ from ..truth.soft_shadow import SoftShadowTruthPass
 from ..truth.transmittance import TransmittanceTruthPass
 from ..truth.receivers import ReceiversPass
 from .frame import Frame
-from .graph import PlanError, execute, plan
+from ..core.graph import PlanError, execute, plan
 
 TRUTH_ONLY = "truth"  # -t truth: trace the truths, render no technique
 SCENE_OUTPUTS = (names.POSITION, names.NORMAL, names.DEPTH, names.COVERAGE, names.PRIMARY_AGREEMENT)
@@ -248,6 +249,8 @@ def _results(the_plan, run, techniques, graph):
         technique = techniques.get(names.parse(pass_.result).subject)
         if technique is not None and not entry["options"]:
             entry["options"].update(technique.options_dict())
+            if getattr(technique, "light_kinds", ()):  # so a report can say why a light has no result of it
+                entry["light_kinds"] = list(technique.light_kinds)
         entry["metrics"].update(run.metrics[pass_.name])
         entry["options"].update(pass_.options())
         timing = run.timings[pass_.name]

@@ -20,6 +20,10 @@ class Frame:
         self.seed = seed
         self._gl_objects = {}
 
+    def fork(self, scene):
+        """A frame of ``scene`` with this one's seed and its own GL objects (a pass that renders from another camera)."""
+        return Frame(scene, seed=self.seed)
+
     def gl_object(self, owner, key, create):
         """A GL object (texture, framebuffer) of pass ``owner``, made once by ``create()`` and reused by its repeats.
 

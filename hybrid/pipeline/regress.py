@@ -35,8 +35,8 @@ import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from .. import names
-from ..errors import HybridError
+from ..core import names
+from ..core.errors import HybridError
 
 ALPHA = 0.05
 
@@ -204,7 +204,7 @@ def _producers(check, scene, base_dir):
 def _external(spec, scene, base_dir):
     from ..external.buffers import read_buffer
     from ..external.producer import ExternalProducer
-    from ..results import Definition
+    from ..core.results import Definition
 
     shape = (scene.camera.height, scene.camera.width)
 

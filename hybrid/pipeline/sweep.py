@@ -23,10 +23,10 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import names
-from ..errors import HybridError
+from ..core import names
+from ..core.errors import HybridError
 from ..report.atomic import atomic_write_text
-from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+from ..core.results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
 
 #: The grid's entry for scene parameters (a technique cannot be called this: it is not an identifier).

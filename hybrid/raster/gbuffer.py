@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..names import COVERAGE, DEPTH, GBUFFER, NORMAL, POSITION, TEXTURES, TRIANGLE
-from ..pipeline.graph import Accounting, Deferred, Pass
+from ..core.names import COVERAGE, DEPTH, GBUFFER, NORMAL, POSITION, TEXTURES, TRIANGLE
+from ..core.graph import Accounting, Deferred, Pass
 from ..scene.transforms import gl_matrix
 from .gl import deferred_read
 from .shader_loader import load_program

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hybrid.errors import HybridError
+from hybrid.core.errors import HybridError
 
 if TYPE_CHECKING:  # moderngl loads libGL: imported where a context is made, so listing techniques stays light
     import moderngl
@@ -20,6 +20,7 @@ __all__ = [
     "EGL_PACKAGES",
     "GL_VERSION",
     "GLUnavailableError",
+    "check_gl_limits",
     "check_texture_size",
     "create_context",
     "deferred_read",
@@ -130,6 +131,16 @@ def read_texture(texture: moderngl.Texture, components: int | None = None) -> np
         pixels *= np.float32(scale)
         np.maximum(pixels, -1.0, out=pixels)  # the most negative snorm value is -1, not below
     return pixels
+
+
+def check_gl_limits(scene, map_sizes, ctx: moderngl.Context) -> None:
+    """Refuse an image or shadow map (``map_sizes``: N or (W, H) each) larger than the GL driver's texture limit."""
+    from ..scene.preflight import map_shapes
+
+    camera = scene.camera
+    check_texture_size(ctx, camera.width, camera.height, "resolution")
+    for width, height in map_shapes(map_sizes):
+        check_texture_size(ctx, width, height, "shadow-map atlas (lower --shadow-map-size, or the size or splits set with --set)")
 
 
 def check_texture_size(ctx: moderngl.Context, width: int, height: int, what: str) -> None:

@@ -47,7 +47,7 @@ from pathlib import Path
 
 from typing import TYPE_CHECKING
 
-from hybrid.errors import HybridError
+from hybrid.core.errors import HybridError
 
 if TYPE_CHECKING:
     import moderngl

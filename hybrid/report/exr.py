@@ -41,7 +41,7 @@ import os
 import numpy as np
 import OpenEXR
 
-from hybrid import names
+from hybrid.core import names
 from hybrid.report.atomic import atomic_write_bytes
 
 METADATA_PREFIX = "hybrid/"

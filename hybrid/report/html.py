@@ -43,7 +43,7 @@ from urllib.parse import quote
 from jinja2 import Environment, PackageLoader, StrictUndefined
 from PIL import Image, UnidentifiedImageError
 
-from hybrid import names as names_  # `names` is a parameter name here
+from hybrid.core import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
 from hybrid.report.penumbra_plot import PENUMBRA_PNG
 from hybrid.report.ranking import TECHNIQUE, costs, format_value, rank, role
@@ -333,7 +333,7 @@ def _summary(document: Mapping, techniques: list[str], anchors: Mapping[str, str
         for table in rank(document)
     ]
     spent = [(cost.key, cost.what, _ms(cost.ms)) for cost in costs(document)]
-    return Summary(tables, spent, _unshadowed_light_notes(document.get("lights", []), techniques))
+    return Summary(tables, spent, _unshadowed_light_notes(document.get("lights", []), document["results"], techniques))
 
 
 def _summary_row(table, row, place: int, anchors: Mapping[str, str]) -> SummaryRow:
@@ -344,7 +344,7 @@ def _summary_row(table, row, place: int, anchors: Mapping[str, str]) -> SummaryR
     return SummaryRow(str(place) if row.value is not None else "", row.key, anchors[row.key], cells, _ms(row.wall_ms))
 
 
-def _unshadowed_light_notes(lights: list[Mapping], techniques: list[str]) -> list[str]:
+def _unshadowed_light_notes(lights: list[Mapping], results: Mapping, techniques: list[str]) -> list[str]:
     """A line for each scene light that a technique with per-light results has none for.
 
     A technique without per-light results (AO) shadows no light by design,
@@ -352,33 +352,25 @@ def _unshadowed_light_notes(lights: list[Mapping], techniques: list[str]) -> lis
     written before metrics.json had them).
     """
     shadowed: dict[str, set[str]] = {}
+    kinds: dict[str, tuple[str, ...]] = {}
     for key in techniques:
         parsed = names_.parse(key)
         if parsed.light is not None:
             shadowed.setdefault(parsed.subject, set()).add(parsed.light)
+            kinds[parsed.subject] = tuple(results[key].get("light_kinds", ()))
     return [
-        _unshadowed_light_note(technique, light)
+        _unshadowed_light_note(technique, light, kinds[technique])
         for technique, lit in shadowed.items()
         for light in lights
         if light["name"] not in lit
     ]
 
 
-def _unshadowed_light_note(technique: str, light: Mapping) -> str:
-    """Why ``technique`` has no result for ``light``, where its registered light kinds say so."""
-    kinds = _light_kinds(technique)
+def _unshadowed_light_note(technique: str, light: Mapping, kinds: tuple[str, ...]) -> str:
+    """Why ``technique`` has no result for ``light``, where the light kinds it supports (metrics.json's ``light_kinds``) say so."""
     if light["kind"] in kinds or not kinds:  # no reason known: the technique's kinds are unknown, or include this one
         return f"{technique} does not shadow light '{light['name']}' ({light['kind']})"
     return f"{technique} does not shadow the {light['kind']} light '{light['name']}': it supports {', '.join(kinds)} lights"
-
-
-def _light_kinds(technique: str) -> tuple[str, ...]:
-    """The light kinds a registered technique supports; none known for one this process cannot find (another's shader)."""
-    from hybrid.techniques import TECHNIQUES, load_all  # only for a note: a page without one needs no technique
-
-    load_all()
-    cls = TECHNIQUES.get(technique)
-    return tuple(cls.light_kinds) if cls is not None else ()
 
 
 def _glance(

@@ -1,7 +1,7 @@
 """The summary a user reads first: one ranked table per effect, a sentence that answers it, and the costs apart.
 
 Each effect a scene calls for has one *headline* metric
-(:data:`hybrid.results.HEADLINE_METRICS`, which a sweep charts first too),
+(:data:`hybrid.core.results.HEADLINE_METRICS`, which a sweep charts first too),
 lower being better: hard shadows the misclassified share of receivers, soft
 shadows the RMSE in the penumbra, AO the RMSE on occluded pixels,
 translucency the transmittance MAE, and a camera path's flicker its summed
@@ -23,7 +23,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from hybrid.report.units import is_fraction
-from hybrid.results import AMBIENT_OCCLUSION, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+from hybrid.core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
 UNRESOLVED = "unresolved"  # hybrid.compare.noisy_truth's word: an interval that reaches zero
 FLICKER = "flicker"  # not a result kind: the camera path's measure of hard shadows

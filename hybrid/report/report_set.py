@@ -18,7 +18,7 @@ import shutil
 from contextlib import contextmanager
 from pathlib import Path
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 from .atomic import atomic_write_text
 
 MANIFEST = "manifest.json"

@@ -11,7 +11,7 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
-from .. import names
+from ..core import names
 from ..compare.ambient_occlusion import REGION_LABELS
 from ..compare.error_classes import CLASS_LABELS, MISCLASSIFIED, NOT_RECEIVER
 from ..compare.transmittance import LARGE_ERROR  # a pixel off by more than this is in an error cluster, as large_error counts

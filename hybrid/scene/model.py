@@ -233,7 +233,7 @@ FAR_FROM_ORIGIN = 64.0
 class Scene:
     """Everything a run needs to know about the world.
 
-    ``effects`` are what the analysis measures (:data:`hybrid.results.EFFECTS`);
+    ``effects`` are what the analysis measures (:data:`hybrid.core.results.EFFECTS`);
     ``techniques`` name the techniques to run, overriding the effects'
     default set; ``truth`` holds the AO truth's sampling options the scene sets.
     """
@@ -249,7 +249,7 @@ class Scene:
     penumbra_probes: tuple = ()
     albedo: float = 0.8
     ambient: float = 0.15
-    # Where the camera moves, for temporal stability (hybrid.pipeline.camera_path); None: it stands still.
+    # Where the camera moves, for temporal stability (hybrid.techniques.shadow_maps.camera_path); None: it stands still.
     camera_path: CameraPath | None = None
     # Where the scene's coordinates start in the world of its file: world = local + origin.
     origin: np.ndarray = field(default_factory=lambda: np.zeros(3))

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 
 # Peak host memory per screen pixel of one analysis (G-buffer read-backs,
 # float64 copies in the truth and metric passes, report layers). Measured:
@@ -52,7 +52,7 @@ def _cgroup_headroom():
         return None
 
 
-def _shapes(map_sizes):
+def map_shapes(map_sizes):
     """Map sizes as (width, height): an int N is an N x N map, a pair an atlas of several."""
     return [(s, s) if isinstance(s, int) else tuple(s) for s in map_sizes]
 
@@ -60,7 +60,7 @@ def _shapes(map_sizes):
 def check_memory(scene, map_sizes, *, available=None, source=None):
     """Refuse a run whose resolution or maps would not fit in memory."""
     camera = scene.camera
-    shapes = _shapes(map_sizes)
+    shapes = map_shapes(map_sizes)
     need = camera.width * camera.height * BYTES_PER_PIXEL + sum(w * h * BYTES_PER_TEXEL for w, h in shapes)
     have = available_memory() if available is None else available
     if need > have:
@@ -90,19 +90,7 @@ def check_camera_outside(scene, *, source=None):
             )
 
 
-def check_gl_limits(scene, map_sizes, ctx):
-    """Refuse an image or shadow map larger than the GL driver's texture limit."""
-    from ..raster.gl import check_texture_size
-
-    camera = scene.camera
-    check_texture_size(ctx, camera.width, camera.height, "resolution")
-    for width, height in _shapes(map_sizes):
-        check_texture_size(ctx, width, height, "shadow-map atlas (lower --shadow-map-size, or the size or splits set with --set)")
-
-
-def preflight(scene, map_sizes, *, source=None, ctx=None):
-    """All checks; ``source`` names the input in messages, ``ctx`` (a GL context) enables the GL limit check."""
+def preflight(scene, map_sizes, *, source=None):
+    """The checks made before a run opens GL; ``source`` names the input in messages (the GL limits: :func:`hybrid.raster.gl.check_gl_limits`)."""
     check_memory(scene, map_sizes, source=source)
     check_camera_outside(scene, source=source)
-    if ctx is not None:
-        check_gl_limits(scene, map_sizes, ctx)

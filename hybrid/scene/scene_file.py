@@ -58,8 +58,8 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from ..errors import HybridError
-from ..results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+from ..core.errors import HybridError
+from ..core.results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from .model import AreaLight, Camera, CameraPath, DirectionalLight, Mesh, PenumbraProbe, PointLight, Scene, SpotLight
 
 Vec3 = tuple[float, float, float]

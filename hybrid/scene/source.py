@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 
 
 class ResolutionError(HybridError, ValueError):

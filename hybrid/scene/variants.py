@@ -14,7 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 
 PREFIX = "light."
 KEYS = ("radius", "width", "height", "intensity")

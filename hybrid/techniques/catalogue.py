@@ -7,7 +7,7 @@ tables are never written by hand twice.
 
 from dataclasses import fields
 
-from ..results import EFFECTS
+from ..core.results import EFFECTS
 from . import registered
 
 

@@ -1,6 +1,6 @@
-"""Base of the techniques that write a binary visibility per light (result kind :class:`hybrid.results.HardShadow`)."""
+"""Base of the techniques that write a binary visibility per light (result kind :class:`hybrid.core.results.HardShadow`)."""
 
-from ..results import HARD_SHADOWS, HardShadow
+from ..core.results import HARD_SHADOWS, HardShadow
 from .technique import Technique
 
 
@@ -10,7 +10,7 @@ class HardShadowTechnique(Technique):
     Subclasses implement :meth:`light_passes` (their own work for one light)
     and may list extra layers of their own in :meth:`light_outputs`;
     ``texels = True`` says they also write what the sampling-error metric d
-    needs (see :mod:`hybrid.results`).
+    needs (see :mod:`hybrid.core.results`).
     """
 
     effect = HARD_SHADOWS

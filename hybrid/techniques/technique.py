@@ -5,7 +5,7 @@ which lights it supports, which options it takes (a frozen dataclass whose
 fields, made with :func:`option`, are the option keys of metrics.json and of
 ``--set``), the raster passes it runs (:meth:`Technique.passes`) and the
 results they write (:meth:`Technique.results`, kinds of
-:mod:`hybrid.results`). It never builds a truth or a metric: the analysis
+:mod:`hybrid.core.results`). It never builds a truth or a metric: the analysis
 attaches the comparison of each result's kind (:mod:`hybrid.compare`), so
 nothing central changes when a technique is added.
 """
@@ -36,7 +36,7 @@ class Technique:
     """Base of the registered techniques.
 
     Subclasses set ``name``, ``description``, ``effect`` (one of
-    :data:`hybrid.results.EFFECTS`), ``light_kinds`` and ``Options`` (a frozen
+    :data:`hybrid.core.results.EFFECTS`), ``light_kinds`` and ``Options`` (a frozen
     dataclass with defaults), and implement :meth:`passes` and :meth:`results`.
     """
 
@@ -74,7 +74,7 @@ class Technique:
         raise NotImplementedError
 
     def results(self, scene):
-        """What the passes write, as result kinds (:mod:`hybrid.results`): the comparison attaches to these."""
+        """What the passes write, as result kinds (:mod:`hybrid.core.results`): the comparison attaches to these."""
         raise NotImplementedError
 
     def outputs(self, scene):

@@ -36,9 +36,9 @@ import tempfile
 from dataclasses import make_dataclass
 from pathlib import Path
 
-from ..errors import HybridError
+from ..core.errors import HybridError
 from ..raster.shader_loader import load_program, shader_dir
-from ..results import Definition
+from ..core.results import Definition
 from .screen_space_ao.family import AOOptions, AOTechnique, ScreenSpaceAOPass
 from .shadow_maps.family import LOOKUP_SHADER
 from .shadow_maps.shadow_map import ShadowMapTechnique

@@ -15,8 +15,8 @@ import numpy as np
 
 from reference import REPLICATES, ambient_occlusion_set
 
-from .. import names
-from ..pipeline.graph import METRICS, Accounting, Pass
+from ..core import names
+from ..core.graph import METRICS, Accounting, Pass
 from .pooled_error import pooled_stderr
 
 

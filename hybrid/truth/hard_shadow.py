@@ -8,8 +8,8 @@ import numpy as np
 
 from reference import directional_visibility, point_visibility
 
-from .. import names
-from ..pipeline.graph import METRICS, Accounting, Pass
+from ..core import names
+from ..core.graph import METRICS, Accounting, Pass
 
 
 class HardShadowTruthPass(Pass):

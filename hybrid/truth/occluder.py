@@ -10,8 +10,8 @@ import numpy as np
 
 from reference.occluder import first_occluder
 
-from .. import names
-from ..pipeline.graph import METRICS, Accounting, Pass
+from ..core import names
+from ..core.graph import METRICS, Accounting, Pass
 
 
 class OccluderPass(Pass):

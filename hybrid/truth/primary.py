@@ -8,8 +8,8 @@ import numpy as np
 
 from reference import primary_hits
 
-from .. import names
-from ..pipeline.graph import METRICS, Accounting, Pass
+from ..core import names
+from ..core.graph import METRICS, Accounting, Pass
 
 # A G-buffer pixel agrees with the primary ray when it holds the same triangle,
 # or a point within this fraction of the eye distance of the ray's hit (the

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from .. import names
-from ..pipeline.graph import Accounting, Pass
+from ..core import names
+from ..core.graph import Accounting, Pass
 
 
 def receivers(light, positions, coverage, normals):

@@ -13,8 +13,8 @@ import numpy as np
 
 from reference import AreaLightGeometry, adaptive_area_light_visibility, area_light_visibility
 
-from .. import names
-from ..pipeline.graph import METRICS, Accounting, Pass
+from ..core import names
+from ..core.graph import METRICS, Accounting, Pass
 from .pooled_error import pooled_stderr
 
 WHAT = ("visibility", "stderr", "spread", "selection", "irradiance", "irradiance_stderr", "samples")

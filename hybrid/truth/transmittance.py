@@ -10,8 +10,8 @@ import numpy as np
 
 from reference import transmittance
 
-from .. import names
-from ..pipeline.graph import METRICS, Accounting, Pass
+from ..core import names
+from ..core.graph import METRICS, Accounting, Pass
 
 
 class TransmittanceTruthPass(Pass):

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import names
-from ...pipeline.graph import Accounting, Deferred, Pass
+from ...core import names
+from ...core.graph import Accounting, Deferred, Pass
 from ...raster.gl import deferred_read
 from ...raster.shader_loader import load_program
-from ...results import Definition, HardShadow, SoftShadow
+from ...core.results import Definition, HardShadow, SoftShadow
 from ..hard_shadow import HardShadowTechnique
 from ..screen_space_ao.family import EXTRA_UNIT, AOOptions, AOTechnique, ScreenSpaceAOPass
 from ..technique import option, register

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import names
-from ...pipeline.graph import METRICS, Accounting, Pass
+from ...core import names
+from ...core.graph import METRICS, Accounting, Pass
 
 MARGIN_CELLS = 2
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...results import Definition
+from ...core.results import Definition
 from ..screen_space_ao.family import AOOptions, AOTechnique
 from ..technique import option, register
 from .distance_field import DEFAULT_GRID, VolumeAOPass

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import names
-from ...pipeline.graph import METRICS, Accounting, Pass
-from ...results import SOFT_SHADOWS, SoftShadow
+from ...core import names
+from ...core.graph import METRICS, Accounting, Pass
+from ...core.results import SOFT_SHADOWS, SoftShadow
 from ..hard_shadow import HardShadowTechnique
 from ..technique import option, register
 

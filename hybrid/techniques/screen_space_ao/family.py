@@ -2,7 +2,7 @@
 
 Every member (``ssao``, ``hbao``, ``gtao``) is an :class:`AOTechnique`: it
 writes ``<technique>.ao`` and declares the AO definition it estimates
-(result kind :class:`hybrid.results.AmbientOcclusion`); the analysis compares
+(result kind :class:`hybrid.core.results.AmbientOcclusion`); the analysis compares
 it with the ray-traced AO of that definition.
 
 :class:`ScreenSpaceAOPass` runs a technique's full-screen program over the
@@ -23,11 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import names
-from ...pipeline.graph import Accounting, Deferred, Pass
+from ...core import names
+from ...core.graph import Accounting, Deferred, Pass
 from ...raster.gl import deferred_read
 from ...raster.shader_loader import load_program
-from ...results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion
+from ...core.results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion
 from ...scene.transforms import gl_matrix
 from ..technique import Technique, option
 

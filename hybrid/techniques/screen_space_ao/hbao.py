@@ -14,7 +14,7 @@ Options: docs/techniques.md (generated from the options dataclass), or ``hybrid 
 
 from dataclasses import dataclass
 
-from ...results import Definition
+from ...core.results import Definition
 from ..technique import option, register
 from .family import AOOptions, AOTechnique, ScreenSpaceAOPass
 

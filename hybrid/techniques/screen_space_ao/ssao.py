@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...results import Definition
+from ...core.results import Definition
 from ..technique import option, register
 from .family import AOOptions, AOTechnique, ScreenSpaceAOPass
 

@@ -24,7 +24,7 @@ The opaque casters go into the family's ordinary depth map (``casters =
 "opaque"``), looked up with its biases and filters; the lookup multiplies in
 the transmittance of each layer in front of the receiver at the same texel
 (``LAYERS`` in ``shaders/shadow_lookup.glsl``), so PCF and Poisson filter
-the product. The result is a :class:`~hybrid.results.Transmittance`,
+the product. The result is a :class:`~hybrid.core.results.Transmittance`,
 compared with the ray-traced transmittance (:mod:`hybrid.compare.transmittance`).
 """
 
@@ -32,13 +32,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import names
-from ...names import resource
-from ...pipeline.graph import Accounting, Pass
+from ...core import names
+from ...core.names import resource
+from ...core.graph import Accounting, Pass
 from ...raster.gl import check_texture_size
 from ...raster.light_space import fit_light
 from ...raster.shader_loader import load_program
-from ...results import TRANSLUCENT_SHADOWS, Transmittance
+from ...core.results import TRANSLUCENT_SHADOWS, Transmittance
 from ...scene.transforms import gl_matrix
 from ..technique import option, register
 from .family import EMPTY_DEPTH, ShadowLookupPass, ShadowMapFamily, ShadowMapFitPass, ShadowMapOptions, ShadowMapRenderPass, atlas_layout

@@ -77,9 +77,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import names
-from ...names import resource
-from ...pipeline.graph import METRICS, Accounting, Pass
+from ...core import names
+from ...core.names import resource
+from ...core.graph import METRICS, Accounting, Pass
 from ...raster.light_space import PARABOLOID_AXES, fit_dual_paraboloid
 from ..technique import check_one_of, option, register
 from .family import ShadowMapFamily, ShadowMapOptions

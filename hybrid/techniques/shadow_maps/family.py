@@ -17,7 +17,7 @@ hardware's 2x2 bilinear compare, or a rotated, seeded Poisson disk; or, for
 a filterable map, reads its blurred moments: VSM, EVSM, MSM,
 ``shaders/moments.glsl``) and
 writes, besides the visibility, each pixel's texel coordinates and map: a
-:class:`~hybrid.results.HardShadow` result with ``texels=True``, for which
+:class:`~hybrid.core.results.HardShadow` result with ``texels=True``, for which
 the comparison computes the sampling-error metric d.
 
 Options shared by every member are the fields of :class:`ShadowMapOptions`,
@@ -39,14 +39,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import names
-from ...names import resource
-from ...pipeline.graph import METRICS, Accounting, Deferred, Pass
+from ...core import names
+from ...core.names import resource
+from ...core.graph import METRICS, Accounting, Deferred, Pass, run_pass
+from ...raster.gbuffer import GBufferPass
 from ...raster.gl import check_texture_size, deferred_read
 from ...raster.shader_loader import load_program
 from ...scene.transforms import gl_matrix
 from ..hard_shadow import HardShadowTechnique
 from ..technique import check_one_of, option
+from .camera_path import along_path
 
 DEPTH_SHADER = "shadow_depth"
 LOOKUP_SHADER = "shadow_lookup"
@@ -168,7 +170,7 @@ class ShadowMapFamily(HardShadowTechnique):
 
 
 class PathFlickerPass(Pass):
-    """The technique's flicker along the scene's camera path (:mod:`hybrid.pipeline.camera_path`): analysis, not cost."""
+    """The technique's flicker along the scene's camera path (:mod:`hybrid.techniques.shadow_maps.camera_path`): analysis, not cost."""
 
     accounting = Accounting.ANALYSIS
 
@@ -181,10 +183,17 @@ class PathFlickerPass(Pass):
         self.outputs = (resource(technique.name, "flicker", light.name),)
 
     def execute(self, frame, inputs):
-        from ...pipeline.camera_path import along_path
-
         textures, mask, truth = (inputs[name] for name in self.inputs)
-        measured = along_path(frame, self.technique, self.light, self.path, textures, mask, truth[mask] >= 0.5)
+        fit, render = ShadowMapFitPass(self.technique, self.light), ShadowMapRenderPass(self.technique, self.light)
+
+        def look_up(moving, camera):  # this frame's maps, refitted to what ``camera`` sees, at the scene camera's pixels
+            gbuffer = run_pass(GBufferPass(), moving, {})
+            frusta = run_pass(fit, moving, gbuffer)[fit.outputs[0]]
+            maps = run_pass(render, moving, {render.inputs[0]: frusta})[render.outputs[0]]
+            lookup = ShadowLookupPass(self.technique, self.light, split_camera=camera)
+            return run_pass(lookup, frame, {names.TEXTURES: textures, lookup.inputs[1]: maps})[lookup.outputs[0]]
+
+        measured = along_path(frame, self.path, mask, truth[mask] >= 0.5, look_up)
         metrics = {
             "flicker_total": measured["flicker_total"],
             "flicker_max": max(measured["flicker"]),
@@ -315,7 +324,7 @@ class ShadowLookupPass(Pass):
 
     ``split_camera``, if given, is the camera whose view depth picks a
     point's split, where the maps were made for another camera than the
-    G-buffer's (a camera path: :mod:`hybrid.pipeline.camera_path`).
+    G-buffer's (a camera path: :mod:`hybrid.techniques.shadow_maps.camera_path`).
     """
 
     accounting = Accounting.RENDER

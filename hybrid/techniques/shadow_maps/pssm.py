@@ -6,7 +6,7 @@ the receivers in that slice (to the slice's frustum corners where it holds
 none). A pixel uses the map of its own slice, and d uses that map's texels.
 With ``stabilize`` each slice's map is its bounding sphere moved in whole
 texels (:func:`~hybrid.raster.light_space.fit_directional_stable`), so the
-cascades do not shimmer as the camera moves (``hybrid.pipeline.camera_path``
+cascades do not shimmer as the camera moves (``hybrid.techniques.shadow_maps.camera_path``
 measures the flicker).
 
 Options: the family's (:class:`.family.ShadowMapOptions`, with

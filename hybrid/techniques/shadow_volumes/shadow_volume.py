@@ -61,9 +61,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import names
-from ...names import resource
-from ...pipeline.graph import METRICS, Accounting, Deferred, Pass
+from ...core import names
+from ...core.names import resource
+from ...core.graph import METRICS, Accounting, Deferred, Pass
 from ...raster.gl import deferred_read, read_texture
 from ...raster.light_space import box_corners
 from ...raster.shader_loader import load_program

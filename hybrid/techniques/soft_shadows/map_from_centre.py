@@ -1,7 +1,7 @@
 """The soft-shadow members of the shadow-map family: one perspective map from the area light's centre.
 
 Each writes the light's visible fraction as it estimates it (result kind
-:class:`hybrid.results.SoftShadow`), compared with the area light's
+:class:`hybrid.core.results.SoftShadow`), compared with the area light's
 ray-traced truth; the map is fitted by :func:`hybrid.raster.light_space.fit_area`.
 """
 
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...raster.light_space import fit_area
-from ...results import SOFT_SHADOWS, SoftShadow
+from ...core.results import SOFT_SHADOWS, SoftShadow
 from ..shadow_maps.family import ShadowMapFamily, ShadowMapOptions
 from ..technique import option, register
 

@@ -19,38 +19,27 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import names
-from ..raster.gbuffer import GBufferPass
-from .frame import Frame
-from .graph import run_pass
 
+def along_path(frame, path, mask, truth, look_up):
+    """The flicker along ``path`` of what ``look_up(moving, camera)`` sees, and each frame's error.
 
-def along_path(frame, technique, light, path, textures, mask, truth):
-    """The flicker of ``technique`` (a shadow-map family member) for ``light`` along ``path``, and each frame's error.
-
-    ``frame`` is the analysis' own (the scene's camera), ``textures`` its
-    G-buffer textures, ``mask`` the light's receivers there and ``truth``
-    their ray-traced visibility (bool, lit): the fixed points every frame's
-    maps are looked up at. Returns a dict: ``flicker`` (per pair of frames,
-    the share of receivers whose visibility changed), ``flicker_total``
-    (their sum), ``misclassified`` (per frame, against the truth),
-    ``frames``, ``receivers`` and ``flips`` (per pixel, the pairs of frames
-    where it changed: an (H, W) float32 image).
+    ``frame`` is the analysis' own (the scene's camera); ``look_up`` renders
+    the technique for the frame ``moving`` (a fork of ``frame`` whose scene
+    has that ``camera``) and returns its visibility at ``frame``'s own
+    pixels, (H, W); ``mask`` marks the light's receivers there and
+    ``truth`` their ray-traced visibility (bool, lit): the fixed points
+    every frame's maps are looked up at. Returns a dict: ``flicker`` (per
+    pair of frames, the share of receivers whose visibility changed),
+    ``flicker_total`` (their sum), ``misclassified`` (per frame, against the
+    truth), ``frames``, ``receivers`` and ``flips`` (per pixel, the pairs of
+    frames where it changed: an (H, W) float32 image).
     """
-    from ..techniques.shadow_maps.family import ShadowLookupPass, ShadowMapFitPass, ShadowMapRenderPass
-
     scene = frame.scene
-    moving = Frame(scene)  # its own G-buffer and maps, for each frame's camera
-    fit, render = ShadowMapFitPass(technique, light), ShadowMapRenderPass(technique, light)
+    moving = frame.fork(scene)  # its own G-buffer and maps, for each frame's camera
     visibilities = []
     for camera in path.cameras(scene.camera):
         moving.scene = replace(scene, camera=camera)
-        gbuffer = run_pass(GBufferPass(), moving, {})
-        frusta = run_pass(fit, moving, gbuffer)[fit.outputs[0]]
-        maps = run_pass(render, moving, {render.inputs[0]: frusta})[render.outputs[0]]
-        lookup = ShadowLookupPass(technique, light, split_camera=camera)
-        looked_up = run_pass(lookup, frame, {names.TEXTURES: textures, lookup.inputs[1]: maps})
-        visibilities.append(looked_up[lookup.outputs[0]][mask] >= 0.5)
+        visibilities.append(look_up(moving, camera)[mask] >= 0.5)
     lit = np.array(visibilities)
     changed = lit[1:] != lit[:-1]
     flicker = changed.mean(axis=1) if mask.any() else np.zeros(len(lit) - 1)

@@ -12,7 +12,7 @@ executed. Modelled on Falcor's render-graph compiler.
 from dataclasses import dataclass, field
 from enum import Enum
 
-from ..errors import HybridError
+from .errors import HybridError
 from .timing import measure
 
 
@@ -97,7 +97,7 @@ class Pass:
     """One step of the computation.
 
     Subclasses set ``name`` (unique), ``inputs`` and ``outputs`` (resource
-    names, :mod:`hybrid.names`) in ``__init__`` and implement
+    names, :mod:`hybrid.core.names`) in ``__init__`` and implement
     :meth:`execute`, which receives a dict of its inputs and returns a dict
     of exactly its outputs. Declaring is cheap and free of side effects; all
     work happens in ``execute``.
@@ -214,7 +214,7 @@ class RunResult:
 def execute(plan_, frame, *, repeats=3, on_step=None, reuse=None):
     """Run a plan's passes in order; ``on_step(index, total, pass_)`` reports progress.
 
-    Each pass is timed by :func:`hybrid.pipeline.timing.measure`: a
+    Each pass is timed by :func:`hybrid.core.timing.measure`: a
     :attr:`Accounting.RENDER` pass runs once to warm up and then ``repeats``
     more times (the median counts); other passes run once. ``reuse`` (a dict
     kept by the caller) holds the outputs of reusable passes (those that

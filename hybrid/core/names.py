@@ -26,7 +26,7 @@ from dataclasses import dataclass
 GBUFFER = "gbuffer"
 TRUTH = "truth"
 LIGHT = "light"
-AO_TRUTH = "truth.ao"  # the classic AO truth; other definitions add a suffix (see hybrid.results.Definition)
+AO_TRUTH = "truth.ao"  # the classic AO truth; other definitions add a suffix (see hybrid.core.results.Definition)
 AO = "ao"  # subject of AO analysis resources that belong to no producer (the halo region)
 
 
