@@ -172,7 +172,7 @@ class SweepStore:
             try:
                 fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                raise HybridError(f"{self.root}: another hybrid sweep is writing here; wait for it or give another --out") from None
+                raise HybridError(f"{self.root}: another hybrid sweep is writing here; wait for it or sweep into another folder", fields=("out",)) from None
             for stale in self.root.glob("*/.*.tmp.json"):  # written by a run killed mid-write
                 stale.unlink(missing_ok=True)
             yield self
