@@ -26,8 +26,9 @@ def scene_with_eye(eye, *, box_size=(4.0, 4.0, 4.0)):
 def test_check_memory_refuses_a_run_larger_than_the_available_memory():
     scene = builtin_scene("pillars").with_resolution(640, 480)
     need = 640 * 480 * BYTES_PER_PIXEL + 2048**2 * BYTES_PER_TEXEL
-    with pytest.raises(HybridError, match=r"640x480.*GiB.*--resolution"):
+    with pytest.raises(HybridError, match=r"640x480.*GiB.*smaller resolution") as caught:
         check_memory(scene, [2048], available=need - 1)
+    assert caught.value.fields == ("resolution", "shadow_map_size")  # the CLI names its options for these
 
 
 def test_check_memory_accepts_a_run_that_fits():
@@ -41,7 +42,7 @@ def test_check_memory_counts_the_shadow_maps():
     scene = builtin_scene("pillars").with_resolution(64, 48)
     available = 64 * 48 * BYTES_PER_PIXEL + 1024**2 * BYTES_PER_TEXEL
     check_memory(scene, [1024], available=available)
-    with pytest.raises(HybridError, match=r"--shadow-map-size"):
+    with pytest.raises(HybridError, match=r"with shadow maps 1024x1024, 1024x1024.*shadow-map size"):
         check_memory(scene, [1024, 1024], available=available)
 
 

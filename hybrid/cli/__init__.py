@@ -28,7 +28,7 @@ def main():
     try:
         code = app(standalone_mode=False)
     except HybridError as err:
-        _fail(err, 2)
+        _fail(cli_message(err), 2)
     except (KeyboardInterrupt, typer.Abort):
         _fail("interrupted", 130)
     except typer.TyperException as err:  # the option parser's errors (click's, as typer carries them)
@@ -39,6 +39,25 @@ def main():
         hint = f" (see '{context.command_path} --help')" if context is not None else ""
         _fail(err.format_message() + hint, getattr(err, "exit_code", 2))
     sys.exit(code if isinstance(code, int) else 0)
+
+
+#: The option of each setting a HybridError may name (its ``fields``): the library says settings, the CLI its options.
+OPTIONS = {
+    "resolution": "--resolution",
+    "out": "--out",
+    "shadow_map_size": "--shadow-map-size",
+    "set": "--set",
+    "skip_registration_check": "--skip-registration-check",
+    "truth": "--truth",
+}
+
+
+def cli_message(err):
+    """``err``'s message with the CLI's options: a leading setting becomes its option, others are added at the end."""
+    text, fields = str(err), [field for field in err.fields if field in OPTIONS]
+    if fields and (text.startswith(fields[0] + " ") or text.startswith(fields[0] + ":")):
+        return OPTIONS[fields[0]] + text[len(fields[0]):]
+    return text + (f" ({', '.join(OPTIONS[field] for field in fields)})" if fields else "")
 
 
 def _fail(message, status):

@@ -7,4 +7,15 @@ with status 2. Every other exception is a bug and keeps its traceback.
 
 
 class HybridError(Exception):
-    """A user-facing error: one line, exit code 2."""
+    """A user-facing error: one line, exit code 2.
+
+    ``fields`` names the settings the message is about, by their names in
+    the Python API and in scene files (``resolution``, ``out``,
+    ``shadow_map_size``); the message says them in words and never names a
+    command-line option: the CLI, which knows its options, adds them
+    (:func:`hybrid.cli.cli_message`).
+    """
+
+    def __init__(self, message, *, fields=()):
+        super().__init__(message)
+        self.fields = tuple(fields)

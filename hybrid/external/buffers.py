@@ -47,7 +47,7 @@ def read_buffer(spec, shape):
     values = readers[suffix](path, channel or None, spec)
     if values.shape != tuple(shape):
         h, w = values.shape
-        raise HybridError(f"{spec}: the buffer is {w}x{h}, the scene renders {shape[1]}x{shape[0]} (give --resolution {w}x{h}, or render the buffer at the scene's size)")
+        raise HybridError(f"{spec}: the buffer is {w}x{h}, the scene renders {shape[1]}x{shape[0]} (analyze the scene at resolution {w}x{h}, or render the buffer at the scene's size)", fields=("resolution",))
     if not np.isfinite(values).all():
         raise HybridError(f"{spec}: {int((~np.isfinite(values)).sum())} pixels are NaN or infinite")
     return values
@@ -187,7 +187,8 @@ def check_registration(spec, values, truth, mask):
         raise HybridError(
             f"{spec}: it matches the truth far better moved by {best[1]:+d} px in x and {best[0]:+d} px in y "
             f"({shifted:.1%} against {error:.1%} disagreement): rendered with another camera, viewport or pixel "
-            "centre? (--skip-registration-check compares it as it is)"
+            "centre? (skipping the registration check compares it as it is)",
+            fields=("skip_registration_check",),
         )
 
 

@@ -138,22 +138,22 @@ def check_gl_limits(scene, map_sizes, ctx: moderngl.Context) -> None:
     from ..scene.preflight import map_shapes
 
     camera = scene.camera
-    check_texture_size(ctx, camera.width, camera.height, "resolution")
+    check_texture_size(ctx, camera.width, camera.height, "resolution", fields=("resolution",))
     for width, height in map_shapes(map_sizes):
-        check_texture_size(ctx, width, height, "shadow-map atlas (lower --shadow-map-size, or the size or splits set with --set)")
+        check_texture_size(ctx, width, height, "shadow-map atlas (lower the maps' size or splits)", fields=("shadow_map_size", "set"))
 
 
-def check_texture_size(ctx: moderngl.Context, width: int, height: int, what: str) -> None:
-    """Raise a one-line HybridError if ``what`` (e.g. "--resolution 20000x100") exceeds the driver's texture limit."""
+def check_texture_size(ctx: moderngl.Context, width: int, height: int, what: str, *, fields=()) -> None:
+    """Raise a one-line HybridError, about the settings ``fields``, if ``what`` (e.g. "resolution") exceeds the driver's texture limit."""
     limit = ctx.info["GL_MAX_TEXTURE_SIZE"]
     if max(width, height) > limit:
-        raise HybridError(f"{what}: {width}x{height} exceeds this GL driver's limit of {limit} texels per side")
+        raise HybridError(f"{what}: {width}x{height} exceeds this GL driver's limit of {limit} texels per side", fields=fields)
 
 
 def deferred_read(texture: moderngl.Texture, components: int | None = None):
     """A function that reads ``texture`` (top row first) on its first call and returns the same array after.
 
-    Passes wrap its uses in :class:`hybrid.graph.Deferred`, so that the read-back
+    Passes wrap its uses in :class:`hybrid.core.graph.Deferred`, so that the read-back
     happens once, after the pass is timed.
     """
     cache = []

@@ -41,7 +41,7 @@ def hold(out):
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise HybridError(f"--out {out}: another hybrid run is writing this report; wait for it or give another --out") from None
+            raise HybridError(f"out {out}: another hybrid run is writing this report; wait for it or write to another folder", fields=("out",)) from None
         _repair(out)
         yield out
 

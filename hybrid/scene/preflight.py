@@ -68,7 +68,8 @@ def check_memory(scene, map_sizes, *, available=None, source=None):
         raise HybridError(
             f"{source or scene.name}: resolution {camera.width}x{camera.height}{maps} needs about "
             f"{need / 2**30:.1f} GiB of memory but {have / 2**30:.1f} GiB is available; "
-            "choose a smaller --resolution or --shadow-map-size"
+            "choose a smaller resolution or shadow-map size",
+            fields=("resolution", "shadow_map_size"),
         )
 
 

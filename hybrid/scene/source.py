@@ -6,7 +6,10 @@ from ..core.errors import HybridError
 
 
 class ResolutionError(HybridError, ValueError):
-    """A --resolution that is not WIDTHxHEIGHT within limits (a ValueError too, so argparse reports it)."""
+    """A resolution that is not WIDTHxHEIGHT within limits (a ValueError too, so the option parser reports it)."""
+
+    def __init__(self, message):
+        super().__init__(message, fields=("resolution",))
 
 
 def load_scene(source, resolution=None):
@@ -26,15 +29,15 @@ def load_scene(source, resolution=None):
 
 
 def parse_resolution(text):
-    """ "640x480" -> (640, 480), with a one-line error naming --resolution."""
+    """ "640x480" -> (640, 480), with a one-line error naming the resolution."""
     from .scene_file import MAX_RESOLUTION
 
     try:
         width, height = (int(v) for v in text.lower().split("x"))
     except ValueError:
-        raise ResolutionError(f"--resolution {text}: expected WIDTHxHEIGHT, e.g. 640x480") from None
+        raise ResolutionError(f"resolution {text}: expected WIDTHxHEIGHT, e.g. 640x480") from None
     if width <= 0 or height <= 0:
-        raise ResolutionError(f"--resolution {text}: width and height must be positive")
+        raise ResolutionError(f"resolution {text}: width and height must be positive")
     if width > MAX_RESOLUTION or height > MAX_RESOLUTION:
-        raise ResolutionError(f"--resolution {text}: width and height must be at most {MAX_RESOLUTION}")
+        raise ResolutionError(f"resolution {text}: width and height must be at most {MAX_RESOLUTION}")
     return width, height
