@@ -2,7 +2,7 @@
 
 From a surface point ``p`` with normal ``n``, ambient occlusion is the
 weighted fraction of the hemisphere around ``n`` from which the environment
-is visible within a distance ``r`` (see ``DESIGN.md``, *Ambient occlusion*)::
+is visible within a distance ``r`` (see ``docs/design.md``, "Truth conventions", *AO truth*)::
 
     AO(p) = 1 - integral over the hemisphere of  w(t(omega)) * q(omega) d omega
 

@@ -70,14 +70,13 @@ class AreaLightGeometry:
 
 @dataclass(frozen=True)
 class AreaLightEstimate:
-    """Per point: visible fraction and irradiance, each with standard error and spread (as the AO estimate)."""
+    """Per point: visible fraction with standard error and spread (as the AO estimate), and irradiance with standard error."""
 
     visibility: np.ndarray
     visibility_stderr: np.ndarray
     visibility_spread: np.ndarray
     irradiance: np.ndarray
     irradiance_stderr: np.ndarray
-    irradiance_spread: np.ndarray
     samples: np.ndarray
     pilot: int = 0
     selection: np.ndarray | None = None  # the pilot's visible fraction: independent of `visibility`
@@ -139,10 +138,10 @@ class _LightSampler:
         visible, irradiance = self.replicates(per_replicate, threads)
         if self.replicates_per_point == 1:  # no spread to measure: no error bars
             zero = np.zeros(self.n_points)
-            return AreaLightEstimate(visible[:, 0], zero, zero, irradiance[:, 0], zero, zero, per_replicate.copy())
+            return AreaLightEstimate(visible[:, 0], zero, zero, irradiance[:, 0], zero, per_replicate.copy())
         v, v_se, v_spread, n = summarise(visible, per_replicate)
-        e, e_se, e_spread, _ = summarise(irradiance, per_replicate)
-        return AreaLightEstimate(v, v_se, v_spread, e, e_se, e_spread, n)
+        e, e_se, _, _ = summarise(irradiance, per_replicate)
+        return AreaLightEstimate(v, v_se, v_spread, e, e_se, n)
 
     def replicates(self, per_replicate, threads):
         """(N, R) visible fractions and (N, R) irradiance estimates of each replicate."""

@@ -2,8 +2,8 @@
 
 The raster side validates its G-buffer (float32 world position and normal
 per pixel) against these hits, traced through the same pixel centres (see
-``DESIGN.md``, *Comparison protocol*). Building the camera rays is the
-caller's job; this module only traces them.
+``docs/design.md``, "Truth conventions", *Primary visibility*). Building the
+camera rays is the caller's job; this module only traces them.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Hard-shadow ground truth: binary visibility of a light from surface points.
 
 For a surface point ``p`` with geometric normal ``n`` and a light, the truth
-is one Embree occlusion query (see ``DESIGN.md``, *Visibility*):
+is one Embree occlusion query (see ``docs/design.md``, "Truth conventions", *Hard-shadow truth*):
 
 - directional light: the ray from ``p`` toward the light, unbounded;
 - point (or spot) light: the segment from ``p`` to the light position,

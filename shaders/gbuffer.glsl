@@ -1,7 +1,8 @@
 #version 330
 // G-buffer: per pixel the float32 world position, the geometric normal facing
 // the eye, the linear view depth and the triangle index. The truth passes are
-// evaluated at exactly these points (DESIGN.md, comparison protocol).
+// evaluated at exactly these points (docs/design.md, "Truth conventions",
+// *Where truth is evaluated*).
 
 #if defined VERTEX_SHADER
 uniform mat4 view;

@@ -66,11 +66,11 @@
 #define PARABOLOID 0  // nonzero: a dual-paraboloid map (its value says how the depth pass found depths; the lookup is the same)
 #endif
 // 1: the split is chosen by the depth in camera_view's camera, not the G-buffer's (a camera path
-// looks up the maps made for one camera at the points another sees: hybrid.pipeline.camera_path).
+// looks up the maps made for one camera at the points another sees: hybrid.techniques.shadow_maps.camera_path).
 #ifndef SPLIT_CAMERA
 #define SPLIT_CAMERA 0
 #endif
-// Stored value of texels no geometry covers: farther than anything (set from hybrid.shadow_maps).
+// Stored value of texels no geometry covers: farther than anything (EMPTY_DEPTH of hybrid.techniques.shadow_maps.family).
 #ifndef LAYERS
 #define LAYERS 0  // a deep shadow map's translucent layers (deep_shadow_map.py); 0: none
 #endif

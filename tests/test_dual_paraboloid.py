@@ -11,13 +11,22 @@ from hybrid.raster.light_space import (
     fit_cube,
     fit_dual_paraboloid,
     paraboloid_coordinates,
-    paraboloid_directions,
-    paraboloid_hemisphere,
 )
-from hybrid.scene.transforms import normalize
+from hybrid.scene.transforms import normalize, transform_points
 
 LIGHT = np.array([0.5, 2.0, -1.0])
 BOUNDS = (LIGHT - 10, LIGHT + 10)
+
+
+def _texel_ray(uv):
+    """The ray through paraboloid coordinates (N, 2) as the depth pass takes it (shaders/shadow_depth.glsl): (2u, 2v, rho^2 - 1) / (1 + rho^2)."""
+    rho2 = (uv**2).sum(axis=1, keepdims=True)
+    return np.concatenate([2.0 * uv, rho2 - 1.0], axis=1) / (1.0 + rho2)
+
+
+def _hemisphere(frusta, points):
+    """0 (front) or 1 (back) per point, as the lookup picks it (shaders/shadow_lookup.glsl): the -z side of the front's view."""
+    return np.where(-transform_points(frusta[0].view, points)[:, 2] >= 0.0, 0, 1)
 
 
 def _directions(count, seed):
@@ -28,7 +37,7 @@ def test_the_paraboloid_mapping_round_trips_and_maps_a_hemisphere_onto_the_unit_
     d = _directions(5000, 1)
     front = d[-d[:, 2] >= 0]  # view space: the axis is -z
     uv = paraboloid_coordinates(front * np.random.default_rng(2).uniform(0.1, 50, size=(len(front), 1)))  # any distance
-    assert np.allclose(paraboloid_directions(uv), front, atol=1e-12)
+    assert np.allclose(_texel_ray(uv), front, atol=1e-12)  # the depth pass's ray inverts the mapping
     theta = np.arccos(np.clip(-front[:, 2], -1, 1))
     assert np.allclose(np.linalg.norm(uv, axis=1), np.tan(theta / 2), atol=1e-12)  # the stereographic projection
     assert np.all(np.linalg.norm(uv, axis=1) <= 1 + 1e-12)
@@ -41,7 +50,7 @@ def test_each_point_falls_inside_the_disk_of_the_hemisphere_the_lookup_picks():
     points = LIGHT + _directions(4000, 3) * rng.uniform(0.1, 5.0, size=(4000, 1))
     for axis in PARABOLOID_AXES.values():
         frusta = fit_dual_paraboloid(LIGHT, axis, BOUNDS, 256)
-        chosen = paraboloid_hemisphere(frusta, points)
+        chosen = _hemisphere(frusta, points)
         assert np.array_equal(chosen == 0, (points - LIGHT) @ axis >= 0)
         for index, frustum in enumerate(frusta):
             texel = frustum.texel_coordinates(points[chosen == index])

@@ -1,4 +1,4 @@
-"""Hard-shadow error classes on synthetic images: each class where DESIGN.md puts it."""
+"""Hard-shadow error classes on synthetic images: each class where docs/design.md ("Hard shadows: error classes") puts it."""
 
 import numpy as np
 

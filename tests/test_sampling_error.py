@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hybrid.pipeline.analysis import analyze, select_techniques
-from hybrid.compare.sampling_error import GRAZING_COS, analytic_d, measured_d
+from hybrid.compare.sampling_error import GRAZING_COS, d_from_factors, measured_d, receiver_factors
 from hybrid.scene.scene_file import scene_from_dict
 
 pytestmark = pytest.mark.gl
@@ -76,11 +76,14 @@ def test_analytic_d_factors_multiply_and_mask_grazing_points():
     normals = np.tile([0.0, 1.0, 0.0], (3, 1))
     eye = np.array([0.0, 3.0, 4.0])  # r_i = 5, cos(beta) = 0.6
     to_light = np.array([[0.0, 1.0, 0.0], [0.6, 0.8, 0.0], [1.0, 0.0, 0.0]])
-    result = analytic_d(points, normals, eye, np.full(3, 0.01), to_light, np.full(3, 0.1))
-    np.testing.assert_allclose(result["perspective"], 0.1 / (5 * 0.01))
-    np.testing.assert_allclose(result["projective"][:2], [0.6 / 1.0, 0.6 / 0.8])
-    np.testing.assert_allclose(result["d"][:2], result["perspective"][:2] * result["projective"][:2])
-    assert np.isinf(result["d"][2]) and not result["valid"][2] and GRAZING_COS > 0
+    # As the passes compute it: ReceiverGeometryPass the receivers' factors, SamplingErrorPass d from the texel's world size.
+    eye_footprint, projective, valid = receiver_factors(points, normals, eye, np.full(3, 0.01), to_light)
+    d, perspective = d_from_factors(np.full(3, 0.1), eye_footprint, projective)
+    np.testing.assert_allclose(eye_footprint, 5 * 0.01)  # r_i * theta_i
+    np.testing.assert_allclose(perspective, 0.1 / (5 * 0.01))
+    np.testing.assert_allclose(projective[:2], [0.6 / 1.0, 0.6 / 0.8])
+    np.testing.assert_allclose(d[:2], perspective[:2] * projective[:2])
+    assert np.isinf(d[2]) and np.isinf(projective[2]) and not valid[2] and valid[:2].all() and GRAZING_COS > 0
 
 
 def test_measured_d_of_an_affine_texel_map_is_its_inverse_determinant():

@@ -1,4 +1,4 @@
-"""PSSM split positions: the formulas of DESIGN.md and their properties."""
+"""PSSM split positions: the formulas of split_schemes.py (Zhang et al. 2006) and their properties."""
 
 import numpy as np
 import pytest

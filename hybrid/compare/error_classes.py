@@ -1,6 +1,6 @@
 """Hard-shadow error classes: where a technique's shadow is wrong, and in which way.
 
-With raster visibility ``Vr`` and truth ``Vt`` (DESIGN.md):
+With raster visibility ``Vr`` and truth ``Vt`` (docs/design.md, "Hard shadows: error classes"):
 
 - *false shadow*: ``Vr < 0.5 <= Vt`` (acne, over-shadowing);
 - *false light*: ``Vr >= 0.5 > Vt`` (light leaking, peter-panning);

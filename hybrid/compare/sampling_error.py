@@ -45,28 +45,6 @@ from .same_plane import same_plane_neighbours
 GRAZING_COS = 1e-3
 
 
-def analytic_d(points, normals, eye, pixel_angle, to_light, texel_world):
-    """d and its two factors for (N,) receivers.
-
-    Parameters
-    ----------
-    points, normals : (N, 3) receiver positions and unit normals (toward the eye).
-    eye : (3,) camera position.
-    pixel_angle : (N,) theta_i, the angular size of each receiver's pixel.
-    to_light : (N, 3) unit vectors toward the light.
-    texel_world : (N,) d_s * r_s, world size of one texel at each receiver.
-
-    Returns
-    -------
-    dict of (N,) float64 arrays ``d``, ``perspective``, ``projective`` and
-    the boolean ``valid`` (cos(alpha) > GRAZING_COS); d and projective are
-    +inf where not valid, never NaN.
-    """
-    eye_footprint, projective, valid = receiver_factors(points, normals, eye, pixel_angle, to_light)
-    d, perspective = d_from_factors(texel_world, eye_footprint, projective)
-    return {"d": d, "perspective": perspective, "projective": projective, "valid": valid}
-
-
 def d_from_factors(texel_world, eye_footprint, projective):
     """(d, d_perspective): d_perspective = d_s r_s / (r_i theta_i) (the texel over the pixel's footprint), d = d_perspective * d_projective."""
     perspective = texel_world / eye_footprint

@@ -207,7 +207,7 @@ def _producer_of(resource, producers, needed_by):
 @dataclass
 class RunResult:
     resources: dict
-    timings: dict  # pass name -> hybrid.timing.Timing
+    timings: dict  # pass name -> hybrid.core.timing.Timing
     metrics: dict  # pass name -> the summary numbers it reported
 
 

@@ -2,7 +2,8 @@
 
 Every comparison in hybrid is made at the surface points and normals this
 pass stores, so that a measured error belongs to the technique and not to
-primary visibility (DESIGN.md, comparison protocol). Primary visibility is
+primary visibility (docs/design.md, "Truth conventions", *Where truth is
+evaluated*). Primary visibility is
 checked on its own by :class:`hybrid.truth.primary.PrimaryVisibilityPass`.
 """
 

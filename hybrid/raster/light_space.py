@@ -5,8 +5,9 @@ tightest square around the receivers' light-space footprint (the G-buffer
 points) and whose depth range spans the whole scene, so every caster between
 the light and a receiver is inside. A spot light gets a perspective frustum
 with the spot's cone angle. Parallel splits fit one box per slice of the view
-frustum; light-space perspective maps (:mod:`hybrid.perspective_warp`) add a
-perspective warp to the box.
+frustum; light-space perspective maps
+(:mod:`hybrid.techniques.shadow_maps.perspective_warp`) add a perspective warp
+to the box.
 
 Whatever the projection, :meth:`LightFrustum.texel_world_size` measures the
 world size of one texel at a point from the projection's own Jacobian, so the
@@ -213,17 +214,6 @@ def paraboloid_coordinates(view_points):
     return q[:, :2] / (np.linalg.norm(q, axis=1) - q[:, 2])[:, None]
 
 
-def paraboloid_directions(uv):
-    """(N, 3) unit view-space directions of paraboloid coordinates (N, 2): the inverse of :func:`paraboloid_coordinates`.
-
-    d = (2u, 2v, rho^2 - 1) / (1 + rho^2), rho^2 = u^2 + v^2; what the depth
-    pass takes as the ray through a texel's centre (``shaders/shadow_depth.glsl``).
-    """
-    uv = np.asarray(uv, dtype=np.float64)
-    rho2 = (uv**2).sum(axis=1, keepdims=True)
-    return np.concatenate([2.0 * uv, rho2 - 1.0], axis=1) / (1.0 + rho2)
-
-
 @dataclass(frozen=True)
 class ParaboloidFrustum:
     """One hemisphere of a dual-paraboloid map of ``size`` x ``size`` texels, with the interface of :class:`LightFrustum`.
@@ -309,18 +299,14 @@ def fit_dual_paraboloid(position, axis, scene_bounds, size):
     """The two hemispheres of a dual-paraboloid map around a point light: front along ``axis``, back against it.
 
     A point belongs to the front where (p - light) . axis >= 0, to the back
-    elsewhere (:func:`paraboloid_hemisphere`). Both store distances up to
+    elsewhere (the lookup's choice, ``shaders/shadow_lookup.glsl``: the -z side
+    of the front's view). Both store distances up to
     the farthest corner of the scene's box, padded by 1%.
     """
     axis = normalize(axis)
     corners = box_corners(scene_bounds)
     far = max(float(np.linalg.norm(corners - position, axis=1).max()), 1e-6) * 1.01
     return [ParaboloidFrustum(look_at(position, position + a, any_up(a)), size, far) for a in (axis, -axis)]
-
-
-def paraboloid_hemisphere(frusta, points):
-    """(N,) 0 (front) or 1 (back): the hemisphere of each point, as the lookup picks it (the sign of -z in the front's view)."""
-    return np.where(-transform_points(frusta[0].view, points)[:, 2] >= 0.0, 0, 1)
 
 
 def fit_light(light, receivers, scene_bounds, size):

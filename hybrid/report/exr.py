@@ -48,7 +48,6 @@ METADATA_PREFIX = "hybrid/"
 LAYERS_ATTRIBUTE = METADATA_PREFIX + "layers"
 DEFAULT_RGB_ATTRIBUTE = METADATA_PREFIX + "default_rgb"
 DEPTH_CHANNEL = "Z"
-MATRICES = ("worldToCamera", "worldToNDC")
 
 _SCALAR = ("Y",)
 _VECTOR = ("X", "Y", "Z")

@@ -1,6 +1,6 @@
 """metrics.json: the stable, machine-readable summary of a run.
 
-Schema (DESIGN.md, "metrics.json")::
+Schema (docs/design.md, "Outputs: metrics.json, EXR, previews", *metrics.json*)::
 
     {"scene": ..., "resolution": [W, H], "seed": ..., "versions": {...},
      "results": {"<technique>:<light>": {"options": {...},

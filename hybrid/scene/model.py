@@ -2,12 +2,13 @@
 
 A :class:`Scene` is plain data (float64 numpy arrays); the GL passes and the
 ray tracer both read it, so raster and truth see the same triangles. Scenes
-come from TOML files (:mod:`hybrid.scene_file`) or from the built-in
-procedural scenes (:mod:`hybrid.builtin_scenes`).
+come from TOML files (:mod:`hybrid.scene.scene_file`) or from the built-in
+procedural scenes (:mod:`hybrid.scene.builtin`).
 
-Conventions (DESIGN.md): right-handed world, +y up; the camera is a look-at
-with a vertical field of view; pixel (x, y) has x to the right and y down, and
-its centre ray passes through NDC ((x+0.5)/W*2-1, 1-(y+0.5)/H*2).
+Conventions (docs/design.md, "Flow and folders", *Conventions*): right-handed
+world, +y up; the camera is a look-at with a vertical field of view; pixel
+(x, y) has x to the right and y down, and its centre ray passes through NDC
+((x+0.5)/W*2-1, 1-(y+0.5)/H*2).
 """
 
 from dataclasses import dataclass, field, replace

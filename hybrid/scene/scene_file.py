@@ -1,4 +1,4 @@
-"""Scene files: TOML (or a plain dict) validated into a :class:`~hybrid.scene.Scene`.
+"""Scene files: TOML (or a plain dict) validated into a :class:`~hybrid.scene.model.Scene`.
 
 Example::
 

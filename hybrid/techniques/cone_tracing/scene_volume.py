@@ -81,7 +81,6 @@ class SceneVolume:
     grid: SceneGrid
     sdf: object  # R32F 3D texture, trilinear
     opacity: object  # R32F 3D texture with mips, trilinear
-    memory_bytes: int
 
 
 def volume_resource(resolution):
@@ -116,7 +115,7 @@ class SceneVolumePass(Pass):
         memory = sdf.nbytes + int(sdf.nbytes * 8 / 7)
         not_watertight = [mesh.name for mesh in scene.meshes if not _watertight(mesh)]
         metrics = {"grid_cells": [int(v) for v in grid.dims], "cell_size": grid.cell, "memory_bytes": memory, "meshes_not_watertight": not_watertight}
-        return {self.name: SceneVolume(grid, field, pyramid, memory), METRICS: metrics}
+        return {self.name: SceneVolume(grid, field, pyramid), METRICS: metrics}
 
 
 def _watertight(mesh):

@@ -1,9 +1,10 @@
 """Light-space perspective shadow maps (Wimmer et al. 2004) for a directional light.
 
-One map, warped by :func:`hybrid.perspective_warp.fit_lispsm` so that its
-texels concentrate near the eye. Because the texel size varies over the map,
-d is computed with each pixel's *local* texel size from the warp's Jacobian;
-the DESIGN.md formula with a single texel size applies to uniform maps only,
+One map, warped by :func:`hybrid.techniques.shadow_maps.perspective_warp.fit_lispsm`
+so that its texels concentrate near the eye. Because the texel size varies over
+the map, d is computed with each pixel's *local* texel size from the warp's
+Jacobian (docs/design.md, "The sampling-error metric d"); the first contract's
+formula with a single texel size applies to uniform maps only,
 and the measured d (``d_measured``) is the check that the local size is right.
 Options: the family's (:class:`.family.ShadowMapOptions`).
 """

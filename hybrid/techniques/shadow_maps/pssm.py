@@ -1,7 +1,7 @@
 """Parallel-split shadow maps (Zhang et al. 2006) for a directional light.
 
 The view depth range [near, far] of the camera is cut at the split positions
-of :mod:`hybrid.split_schemes`; each slice gets its own map, fitted tightly to
+of :mod:`.split_schemes`; each slice gets its own map, fitted tightly to
 the receivers in that slice (to the slice's frustum corners where it holds
 none). A pixel uses the map of its own slice, and d uses that map's texels.
 With ``stabilize`` each slice's map is its bounding sphere moved in whole
@@ -78,8 +78,9 @@ def split_range(camera, depths, depth_range):
     ``receivers`` (the default) takes the nearest and farthest visible
     receiver, clamped to the camera planes, as most engines do: splitting the
     full [near, far] of a camera whose scene ends well before ``far`` leaves
-    some maps holding nothing. ``camera`` takes the planes as DESIGN.md's
-    formulas state them.
+    some maps holding nothing. ``camera`` takes the camera's [near, far], as
+    the first contract's formulas state them (docs/design.md, "Where this
+    differs from the first contract").
     """
     if depth_range == "camera" or depths.size == 0:
         return camera.near, camera.far

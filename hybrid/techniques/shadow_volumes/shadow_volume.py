@@ -15,7 +15,7 @@ the camera's far plane is put there too, so nothing is clipped.
 The passes (:meth:`ShadowVolumeTechnique.light_passes`):
 
 - ``shadow_volume.adjacency``: each mesh's edge adjacency
-  (:mod:`hybrid.silhouette`), once per scene: load-time work, reported with
+  (:mod:`.silhouette`), once per scene: load-time work, reported with
   the mesh topology under ``results["shadow_volume"]`` but not as cost;
 - ``shadow_volume.depth``: the camera's z-fill with the infinite projection
   (its time is the cost shared by all lights, ``results["shadow_volume"]``);
@@ -42,7 +42,7 @@ same care makes the naive method exact: the quad two neighbouring triangles
 share is drawn from identical vertices by both, once each way, and cancels.
 
 Meshes that are not closed (open, non-manifold or misoriented edges:
-:attr:`hybrid.silhouette.EdgeAdjacency.closed`) have no silhouette volume.
+:attr:`.silhouette.EdgeAdjacency.closed`) have no silhouette volume.
 They fall back to per-triangle volumes: every triangle, turned to face the
 light, gets its own closed volume, which is exact for any triangle soup, at
 the naive method's cost. The volume pass names each such mesh and its count
