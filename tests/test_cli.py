@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from hybrid.cli import app
+from hybrid.cli import app, cli_message
 from hybrid.report.exr import read_exr
 
 # The layers the default `hybrid analyze` (pillars, one directional light
@@ -332,7 +332,8 @@ def test_shadow_map_beyond_the_gl_texture_limit_is_refused_before_any_rendering(
     out = tmp_path / "out"
     result = invoke("analyze", "sphere-over-plane", "--resolution", "64x48", "--shadow-map-size", size, "-q", "--out", out)
     assert result.exit_code != 0
-    assert "--shadow-map-size" in str(result.exception) and str(size) in str(result.exception)
+    assert "shadow_map_size" in result.exception.fields and str(size) in str(result.exception)
+    assert "--shadow-map-size" in cli_message(result.exception)  # the CLI's main() prints it with its option
     assert not out.exists()
 
 
