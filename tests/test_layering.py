@@ -38,8 +38,9 @@ ALLOWED = {
     "report": {"core", "scene", "compare"},
     "external": {"core", "scene", "raster", "report"},
     "pipeline": {"core", "scene", "raster", "techniques", "truth", "compare", "report", "external"},
-    "testing": {"core", "scene", "pipeline", "report"},
-    "cli": {"core", "scene", "raster", "techniques", "truth", "compare", "report", "external", "pipeline"},
+    "api": {"core", "scene", "raster", "techniques", "truth", "compare", "report", "external", "pipeline"},
+    "testing": {"core", "api"},
+    "cli": {"core", "scene", "raster", "techniques", "truth", "compare", "report", "external", "pipeline", "api"},
 }
 
 

@@ -175,21 +175,22 @@ def _soft_record(**metrics):
 
 
 def test_an_asked_for_metric_no_configuration_measured_is_one_error_naming_the_measured_ones():
-    from hybrid.cli.sweep import charted_metrics
+    from hybrid.api import charted_metrics
     from hybrid.core.errors import HybridError
 
     records = [_soft_record(rmse_penumbra=0.1, mae="unresolved")]
-    with pytest.raises(HybridError, match=r"--metric misclassified: no configuration measured it; measured: rmse_penumbra \(the records are kept\)"):
-        charted_metrics(records, ["rmse_penumbra", "misclassified"], quiet=True)
+    with pytest.raises(HybridError, match=r"metrics misclassified: no configuration measured it; measured: rmse_penumbra \(the records are kept\)"):
+        charted_metrics(records, ["rmse_penumbra", "misclassified"], print)
     with pytest.raises(HybridError, match="1 of 1 results have it unresolved"):
-        charted_metrics(records, ["mae"], quiet=True)
+        charted_metrics(records, ["mae"], print)
 
 
-def test_a_default_metric_no_configuration_measured_is_left_out_in_one_line(capsys):
-    from hybrid.cli.sweep import charted_metrics
+def test_a_default_metric_no_configuration_measured_is_left_out_in_one_note():
+    from hybrid.api import charted_metrics
 
-    assert charted_metrics([_soft_record(rmse_penumbra=0.1, mae="unresolved")], None, quiet=False) == ["rmse_penumbra"]
-    assert capsys.readouterr().err.splitlines() == ["no chart of mae: no configuration measured it (1 of 1 results have it unresolved: a finer --truth resolves it)"]
+    notes = []
+    assert charted_metrics([_soft_record(rmse_penumbra=0.1, mae="unresolved")], None, notes.append) == ["rmse_penumbra"]
+    assert notes == ["no chart of mae: no configuration measured it (1 of 1 results have it unresolved: a finer truth resolves it)"]
 
 
 @pytest.mark.gl

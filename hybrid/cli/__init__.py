@@ -49,6 +49,16 @@ OPTIONS = {
     "set": "--set",
     "skip_registration_check": "--skip-registration-check",
     "truth": "--truth",
+    "options": "--set",  # the API's {technique: {option: value}}
+    "params": "--param",
+    "metrics": "--metric",
+    "scheduler": "--scheduler",
+    "name": "--name",
+    "visibility": "--visibility",
+    "ao": "--ao",
+    "ao_definition": "--ao-definition",
+    "texels": "--texels",
+    "shadow_maps": "--shadow-map",
 }
 
 

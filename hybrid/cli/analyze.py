@@ -2,14 +2,12 @@
 
 import sys
 import time
-from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 
-from ..core.errors import HybridError
-from .common import SceneArg, TruthOption, analysis_settings, app, check_settings_apply, overrides, say
+from .common import SceneArg, TruthOption, app, overrides, say
 
 
 def options_epilog():
@@ -75,79 +73,37 @@ def analyze(
     Writes report.exr (one float32 layer per result), metrics.json, and PNG
     previews (shaded image, truth, error classes, d heat map) into --out.
     """
-    from ..pipeline.analysis import select_techniques
-    from ..scene.source import load_scene
-    from ..techniques import resolve
+    from .. import api
 
-    loaded = load_scene(scene, resolution)
+    loaded = api.load_scene(scene, resolution)
     for note in loaded.notes:
         say(quiet or json, f"note: {note}")
-    if technique:
-        loaded = replace(loaded, techniques=tuple(resolve(technique)))
-    techniques = select_techniques(loaded, overrides(setting or [], shadow_map_size))
-    check_settings_apply(setting or [], techniques)
-    settings = analysis_settings(loaded, edge_width=edge_width, seed=seed, truth=truth)
-    analysis = run_and_report(loaded, techniques, settings, source=scene, out=out, repeats=repeats, quiet=quiet or json, verbose=verbose)
+    out = out or Path("reports") / loaded.name
+    with _Progress(quiet or json, verbose) as progress:
+        report = api.analyze(loaded, technique, options=overrides(setting or [], None), shadow_map_size=shadow_map_size, edge_width=edge_width,
+                             truth=truth, seed=seed, repeats=repeats, on_step=progress, out=out, source=scene)  # fmt: skip
     if json:
         from ..report.metrics_json import dumps
 
-        document = analysis.document
-        print(dumps({key: document[key] for key in ("scene", "resolution", "seed", "compile_ms", "results")}))
+        print(dumps({key: report.document[key] for key in ("scene", "resolution", "seed", "compile_ms", "results")}))
+    elif not quiet:
+        print_summary(report, out)
 
 
-def run_and_report(loaded, producers, settings, *, source, out, repeats, quiet, check=None, verbose=False):
-    """Check limits, analyse ``loaded`` with ``producers``, ``check(analysis)`` if given, write the report, summarise.
-
-    Shared by ``analyze`` and ``compare``: the report is written only when
-    the analysis (and the check) succeeded, as one set that replaces the
-    folder's previous report whole (:mod:`hybrid.report.report_set`).
-    """
-    from ..pipeline.analysis import analyze as run_analysis
-    from ..raster.gl import check_gl_limits, create_context
-    from ..report.report_set import hold, publish
-    from ..report.write import write_report
-    from ..scene.preflight import preflight
-
-    map_sizes = [t.atlas_shape() for t in producers.values() if hasattr(t, "atlas_shape")]
-    preflight(loaded, map_sizes, source=source)
-    out = out or Path("reports") / loaded.name
-    if out.exists() and not out.is_dir():
-        raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
-    check_gl_limits(loaded, map_sizes, create_context())
-    options = {
-        "edge_width": settings.edge_width,
-        "seed": settings.seed,
-        "repeats": repeats,
-        "truth": asdict(settings.ao_truth),
-        **{name: producer.options_dict() for name, producer in producers.items()},
-    }
-    with hold(out):
-        with _Progress(quiet, verbose) as progress:
-            analysis = run_analysis(loaded, producers, settings=settings, repeats=repeats, on_step=progress)
-        if check is not None:
-            check(analysis)
-        try:
-            written = publish(out, lambda folder: write_report(analysis, folder, source=source, options=options))
-        except OSError as err:
-            raise HybridError(f"--out {out}: cannot write the report: {err.strerror or err}") from None
-    if not quiet:
-        _summary(analysis.document, out, written)
-    return analysis
-
-
-def _summary(document, out, written):
-    """One ranked table per effect with its sentence, then the costs outside the techniques (:mod:`hybrid.report.ranking`)."""
+def print_summary(report, out):
+    """One ranked table per effect with its sentence, then the costs outside the techniques (:mod:`hybrid.report.ranking`); shared by analyze and compare."""
     from rich import box
     from rich.console import Console
     from rich.table import Table
 
-    from ..report.ranking import costs, format_value, rank
+    from ..report.ranking import format_value
 
+    document = report.document
     console = Console()  # results on stdout; progress and messages on stderr
     if not console.is_terminal:
         console.width = max(console.width, 110)  # a log or pipe does not wrap: keep the tables whole
     console.print(f"[bold]{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}[/bold]")
-    for table in rank(document):
+    for table in report.summary:
         grid = Table(title=f"{table.title}: ranked by {table.metric}", title_justify="left", box=box.SIMPLE_HEAD)
         grid.add_column("#", justify="right")
         grid.add_column("result", no_wrap=True)
@@ -166,7 +122,7 @@ def _summary(document, out, written):
         console.print(grid)
         console.print(table.verdict, soft_wrap=False)
         console.print()
-    spent = costs(document)
+    spent = report.costs
     if spent:
         grid = Table(title="costs outside the techniques", title_justify="left", box=box.SIMPLE_HEAD)
         for heading in ("of", "what", "ms"):
@@ -174,4 +130,4 @@ def _summary(document, out, written):
         for cost in spent:
             grid.add_row(cost.key, cost.what, f"{cost.ms:.1f}")
         console.print(grid)
-    Console(stderr=True).print(f"wrote {len(written)} files to {out}/ — open {out / 'index.html'}")
+    Console(stderr=True).print(f"wrote {len(report.files)} files to {out}/ — open {out / 'index.html'}")

@@ -52,29 +52,10 @@ def overrides(settings, shadow_map_size):
     return overrides
 
 
-def check_settings_apply(settings, techniques):
-    """A --set for a technique that will not run is a mistake, not a no-op."""
-    for text in settings:
-        name = text.partition(".")[0]
-        if name not in techniques:
-            raise HybridError(f"--set {text}: technique '{name}' is not run here (add -t {name}, or drop the setting)")
-
 TruthOption = typer.Option(
     "--truth",
     help="The AO truth's sampling, OPTION=VALUE (repeatable): tolerance, min_samples, max_samples, samples (a fixed count; 0: adaptive), sequence, seed (the truth's alone) [default: the scene's [truth], else tolerance=0.01, max_samples=2048].",
 )
-
-
-def analysis_settings(scene, *, edge_width, seed, truth):
-    """The analysis :class:`~hybrid.pipeline.analysis.Settings`: the AO truth from the scene's ``[truth]``, then ``--truth``."""
-    from ..pipeline.analysis import Settings
-    from ..truth.ambient_occlusion import parse_sampling
-
-    try:
-        sampling = parse_sampling(truth or [], base=scene.truth)
-    except ValueError as err:
-        raise HybridError(f"--truth {err}") from None
-    return Settings(edge_width=edge_width, seed=seed, ao_truth=sampling)
 
 
 def say(quiet, text):

@@ -1,11 +1,10 @@
 """``hybrid plan``: the passes an analysis runs, in order, which effect each serves and what needs it."""
 
-from dataclasses import replace
 from typing import Annotated, Optional
 
 import typer
 
-from .common import SceneArg, app, check_settings_apply, overrides
+from .common import SceneArg, app, overrides
 
 
 @app.command("plan")
@@ -15,15 +14,11 @@ def plan_command(
     setting: Annotated[Optional[list[str]], typer.Option("--set", help="A technique option, TECHNIQUE.OPTION=VALUE, as analyze --set.")] = None,
 ):
     """Print the passes an analysis of SCENE runs, in order, and why each is needed."""
-    from ..pipeline.analysis import build_graph, select_techniques
+    from ..api import load_scene, select_producers
     from ..core.graph import plan
-    from ..scene.source import load_scene
+    from ..pipeline.analysis import build_graph
 
-    loaded = load_scene(scene, None)
-    if technique:
-        loaded = replace(loaded, techniques=tuple(technique))
-    techniques = select_techniques(loaded, overrides(setting or [], None))
-    check_settings_apply(setting or [], techniques)
+    loaded, techniques = select_producers(load_scene(scene), technique, overrides(setting or [], None))
     graph = build_graph(loaded, techniques)
     the_plan = plan(list(graph.passes.values()), [*graph.requested, *graph.measured])
     skipped = [name for name in graph.passes if name not in {s.pass_.name for s in the_plan.steps}]

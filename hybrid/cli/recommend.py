@@ -6,9 +6,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..core.errors import HybridError
-from ..compare.error_classes import DEFAULT_EDGE_WIDTH
-from .common import SceneArg, TruthOption, analysis_settings, app
-from .sweep import sweep_identity
+from .common import SceneArg, TruthOption, app
 
 
 @app.command()
@@ -26,7 +24,8 @@ def recommend(
     Exit status 0 when one meets the budget, 1 when none does (the closest is named).
     A sweep over the scene (light.NAME.KEY) is answered for each variant; exit 1 if any has none.
     """
-    from ..pipeline.sweep import SweepStore, default_metrics
+    from ..pipeline.analysis import Settings
+    from ..pipeline.sweep import SweepStore, default_metrics, sweep_identity
     from ..report.recommend import describe
     from ..report.recommend import recommend as choose
     from ..report.recommend import variants
@@ -38,7 +37,7 @@ def recommend(
         raise HybridError(f"--max-error {max_error}: give a finite number")
     loaded = load_scene(scene, resolution)
     out = out or Path("reports") / loaded.name
-    settings = analysis_settings(loaded, edge_width=DEFAULT_EDGE_WIDTH, seed=seed, truth=truth)
+    settings = Settings.for_scene(loaded, seed=seed, truth=truth)  # the sweep's, whose records it reads
     store = SweepStore(out, sweep_identity(loaded, scene, [loaded.camera.width, loaded.camera.height], settings))
     records = store.records()
     if not records:

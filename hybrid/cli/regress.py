@@ -5,7 +5,6 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..core.errors import HybridError
 from .common import app
 
 
@@ -25,27 +24,22 @@ def regress(
     import difflib
     import sys
 
-    from ..pipeline.regress import evaluate, load_baseline, run_checks
-    from ..pipeline.regress import update as update_values
+    from .. import api
 
-    document = load_baseline(baseline)
     say = (lambda label: None) if quiet else (lambda label: print(f"check {label}", file=sys.stderr, flush=True))
-    runs = run_checks(document, baseline.parent, on_check=say)
+    regression = api.regress(baseline, on_check=say)
     if update:
-        before = baseline.read_text()
-        after = update_values(document, runs).as_string()
+        before, after = baseline.read_text(), regression.updated()
         baseline.write_text(after)
         diff = difflib.unified_diff(before.splitlines(), after.splitlines(), str(baseline), f"{baseline} (updated)", lineterm="")
         print("\n".join(diff) or f"{baseline}: no stored value changed")
         return
-    outcomes = evaluate(runs)
-    _table(outcomes)
-    failed = sorted({o.check for o in outcomes if not o.held})
-    if failed:
-        written = _reports(runs, failed, out or Path("reports") / "regress", baseline)
-        print(f"{len(failed)} of {len(runs)} checks regressed; their reports: {', '.join(map(str, written))}")
+    _table(regression.outcomes)
+    if not regression.held:
+        written = regression.write_reports(out or Path("reports") / "regress")
+        print(f"{len(regression.failed)} of {len(regression.runs)} checks regressed; their reports: {', '.join(map(str, written))}")
         raise typer.Exit(1)
-    print(f"all {len(outcomes)} bounds of {len(runs)} checks held")
+    print(f"all {len(regression.outcomes)} bounds of {len(regression.runs)} checks held")
 
 
 def _table(outcomes):
@@ -64,18 +58,3 @@ def _table(outcomes):
     if not console.is_terminal:
         console.width = max(console.width, 140)
     console.print(table)
-
-
-def _reports(runs, failed, out, baseline):
-    from ..report.write import write_report
-
-    written = []
-    for run in runs:
-        if run.label in failed:
-            folder = out / run.label.replace(":", "-").replace("/", "-")
-            try:
-                write_report(run.analysis, folder, source=str(baseline), options={})
-            except OSError as err:
-                raise HybridError(f"--out {folder}: cannot write the report: {err.strerror or err}") from None
-            written.append(folder)
-    return written

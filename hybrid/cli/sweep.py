@@ -6,10 +6,9 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..compare.error_classes import DEFAULT_EDGE_WIDTH
 from ..core.errors import HybridError
-from ..pipeline.sweep import DEFAULT_METRICS, default_metrics
-from .common import SceneArg, TruthOption, analysis_settings, app, say
+from ..pipeline.sweep import DEFAULT_METRICS
+from .common import SceneArg, TruthOption, app, say
 
 _DEFAULTS_HELP = "; ".join(f"{effect.replace('_', ' ')}: {', '.join(metrics)}" for effect, metrics in DEFAULT_METRICS.items())
 
@@ -34,12 +33,8 @@ def sweep(
     Truth is computed once and reused. Each configuration is stored as it
     finishes; an interrupted sweep run again skips what it has.
     """
-    from functools import partial
-
-    from ..pipeline.sweep import SweepStore, configurations, load_sweep_file, parse_params, run_configuration, run_sweep, with_default_techniques
-    from ..report.pareto import coinciding, plot_fronts, remove_other_charts, write_front_files
-    from ..scene.source import load_scene
-    from ..scene.variants import apply_scene_settings
+    from .. import api
+    from ..pipeline.sweep import load_sweep_file
 
     params, truth = list(param or []), list(truth or [])
     if file is not None:
@@ -50,116 +45,36 @@ def sweep(
         resolution = resolution or ("x".join(str(v) for v in data["resolution"]) if "resolution" in data else None)
     if not params:
         raise HybridError("sweep: give at least one --param TECHNIQUE.OPTION=V1,V2 (or --file)")
-    try:
-        grid = parse_params(params)
-    except ValueError as err:
-        raise HybridError(f"--param {err}") from None
-    loaded = load_scene(scene, resolution)
-    grid = with_default_techniques(grid, loaded)
-    out = out or Path("reports") / loaded.name
-    if out.exists() and not out.is_dir():
-        raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
-    size = [loaded.camera.width, loaded.camera.height]
-    settings = analysis_settings(loaded, edge_width=DEFAULT_EDGE_WIDTH, seed=seed, truth=truth)
-    store = SweepStore(out, sweep_identity(loaded, scene, size, settings))
-    todo = configurations(grid)
-    for variant in dict.fromkeys(c.scene for c in todo):
-        apply_scene_settings(loaded, variant)  # a light the scene lacks is an error now, not mid-sweep
-    with store.hold():
-        pending = [c for c in todo if not store.done(c)]
-        say(quiet, f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
-        if workers > 1 and not scheduler:
-            say(False, shared_cores_warning(workers))
-        run = partial(run_configuration, scene, tuple(size), settings, repeats)
-        with _SweepProgress(quiet, len(pending)) as progress, _dask_client(workers, scheduler) as client:
-            run_sweep(store, pending, run, client=client, on_done=progress)
-    records = store.records()
-    metrics = charted_metrics(records, metric, quiet)
-    write_front_files(out, records, metrics)
-    renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
-    title = f"({loaded.name}, {size[0]}x{size[1]})"
-    charts = [plot_fronts(out, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, metrics).items()]
-    remove_other_charts(out, charts)
-    say(quiet, f"wrote {out}/pareto.csv, pareto.json" + "".join(f", {c}.png/.svg" for c in charts))
-    _refresh_html(out)
-
-
-def charted_metrics(records, asked, quiet):
-    """The metrics to chart: ``asked`` (--metric), else the defaults of the effects swept; only those some configuration measured.
-
-    An asked-for metric no configuration measured is a usage error (exit 2)
-    naming the ones measured, before any file is written; a default one is
-    left out, said in one line.
-    """
-    from ..report.pareto import measured_metrics
-
-    measured = measured_metrics(records)
-    wanted = list(dict.fromkeys(asked or default_metrics(records)))
-    missing = [m for m in wanted if m not in measured]
-    if asked and missing:
-        raise HybridError(f"--metric {missing[0]}: {_not_measured(records, missing[0])}; measured: {', '.join(measured) or 'nothing'} (the records are kept)")
-    for m in missing:
-        say(quiet, f"no chart of {m}: {_not_measured(records, m)}")
-    return [m for m in wanted if m in measured]
-
-
-def _not_measured(records, metric):
-    """Why ``metric``, which no record measured, has no chart."""
-    from ..report.pareto import unresolved
-
-    count = unresolved(records, metric)
-    return "no configuration measured it" + (f" ({count} of {len(records)} results have it unresolved: a finer --truth resolves it)" if count else "")
-
-
-def _refresh_html(out):
-    """Re-write index.html of an analysed report folder, so it shows the sweep's charts too."""
-    import json
-
-    from ..report.html import write_html_report
-
-    metrics = out / "metrics.json"
-    if metrics.is_file():
-        write_html_report(out, json.loads(metrics.read_text()), sorted(out.glob("*.png")))
-
-
-def sweep_identity(loaded, source, size, settings):
-    """What a stored record must match to be reused: scene, resolution, analysis settings and hybrid's version."""
-    import hashlib
-    from dataclasses import asdict
-
-    from .. import __version__
-
-    identity = {"scene": loaded.name, "source": source, "resolution": list(size), "seed": settings.seed, "hybrid": __version__}
-    if settings.ao_truth != type(settings.ao_truth)():  # records of the default truth keep their identity
-        identity["truth"] = asdict(settings.ao_truth)
-    if Path(source).is_file():  # an edited scene file is another scene
-        identity["scene_sha256"] = hashlib.sha256(Path(source).read_bytes()).hexdigest()
-    return identity
+    if workers > 1 and not scheduler:
+        say(False, shared_cores_warning(workers))
+    with _SweepProgress(quiet) as progress:
+        done = api.sweep(scene, params, out=out, resolution=resolution, metrics=metric, truth=truth, seed=seed, repeats=repeats,
+                         workers=workers, scheduler=scheduler, on_progress=progress, on_note=lambda text: say(quiet, text))  # fmt: skip
+    say(quiet, f"wrote {done.folder}/pareto.csv, pareto.json" + "".join(f", {c}.png/.svg" for c in done.charts))
 
 
 class _SweepProgress:
     """A bar with ETA on a terminal, one line per configuration otherwise."""
 
-    def __init__(self, quiet, total):
+    def __init__(self, quiet):
         from rich.console import Console
 
-        self.console, self.quiet, self.total, self.count, self.bar = Console(stderr=True), quiet, total, 0, None
+        self.console, self.quiet, self.bar = Console(stderr=True), quiet, None
 
     def __enter__(self):
-        if self.console.is_terminal and not self.quiet and self.total:
+        return self
+
+    def __call__(self, done, total, configuration):
+        if self.console.is_terminal and not self.quiet and self.bar is None:
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
             self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=self.console)
             self.bar.__enter__()
-            self.task = self.bar.add_task("sweep", total=self.total)
-        return self
-
-    def __call__(self, configuration):
-        self.count += 1
+            self.task = self.bar.add_task("sweep", total=total)
         if self.bar is not None:
-            self.bar.update(self.task, advance=1, description=configuration.describe())
+            self.bar.update(self.task, completed=done, description=configuration.describe())
         elif not self.quiet:
-            print(f"[{self.count}/{self.total}] {configuration.describe()}", file=sys.stderr, flush=True)
+            print(f"[{done}/{total}] {configuration.describe()}", file=sys.stderr, flush=True)
 
     def __exit__(self, *exc):
         if self.bar is not None:
@@ -173,31 +88,3 @@ def shared_cores_warning(workers, cores=None):
     cores = cores or os.cpu_count() or 1
     return (f"warning: {workers} sweep workers share this machine's {cores} cores: each configuration's times are "
             "measured while others run, so compare them only within this sweep (errors and d are unaffected)")  # fmt: skip
-
-
-class _dask_client:
-    """A Dask client for --workers N (a local cluster) or --scheduler ADDRESS; None for a local loop."""
-
-    def __init__(self, workers, scheduler):
-        self.workers, self.scheduler, self.client, self.cluster = workers, scheduler, None, None
-
-    def __enter__(self):
-        if not self.workers and not self.scheduler:
-            return None
-        from distributed import Client, LocalCluster
-
-        if self.scheduler:
-            try:
-                self.client = Client(self.scheduler, timeout="10s")
-            except (OSError, TimeoutError) as err:
-                raise HybridError(f"--scheduler {self.scheduler}: cannot connect: {err}") from None
-        else:
-            self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None)
-            self.client = Client(self.cluster)
-        return self.client
-
-    def __exit__(self, *exc):
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()

@@ -44,7 +44,14 @@ def read_buffer(spec, shape):
     readers = {".exr": _read_exr, ".png": _read_png, ".npy": _read_npy}
     if suffix not in readers:
         raise HybridError(f"{spec}: unknown buffer format '{suffix}' (give .exr, .png or .npy)")
-    values = readers[suffix](path, channel or None, spec)
+    return checked_buffer(readers[suffix](path, channel or None, spec), shape, spec)
+
+
+def checked_buffer(values, shape, spec):
+    """``values`` (a file's or an array handed in) as (H, W) float64, refused in one line unless (H, W) ``shape`` and finite."""
+    values = np.asarray(values, dtype=np.float64)
+    if values.ndim != 2:
+        raise HybridError(f"{spec}: a buffer must be (H, W), got shape {values.shape}")
     if values.shape != tuple(shape):
         h, w = values.shape
         raise HybridError(f"{spec}: the buffer is {w}x{h}, the scene renders {shape[1]}x{shape[0]} (analyze the scene at resolution {w}x{h}, or render the buffer at the scene's size)", fields=("resolution",))
@@ -59,10 +66,7 @@ def read_texels(spec, shape):
     if path.suffix.lower() == ".npy":
         if not path.is_file():
             raise HybridError(f"{spec}: no such file")
-        array = np.load(path, allow_pickle=False)
-        if array.ndim != 3 or array.shape[2] != 2:
-            raise HybridError(f"{spec}: texel coordinates must be (H, W, 2), got {array.shape}")
-        planes = [array[..., 0], array[..., 1]]
+        return checked_texels(np.load(path, allow_pickle=False), shape, spec)
     elif path.suffix.lower() == ".exr":
         for u, v in (("u", "v"), ("X", "Y")):
             try:
@@ -74,7 +78,14 @@ def read_texels(spec, shape):
             raise HybridError(f"{spec}: an EXR of texel coordinates needs channels u and v (or X and Y)")
     else:
         raise HybridError(f"{spec}: give texel coordinates as .npy (H, W, 2) or .exr (channels u, v)")
-    texels = np.stack(planes, axis=-1).astype(np.float64)
+    return checked_texels(np.stack(planes, axis=-1), shape, spec)
+
+
+def checked_texels(texels, shape, spec):
+    """``texels`` (a file's or an array handed in) as (H, W, 2) float64, refused in one line unless at the scene's (H, W) ``shape``."""
+    texels = np.asarray(texels, dtype=np.float64)
+    if texels.ndim != 3 or texels.shape[2] != 2:
+        raise HybridError(f"{spec}: texel coordinates must be (H, W, 2), got {texels.shape}")
     if texels.shape[:2] != tuple(shape):
         raise HybridError(f"{spec}: the texels are {texels.shape[1]}x{texels.shape[0]}, the scene renders {shape[1]}x{shape[0]}")
     return texels

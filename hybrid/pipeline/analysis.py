@@ -10,6 +10,7 @@ for them by light or definition, never by pass name. The planner then keeps
 only the passes the requested layers need.
 """
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,7 +24,7 @@ from ..core.errors import HybridError
 from ..raster.gbuffer import GBufferPass
 from ..core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from ..techniques import TECHNIQUES, registered
-from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
+from ..truth.ambient_occlusion import AOTruthPass, TruthSampling, parse_sampling
 from ..truth.hard_shadow import HardShadowTruthPass
 from ..truth.occluder import OccluderPass
 from ..truth.primary import PrimaryVisibilityPass
@@ -44,6 +45,24 @@ class Settings:
     edge_width: int = DEFAULT_EDGE_WIDTH
     seed: int = 0
     ao_truth: TruthSampling = field(default_factory=TruthSampling)
+
+    @classmethod
+    def for_scene(cls, scene, *, edge_width=DEFAULT_EDGE_WIDTH, seed=0, truth=None):
+        """The settings of an analysis of ``scene``: its ``[truth]`` table, then ``truth`` over it.
+
+        The one place settings are built: the API, the CLI, regression checks
+        and :mod:`hybrid.testing` all come here, so a scene's ``[truth]`` is
+        honoured everywhere. ``truth`` is None, a mapping ``{option: value}``,
+        ``OPTION=VALUE`` texts, or a whole :class:`TruthSampling`.
+        """
+        if isinstance(truth, TruthSampling):
+            return cls(edge_width=edge_width, seed=seed, ao_truth=truth)
+        texts = [f"{key}={value}" for key, value in truth.items()] if isinstance(truth, Mapping) else list(truth or [])
+        try:
+            sampling = parse_sampling(texts, base=scene.truth)
+        except ValueError as err:
+            raise HybridError(f"truth {err}", fields=("truth",)) from None
+        return cls(edge_width=edge_width, seed=seed, ao_truth=sampling)
 
     @property
     def truth_seed(self):

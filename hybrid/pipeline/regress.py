@@ -96,7 +96,7 @@ def load_baseline(path):
 def run_checks(document, base_dir, *, on_check=None):
     """Analyse every check (checks of one scene share its G-buffer and truth); a :class:`CheckRun` each."""
     from ..scene.source import load_scene
-    from .analysis import Settings, analyze
+    from .analysis import analyze
     from .frame import Frame
 
     shared = {}
@@ -181,11 +181,10 @@ def _scene_source(scene, base_dir):
 
 
 def _settings(check, scene):
-    from ..truth.ambient_occlusion import parse_sampling
+    """The check's settings: its scene's ``[truth]``, then the check's own ``truth`` table."""
     from .analysis import Settings
 
-    truth = [f"{key}={value}" for key, value in dict(check.get("truth", {})).items()]
-    return Settings(seed=int(check.get("seed", 0)), ao_truth=parse_sampling(truth, base=scene.truth))
+    return Settings.for_scene(scene, seed=int(check.get("seed", 0)), truth=dict(check.get("truth", {})))
 
 
 def _producers(check, scene, base_dir):

@@ -20,9 +20,10 @@ import itertools
 import json
 import tomllib
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from .. import __version__
 from ..core import names
 from ..core.errors import HybridError
 from ..report.atomic import atomic_write_text
@@ -198,6 +199,16 @@ class SweepStore:
             if document.get("identity") == self.identity:
                 out += document["records"]
         return out
+
+
+def sweep_identity(loaded, source, size, settings):
+    """What a stored sweep record must match to be reused: scene, resolution, analysis settings and hybrid's version."""
+    identity = {"scene": loaded.name, "source": source, "resolution": list(size), "seed": settings.seed, "hybrid": __version__}
+    if settings.ao_truth != type(settings.ao_truth)():  # records of the default truth keep their identity
+        identity["truth"] = asdict(settings.ao_truth)
+    if Path(source).is_file():  # an edited scene file is another scene
+        identity["scene_sha256"] = hashlib.sha256(Path(source).read_bytes()).hexdigest()
+    return identity
 
 
 _WORKER_STATE = {}  # per process: (scene source, resolution, settings, variant) -> (scene, frame, reuse cache)
