@@ -41,7 +41,7 @@ def load_scene(source, resolution=None):
     a dict in the scene file's layout, or a ``Scene`` built in code.
     """
     from .scene.scene_file import scene_from_dict
-    from .scene.source import load_scene as load_source, parse_resolution
+    from .scene.source import checked_resolution, load_scene as load_source, parse_resolution
 
     if isinstance(source, Scene):
         scene = source.camera_relative()  # as every loaded scene is: float32 keeps its precision near the eye
@@ -51,8 +51,7 @@ def load_scene(source, resolution=None):
         scene = load_source(str(source))
     if resolution is None:
         return scene
-    text = resolution if isinstance(resolution, str) else "x".join(str(v) for v in resolution)
-    return scene.with_resolution(*parse_resolution(text))
+    return scene.with_resolution(*(parse_resolution(resolution) if isinstance(resolution, str) else checked_resolution(*resolution)))
 
 
 def analyze(scene, techniques=None, *, options=None, shadow_map_size=None, resolution=None, edge_width=DEFAULT_EDGE_WIDTH,

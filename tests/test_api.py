@@ -143,18 +143,23 @@ def test_a_sweep_gives_each_configurations_record_and_its_front(gl_ctx, tmp_path
     assert notes[0] == "sweep of sphere-over-plane: 2 configurations, 0 already stored"
 
 
-def test_the_settings_builder_takes_the_scenes_truth_then_a_mapping_or_texts():
+def test_the_settings_builder_takes_the_scenes_truth_then_typed_values_checked_once():
+    """One sampling type from typed values: the scene's [truth], then the caller's; the CLI's texts are parsed once, before."""
     from dataclasses import replace
 
+    from hybrid.cli.common import truth_values
     from hybrid.pipeline.analysis import Settings
 
     scene = replace(hybrid.load_scene("pillars"), truth={"tolerance": 0.05})
     assert Settings.for_scene(scene).ao_truth.tolerance == 0.05
     assert Settings.for_scene(scene, truth={"max_samples": 64}).ao_truth.max_samples == 64
-    assert Settings.for_scene(scene, truth=["max_samples=64"]) == Settings.for_scene(scene, truth={"max_samples": "64"})
-    with pytest.raises(HybridError) as failure:
-        Settings.for_scene(scene, truth={"rays": 3})
-    assert failure.value.fields == ("truth",) and str(failure.value).startswith("truth rays=3")
+    assert Settings.for_scene(scene, truth=truth_values(["max_samples=64"])) == Settings.for_scene(scene, truth={"max_samples": 64})
+    for bad, named in (({"rays": 3}, "truth rays: not an option"), ({"max_samples": "64"}, "truth max_samples: '64' is not of type int"), ({"tolerance": 2.0}, "truth tolerance must be in (0, 1]")):
+        with pytest.raises(HybridError) as failure:
+            Settings.for_scene(scene, truth=bad)
+        assert failure.value.fields == ("truth",) and str(failure.value).startswith(named), str(failure.value)
+    with pytest.raises(HybridError, match=r"pillars: \[truth\] tolerance must be in \(0, 1\]"):  # the scene's own table, named as its
+        Settings.for_scene(replace(scene, truth={"tolerance": 0.0}))
 
 
 def test_options_for_a_technique_that_does_not_run_are_an_error():

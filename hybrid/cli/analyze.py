@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import SceneArg, TruthOption, app, overrides, say
+from .common import SceneArg, TruthOption, app, overrides, say, truth_values
 
 
 def options_epilog():
@@ -81,7 +81,7 @@ def analyze(
     out = out or Path("reports") / loaded.name
     with _Progress(quiet or json, verbose) as progress:
         report = api.analyze(loaded, technique, options=overrides(setting or [], None), shadow_map_size=shadow_map_size, edge_width=edge_width,
-                             truth=truth, seed=seed, repeats=repeats, on_step=progress, out=out, source=scene)  # fmt: skip
+                             truth=truth_values(truth), seed=seed, repeats=repeats, on_step=progress, out=out, source=scene)  # fmt: skip
     if json:
         from ..report.metrics_json import dumps
 

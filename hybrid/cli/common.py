@@ -58,6 +58,29 @@ TruthOption = typer.Option(
 )
 
 
+def truth_values(texts):
+    """``--truth`` texts as the typed values the truth's sampling takes: ``["tolerance=0.02"]`` -> ``{"tolerance": 0.02}``.
+
+    The command line's only parse of them; names, types and limits are
+    checked once, by :meth:`hybrid.truth.ambient_occlusion.TruthSampling.from_values`.
+    """
+    from dataclasses import fields
+
+    from ..truth.ambient_occlusion import TruthSampling
+
+    kinds = {f.name: type(f.default) for f in fields(TruthSampling)}
+    values = {}
+    for text in texts or ():
+        key, sep, raw = (part.strip() for part in text.partition("="))
+        if not sep or key not in kinds:
+            raise HybridError(f"--truth {text}: expected OPTION=VALUE with OPTION one of {', '.join(kinds)}")
+        try:
+            values[key] = kinds[key](raw)
+        except ValueError:
+            raise HybridError(f"--truth {text}: '{raw}' is not a valid {kinds[key].__name__}") from None
+    return values
+
+
 def say(quiet, text):
     if not quiet:
         print(text, file=sys.stderr, flush=True)

@@ -6,7 +6,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..core.errors import HybridError
-from .common import SceneArg, TruthOption, app, overrides
+from .common import SceneArg, TruthOption, app, overrides, truth_values
 
 
 @app.command()
@@ -50,7 +50,7 @@ def compare(
         techniques=technique or (),
         options=overrides(setting or [], None),
         skip_registration_check=skip_registration_check,
-        truth=truth,
+        truth=truth_values(truth),
         seed=seed,
         out=out,
         source=scene,

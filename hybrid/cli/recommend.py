@@ -6,7 +6,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..core.errors import HybridError
-from .common import SceneArg, TruthOption, app
+from .common import SceneArg, TruthOption, app, truth_values
 
 
 @app.command()
@@ -37,7 +37,7 @@ def recommend(
         raise HybridError(f"--max-error {max_error}: give a finite number")
     loaded = load_scene(scene, resolution)
     out = out or Path("reports") / loaded.name
-    settings = Settings.for_scene(loaded, seed=seed, truth=truth)  # the sweep's, whose records it reads
+    settings = Settings.for_scene(loaded, seed=seed, truth=truth_values(truth))  # the sweep's, whose records it reads
     store = SweepStore(out, sweep_identity(loaded, scene, [loaded.camera.width, loaded.camera.height], settings))
     records = store.records()
     if not records:

@@ -8,7 +8,7 @@ import typer
 
 from ..core.errors import HybridError
 from ..pipeline.sweep import DEFAULT_METRICS
-from .common import SceneArg, TruthOption, app, say
+from .common import SceneArg, TruthOption, app, say, truth_values
 
 _DEFAULTS_HELP = "; ".join(f"{effect.replace('_', ' ')}: {', '.join(metrics)}" for effect, metrics in DEFAULT_METRICS.items())
 
@@ -36,13 +36,13 @@ def sweep(
     from .. import api
     from ..pipeline.sweep import load_sweep_file
 
-    params, truth = list(param or []), list(truth or [])
+    params, truth = list(param or []), truth_values(truth)
     if file is not None:
         data, file_params = load_sweep_file(file)
         params += file_params
-        truth = [f"{key}={value}" for key, value in data.get("truth", {}).items()] + truth
+        truth = {**data.get("truth", {}), **truth}  # the command line's over the file's, typed values both
         scene = data.get("scene", scene)
-        resolution = resolution or ("x".join(str(v) for v in data["resolution"]) if "resolution" in data else None)
+        resolution = resolution or (tuple(data["resolution"]) if "resolution" in data else None)
     if not params:
         raise HybridError("sweep: give at least one --param TECHNIQUE.OPTION=V1,V2 (or --file)")
     if workers > 1 and not scheduler:

@@ -10,7 +10,6 @@ for them by light or definition, never by pass name. The planner then keeps
 only the passes the requested layers need.
 """
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +23,7 @@ from ..core.errors import HybridError
 from ..raster.gbuffer import GBufferPass
 from ..core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from ..techniques import TECHNIQUES, registered
-from ..truth.ambient_occlusion import AOTruthPass, TruthSampling, parse_sampling
+from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
 from ..truth.hard_shadow import HardShadowTruthPass
 from ..truth.occluder import OccluderPass
 from ..truth.primary import PrimaryVisibilityPass
@@ -52,14 +51,19 @@ class Settings:
 
         The one place settings are built: the API, the CLI, regression checks
         and :mod:`hybrid.testing` all come here, so a scene's ``[truth]`` is
-        honoured everywhere. ``truth`` is None, a mapping ``{option: value}``,
-        ``OPTION=VALUE`` texts, or a whole :class:`TruthSampling`.
+        honoured everywhere. ``truth`` is None, typed values ``{option: value}``
+        (the CLI parses its texts into these once), or a whole
+        :class:`TruthSampling`; either way :meth:`TruthSampling.from_values`
+        checks them, the scene's table first, so an error says whose it is.
         """
         if isinstance(truth, TruthSampling):
             return cls(edge_width=edge_width, seed=seed, ao_truth=truth)
-        texts = [f"{key}={value}" for key, value in truth.items()] if isinstance(truth, Mapping) else list(truth or [])
         try:
-            sampling = parse_sampling(texts, base=scene.truth)
+            base = TruthSampling.from_values(scene.truth)
+        except ValueError as err:
+            raise HybridError(f"{scene.name}: [truth] {err}") from None
+        try:
+            sampling = TruthSampling.from_values(truth, base=base)
         except ValueError as err:
             raise HybridError(f"truth {err}", fields=("truth",)) from None
         return cls(edge_width=edge_width, seed=seed, ao_truth=sampling)

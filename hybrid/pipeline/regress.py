@@ -103,7 +103,7 @@ def run_checks(document, base_dir, *, on_check=None):
     runs = []
     for index, check in enumerate(document["check"]):
         source = _scene_source(check["scene"], base_dir)
-        resolution = "x".join(str(v) for v in check["resolution"]) if "resolution" in check else None
+        resolution = tuple(check["resolution"]) if "resolution" in check else None  # (W, H), checked where the scene is sized
         scene = load_scene(source, resolution)
         settings = _settings(check, scene)
         key = (source, resolution, settings)

@@ -163,14 +163,19 @@ class LightSpec(_Strict):
 
 
 class TruthSpec(_Strict):
-    """The AO truth's sampling (hybrid.truth.ambient_occlusion.TruthSampling); absent keys keep its defaults."""
+    """The AO truth's sampling: its keys and their types; absent keys keep the defaults.
 
-    tolerance: float | None = Field(None, gt=0.0, le=1.0)
-    min_samples: int | None = Field(None, ge=16)
-    max_samples: int | None = Field(None, ge=16)
-    samples: int | None = Field(None, ge=0)
-    seed: int | None = Field(None, ge=-1)
-    sequence: Literal["sobol", "stratified"] | None = None
+    Their limits are checked in one place, where the values become a
+    sampling (hybrid.truth.ambient_occlusion.TruthSampling.from_values),
+    before anything is rendered.
+    """
+
+    tolerance: float | None = None
+    min_samples: int | None = None
+    max_samples: int | None = None
+    samples: int | None = None
+    seed: int | None = None
+    sequence: str | None = None
 
 
 class ProbeSpec(_Strict):

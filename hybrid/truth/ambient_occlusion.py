@@ -4,11 +4,10 @@ One :class:`AOTruthPass` traces every AO definition (weighting, falloff,
 radius) the analysis compares with from one set of rays, sampled as
 :class:`TruthSampling` says: by default adaptively, each pixel's count
 chosen by a pilot for a standard error of about the tolerance under every
-definition. The sampling is set once for the whole analysis (``--truth``, a
-scene's ``[truth]`` table).
+definition. The sampling is set once for the whole analysis (:meth:`TruthSampling.from_values`: a scene's ``[truth]``
+table, then the command line's or the API's values).
 """
 
-import math
 from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
@@ -53,24 +52,24 @@ class TruthSampling:
         if self.seed < -1:
             raise ValueError(f"seed must be -1 (the analysis's) or a seed >= 0, got {self.seed}")
 
+    @classmethod
+    def from_values(cls, values=None, *, base=None):
+        """The sampling of typed ``values`` ``{option: value}`` over ``base`` (a mapping, e.g. a scene's ``[truth]``, or a sampling).
 
-def parse_sampling(settings, *, base=None):
-    """A :class:`TruthSampling` from ``base`` (a dict, e.g. a scene's ``[truth]``) updated by ``OPTION=VALUE`` texts."""
-    known = {f.name: f for f in fields(TruthSampling)}
-    values = dict(base or {})
-    for text in settings:
-        key, sep, raw = text.partition("=")
-        key = key.strip()
-        if not sep or key not in known:
-            raise ValueError(f"{text}: expected OPTION=VALUE with OPTION one of {', '.join(known)}")
-        kind = type(known[key].default)
-        try:
-            values[key] = kind(raw.strip())
-        except ValueError:
-            raise ValueError(f"{text}: '{raw.strip()}' is not a valid {kind.__name__}") from None
-        if kind is float and not math.isfinite(values[key]):
-            raise ValueError(f"{text}: '{raw.strip()}' is not a finite number")
-    return replace(TruthSampling(), **values)
+        The one place an option's name, type and limits are checked (its
+        limits in ``__post_init__``): the command line's texts, a scene's or
+        a sweep file's TOML table and the API's arguments all come here as
+        values, never as text. A ValueError names the option.
+        """
+        merged = {**(asdict(base) if isinstance(base, cls) else dict(base or {})), **dict(values or {})}
+        kinds = {f.name: type(f.default) for f in fields(cls)}
+        for key, value in merged.items():
+            if key not in kinds:
+                raise ValueError(f"{key}: not an option of the truth's sampling (known: {', '.join(kinds)})")
+            allowed = (int, float) if kinds[key] is float else kinds[key]
+            if isinstance(value, bool) or not isinstance(value, allowed):
+                raise ValueError(f"{key}: {value!r} is not of type {kinds[key].__name__}")
+        return cls(**{key: kinds[key](value) for key, value in merged.items()})
 
 
 class AOTruthPass(Pass):
