@@ -1,4 +1,4 @@
-"""metrics.json: required keys, plain JSON values, NaN refused, inf as the string "inf"."""
+"""metrics.json: required keys, declared metrics, plain JSON values, NaN refused, inf as the string "inf"."""
 
 import json
 
@@ -17,7 +17,7 @@ def _document():
         "results": {
             "shadow_map:sun": {
                 "options": {"resolution": 1024, "bias": np.float32(0.5), "pcf": np.bool_(True)},
-                "metrics": {"mae": np.float64(0.125), "histogram": np.array([1, 2, 3])},
+                "metrics": {"mae": np.float64(0.125), "penumbra_width": np.array([1, 2, 3])},
                 "time_ms": {"wall": 1.5, "gpu": None},
             }
         },
@@ -32,7 +32,7 @@ def test_numpy_types_are_converted(tmp_path):
     assert document["seed"] == 0
     result = document["results"]["shadow_map:sun"]
     assert result["options"] == {"resolution": 1024, "bias": 0.5, "pcf": True}
-    assert result["metrics"] == {"mae": 0.125, "histogram": [1, 2, 3]}
+    assert result["metrics"] == {"mae": 0.125, "penumbra_width": [1, 2, 3]}
     assert result["time_ms"] == {"wall": 1.5, "gpu": None}
 
 
@@ -73,8 +73,8 @@ def test_nan_is_refused_with_its_key_path(tmp_path):
 
 def test_nan_in_an_array_names_its_index(tmp_path):
     document = _document()
-    document["results"]["shadow_map:sun"]["metrics"]["histogram"] = np.array([1.0, np.nan])
-    with pytest.raises(ValueError, match=r"metrics\.histogram\[1\]"):
+    document["results"]["shadow_map:sun"]["metrics"]["penumbra_width"] = np.array([1.0, np.nan])
+    with pytest.raises(ValueError, match=r"metrics\.penumbra_width\[1\]"):
         write_metrics_json(tmp_path / "m.json", document)
 
 
@@ -82,11 +82,11 @@ def test_infinity_is_written_as_a_string_that_float_reads_back_never_as_null(tmp
     path = tmp_path / "m.json"
     document = _document()
     document["results"]["shadow_map:sun"]["metrics"]["d_p95"] = np.inf
-    document["results"]["shadow_map:sun"]["metrics"]["d_min"] = float("-inf")
+    document["results"]["shadow_map:sun"]["metrics"]["d_median"] = float("-inf")
     write_metrics_json(path, document)
     metrics = json.loads(path.read_text())["results"]["shadow_map:sun"]["metrics"]
     assert metrics["d_p95"] == "inf" and float(metrics["d_p95"]) == np.inf
-    assert metrics["d_min"] == "-inf" and float(metrics["d_min"]) == -np.inf
+    assert metrics["d_median"] == "-inf" and float(metrics["d_median"]) == -np.inf
 
 
 def test_non_json_values_are_refused(tmp_path):
@@ -94,3 +94,12 @@ def test_non_json_values_are_refused(tmp_path):
     document["versions"]["gl_renderer"] = object()
     with pytest.raises(TypeError, match="versions.gl_renderer"):
         write_metrics_json(tmp_path / "m.json", document)
+
+
+def test_a_metric_the_catalogue_does_not_declare_is_refused_with_its_key_path(tmp_path):
+    path = tmp_path / "m.json"
+    document = _document()
+    document["results"]["shadow_map:sun"]["metrics"]["mae_of_the_moon"] = 0.5
+    with pytest.raises(ValueError, match=r"results\.shadow_map:sun\.metrics\.mae_of_the_moon.*metric catalogue"):
+        write_metrics_json(path, document)
+    assert not path.exists()

@@ -47,7 +47,8 @@ from hybrid.core import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
 from hybrid.report.penumbra_plot import PENUMBRA_PNG
 from hybrid.report.ranking import TECHNIQUE, costs, format_value, rank, role
-from hybrid.report.units import is_fraction
+from hybrid.core.metrics import CATALOGUE, INTERVAL, MORE_SAMPLES, find
+from hybrid.report.units import is_d, is_fraction
 
 HTML_NAME = "index.html"
 PARETO_PATTERN = "pareto_*.png"  # one chart per error metric, written by `hybrid sweep` (with an .svg twin)
@@ -79,23 +80,8 @@ METRIC_GROUPS = (
     ("cost", lambda n: n.startswith(("rays", "samples", "pilot", "memory", "setup", "build", "stderr"))),
     ("where", lambda n: True),  # receivers, region shares, exclusions: what the errors are shares of
 )
-#: One line per metric family, shown in the page's glossary where the page has one of its metrics (docs/design.md, *Metrics*, has the formulas).
-GLOSSARY = {
-    "misclassified": "share of receivers whose binary visibility differs from the truth (edge_aliasing + bias_error); misclassified_pixels counts them",
-    "edge_aliasing": "misclassified receivers within edge_width pixels of a truth shadow boundary",
-    "bias_error": "misclassified receivers away from every boundary: acne (false shadow) or a leak (false light)",
-    "light_bleeding": "false light beside a seam where two casters' shadows meet at different depths: a filtered map mixing their depths",
-    "mae": "mean absolute error against the truth (AO, soft shadows: the truth's noise taken out, with a 95% interval)",
-    "rmse": "root-mean-square error against the truth (as mae)",
-    "mean_error": "signed mean error: > 0 too bright (too little occlusion or shadow)",
-    "large_error": "share of receivers off by more than 0.05 (transmittance)",
-    "ssim": "structural similarity of the technique's values to the truth's (1: the same structure)",
-    "flip": "FLIP perceptual difference of the shaded previews (0: indistinguishable)",
-    "d_median": "median sampling-error metric d: shadow-map texel size in screen pixels (> 1: under-sampled)",
-    "flicker_total": "along the camera path: summed share of receivers whose visibility changed between frames",
-    "receivers": "pixels the light can reach and the G-buffer check confirmed: what shares are of",
-    "excluded_primary_disagreement": "receivers left out where Embree's primary hit disagrees with the G-buffer",
-}
+#: Keys derived from a metric (hybrid.core.metrics.find): the glossary names them once per family.
+DERIVED = (INTERVAL, MORE_SAMPLES)
 
 # One environment for the process: it caches the compiled templates.
 TEMPLATES = Environment(
@@ -263,7 +249,7 @@ def format_metric(name: str, value) -> str:
             return "—" if math.isnan(value) else ("∞" if value > 0 else "−∞")
         if is_fraction(name):
             return f"{100.0 * value:.2f} %"
-        if name == "d" or name.startswith("d_"):
+        if is_d(name):
             return f"{value:.3g}"
         return f"{value:,.0f}" if abs(value) >= 1e4 else f"{value:.4g}"
     if isinstance(value, list | tuple):
@@ -463,9 +449,27 @@ def _time_rows(time_ms: Mapping) -> list[tuple[str, str]]:
 
 
 def _glossary(results: Mapping) -> list[tuple[str, str]]:
-    """The meaning of every metric family the page shows, as (family, text)."""
-    shown = {name for result in results.values() for name in result["metrics"]}
-    return [(name, text) for name, text in GLOSSARY.items() if any(m == name or m.startswith(name + "_") for m in shown)]
+    """The meaning of every metric the page shows, one line per family (:mod:`hybrid.core.metrics`), in the catalogue's order."""
+    shown: dict[str, set[str]] = {}
+    for name in {name for result in results.values() for name in result["metrics"]}:
+        metric = find(name)
+        if metric is not None:
+            shown.setdefault(metric.root, set()).add(name)
+    return [(root, _gloss(CATALOGUE[root], shown[root])) for root in CATALOGUE if root in shown]
+
+
+def _gloss(metric, shown: set[str]) -> str:
+    """A family's line: its definition, unit, which way is better and region; then the members the page shows, with their regions."""
+    better = f"{metric.better} is better" if metric.better else ""
+    if metric.is_share:  # a share's definition continues "share of <region>" (hybrid.core.metrics)
+        head = f"share of {metric.region} {metric.definition}" + (f" ({better})" if better else "")
+    else:
+        head = f"{metric.definition} ({metric.unit}, over {metric.region}" + (f"; {better})" if better else ")")
+    order = {name: index for index, name in enumerate(CATALOGUE)}
+    members = sorted((name for name in shown - {metric.name} if not name.endswith(DERIVED)), key=lambda name: (order.get(name, len(order)), name))
+    regions = "".join(f"; {name}: over {find(name).region}" for name in members)
+    derived = "".join(f"; {metric.name}{suffix}: {find(metric.name + suffix).definition}" for suffix in DERIVED if any(n.endswith(suffix) for n in shown))
+    return f"{head}{regions}{derived}"
 
 
 # -- images ---------------------------------------------------------------------

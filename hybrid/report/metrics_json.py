@@ -7,7 +7,10 @@ Schema (docs/design.md, "Outputs: metrics.json, EXR, previews", *metrics.json*):
                                          "metrics": {...},
                                          "time_ms": {"wall": f, "gpu": f or null}}}}
 
-Only the required keys are checked; more may be added. Values are converted
+Only the required keys are checked; more may be added. Every metric must be
+in the metric catalogue (:mod:`hybrid.core.metrics`, derived keys such as
+``mae_interval`` included): one it does not declare is refused with a
+ValueError naming its key path, as a bug of whatever wrote it. Values are converted
 to plain JSON: numpy scalars to Python numbers, arrays and tuples to lists.
 JSON has no infinity, so an infinite float is written as the string
 ``"inf"`` or ``"-inf"`` (e.g. the AO radius of an unbounded definition, a d
@@ -28,6 +31,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from hybrid.core.metrics import UndeclaredMetric, lookup
 from hybrid.report.atomic import atomic_write_text
 
 DOCUMENT_KEYS = ("scene", "resolution", "seed", "versions", "results")
@@ -37,6 +41,7 @@ RESULT_KEYS = ("options", "metrics", "time_ms")
 def write_metrics_json(path: str | os.PathLike, document: dict) -> None:
     """Validate ``document``, convert it to plain JSON and write it to ``path``."""
     _check_schema(document)
+    _check_declared(document)
     atomic_write_text(path, dumps(document) + "\n")
 
 
@@ -54,6 +59,16 @@ def _check_schema(document: Mapping) -> None:
         if not isinstance(result, Mapping):
             raise ValueError(f"metrics.json: 'results.{name}' must be a mapping")
         _require(result, RESULT_KEYS, f"results.{name}.")
+
+
+def _check_declared(document: Mapping) -> None:
+    """Raise ValueError naming the first metric the catalogue does not declare."""
+    for key, result in document["results"].items():
+        for name in result["metrics"]:
+            try:
+                lookup(name)
+            except UndeclaredMetric as err:
+                raise ValueError(f"metrics.json: 'results.{key}.metrics.{name}': {err}") from None
 
 
 def _require(mapping: Mapping, keys: tuple[str, ...], prefix: str) -> None:

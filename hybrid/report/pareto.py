@@ -3,6 +3,8 @@
 A configuration *dominates* another when its error and its time are both no
 larger and at least one is smaller. The front is the set of configurations no
 other dominates; exact duplicates do not dominate each other, so both stay.
+The metric catalogue says which way an error is better (:func:`hybrid.report.units.badness`):
+lower, higher (SSIM), or nearer zero (a mean error).
 
 Each point is a configuration's median wall time; its horizontal bar spans
 the fastest to the slowest timed repeat (``time_ms.wall_min``/``wall_max``),
@@ -26,7 +28,7 @@ import numpy as np
 
 from ..compare.noisy_truth import UNRESOLVED
 from .atomic import atomic_write_bytes, atomic_write_text
-from .units import axis_label
+from .units import axis_label, badness
 
 
 def pareto_front(errors, times):
@@ -54,7 +56,7 @@ def fronts(records, metric):
             grouped.setdefault(group_label(record), []).append(record)
     out = {}
     for key, group in grouped.items():
-        front = pareto_front([r["metrics"][metric] for r in group], [r["time_ms"]["wall"] for r in group])
+        front = pareto_front([badness(metric, r["metrics"][metric]) for r in group], [r["time_ms"]["wall"] for r in group])
         out[key] = (group, [group[i] for i in front])
     return out
 

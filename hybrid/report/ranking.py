@@ -22,7 +22,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from hybrid.report.units import is_fraction
+from hybrid.report.units import is_d, is_fraction
 from hybrid.core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
 UNRESOLVED = "unresolved"  # hybrid.compare.noisy_truth's word: an interval that reaches zero
@@ -181,12 +181,12 @@ def _interval_text(metric: str, interval) -> str:
 
 
 def format_value(metric: str, value) -> str:
-    """A summary value as text: a share of receivers in %, an error to 4 decimals, d to 3 digits."""
+    """A summary value as text: a share (the metric catalogue's) in %, an error to 4 decimals, d to 3 digits."""
     if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
         return "—" if value is None else str(value)
-    if is_fraction(metric) or metric.startswith("flicker"):
+    if is_fraction(metric):
         return f"{100.0 * value:.2f}%"
-    if metric == "d" or metric.startswith("d_"):
+    if is_d(metric):
         return f"{value:.3g}"
     return f"{value:.4f}"
 
