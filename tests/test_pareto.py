@@ -1,4 +1,4 @@
-"""Pareto fronts on synthetic points: domination, ties and duplicates."""
+"""Pareto fronts on synthetic points: domination, ties, duplicates, and which way the metric catalogue calls better."""
 
 from hybrid.report.pareto import pareto_front
 
@@ -121,3 +121,16 @@ def test_charts_of_metrics_not_charted_now_are_removed(tmp_path):
         (tmp_path / name).write_text("")
     remove_other_charts(tmp_path, ["pareto_mae"])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pareto_mae.png", "pareto_mae.svg", "truth.png"]
+
+
+def test_a_front_keeps_what_the_metric_catalogue_calls_better():
+    """SSIM is better higher, a mean error nearer zero: the front keeps those, not the lowest values."""
+    from hybrid.report.pareto import fronts
+
+    def record(metric, value, wall):
+        return {"result": "pcss:disk", "metrics": {metric: value}, "time_ms": {"wall": wall}, "options": {}}
+
+    ssim = [record("ssim", 0.9, 2.0), record("ssim", 0.5, 3.0), record("ssim", 0.7, 1.0)]
+    assert [r["metrics"]["ssim"] for r in fronts(ssim, "ssim")["pcss:disk"][1]] == [0.7, 0.9]
+    signed = [record("mean_error", -0.01, 2.0), record("mean_error", -0.2, 1.0), record("mean_error", 0.3, 1.5)]
+    assert [r["metrics"]["mean_error"] for r in fronts(signed, "mean_error")["pcss:disk"][1]] == [-0.2, -0.01]

@@ -47,7 +47,7 @@ from hybrid.core import names as names_  # `names` is a parameter name here
 from hybrid.report.atomic import atomic_write_text
 from hybrid.report.penumbra_plot import PENUMBRA_PNG
 from hybrid.report.ranking import TECHNIQUE, costs, format_value, rank, role
-from hybrid.core.metrics import CATALOGUE, INTERVAL, MORE_SAMPLES, find
+from hybrid.core.metrics import CATALOGUE, D_UNIT, INTERVAL, MORE_SAMPLES, find
 from hybrid.report.units import is_d, is_fraction
 
 HTML_NAME = "index.html"
@@ -62,7 +62,7 @@ KIND_CAPTIONS = {
     "error_class": "error classes",
     "error": "signed error, technique − truth",
     "crops": "largest error clusters, enlarged",
-    "d": "d: shadow-map texel size in screen pixels",
+    "d": f"d: {D_UNIT}",
     "split": "split each pixel reads: cascade, cube face or hemisphere",
     "count": "shadow-volume count",
     "regions": "regions the AO metrics are split by",

@@ -9,6 +9,7 @@ line does; a fixed filter kernel stays flat.
 import io
 
 from .atomic import atomic_write_bytes
+from .units import axis_label
 
 PENUMBRA_PNG = "penumbra.png"
 
@@ -39,8 +40,8 @@ def plot_penumbrae(path, results):
     for key, (h, widths, _) in sorted(series.items()):
         shown = [(x, w) for x, w in zip(h, widths) if w is not None]  # a ramp that never crosses both levels has no width
         axes.plot([x for x, _ in shown], [w for _, w in shown], "o-", ms=4, label=key)
-    axes.set_xlabel("blocker height above the receiving plane (world units)")
-    axes.set_ylabel("10-90% penumbra width (world units)")
+    axes.set_xlabel(axis_label("penumbra_blocker_height"))
+    axes.set_ylabel(axis_label("penumbra_width"))
     axes.set_title("Penumbra width against blocker height")
     axes.grid(True, alpha=0.3)
     axes.legend(fontsize=7)

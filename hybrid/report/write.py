@@ -12,6 +12,7 @@ import matplotlib
 import numpy as np
 
 from ..core import names
+from ..core.metrics import D_UNIT
 from ..compare.ambient_occlusion import REGION_LABELS
 from ..compare.error_classes import CLASS_LABELS, MISCLASSIFIED, NOT_RECEIVER
 from ..compare.transmittance import LARGE_ERROR  # a pixel off by more than this is in an error cluster, as large_error counts
@@ -107,7 +108,7 @@ def _truth_stderr(path, name, image, layers, coverage):
 def _sampling_error(path, name, image, layers, coverage):
     parsed = names.parse(name)
     valid = layers.get(names.resource(parsed.subject, "d_valid", parsed.light), coverage) > 0.5
-    save_heatmap_png(path, image, valid, label="d: shadow-map texel size in screen pixels", log=True, center=1.0)
+    save_heatmap_png(path, image, valid, label=f"d: {D_UNIT}", log=True, center=1.0)
     return [path]
 
 
