@@ -5,8 +5,9 @@ of every technique, with a note for each scene light a technique leaves
 unshadowed; per result its preview PNGs side by side (the technique's image,
 the truth, the error maps, the d map, and any other preview of that result)
 with a table of all its metrics and timings; an "accuracy vs time" section
-where a sweep left its ``pareto_<metric>.png`` charts in the folder; and the
-reference results (truth, G-buffer).
+where a sweep left its ``pareto_<metric>.png`` charts in the folder; the
+reference results (truth, G-buffer); and a glossary of the metrics the page
+shows, one line per family, from the metric catalogue (:mod:`hybrid.core.metrics`).
 
 Previews are matched to results by file name, following hybrid.report's
 naming: the result key with ``:`` replaced by ``-`` is the file stem, so
@@ -44,10 +45,10 @@ from jinja2 import Environment, PackageLoader, StrictUndefined
 from PIL import Image, UnidentifiedImageError
 
 from hybrid.core import names as names_  # `names` is a parameter name here
+from hybrid.core.metrics import CATALOGUE, D_UNIT, INTERVAL, MORE_SAMPLES, Metric, find
 from hybrid.report.atomic import atomic_write_text
 from hybrid.report.penumbra_plot import PENUMBRA_PNG
 from hybrid.report.ranking import TECHNIQUE, costs, format_value, rank, role
-from hybrid.core.metrics import CATALOGUE, D_UNIT, INTERVAL, MORE_SAMPLES, find
 from hybrid.report.units import is_d, is_fraction
 
 HTML_NAME = "index.html"
@@ -458,7 +459,7 @@ def _glossary(results: Mapping) -> list[tuple[str, str]]:
     return [(root, _gloss(CATALOGUE[root], shown[root])) for root in CATALOGUE if root in shown]
 
 
-def _gloss(metric, shown: set[str]) -> str:
+def _gloss(metric: Metric, shown: set[str]) -> str:
     """A family's line: its definition, unit, which way is better and region; then the members the page shows, with their regions."""
     better = f"{metric.better} is better" if metric.better else ""
     if metric.is_share:  # a share's definition continues "share of <region>" (hybrid.core.metrics)
