@@ -87,8 +87,10 @@ def compare_buffers(scene, *, visibility=None, ao=None, ao_definition="uniform,n
     the top. ``texels`` (``{light: (H, W, 2) array or file}``) and
     ``shadow_maps`` (``{light: FILE.json}``, as ``hybrid export`` writes)
     give the sampling-error metric d. ``techniques`` are built-in ones to
-    measure beside. A buffer that matches the truth far better flipped or
-    shifted is refused unless ``skip_registration_check``.
+    measure beside. A buffer outside [0, 1], constant where the truth is
+    not, or that matches the truth far better inverted, mirrored or shifted
+    is refused in one line (:mod:`hybrid.external.buffers`) unless
+    ``skip_registration_check``.
     """
     from .external.producer import ExternalProducer
 
@@ -99,8 +101,9 @@ def compare_buffers(scene, *, visibility=None, ao=None, ao_definition="uniform,n
     source = _source(scene, source)
     scene = load_scene(scene, resolution)
     shape = (scene.camera.height, scene.camera.width)
-    buffers = {light: _buffer(values, shape, f"visibility {light}") for light, values in _per_light(visibility, "visibility", scene).items()}
-    ao_buffer = (*_buffer(ao, shape, "ao"), _definition(ao_definition)) if ao is not None else None
+    fractions = not skip_registration_check  # values outside [0, 1] are refused before any metric, unless the check is skipped
+    buffers = {light: _buffer(values, shape, f"visibility {light}", fractions) for light, values in _per_light(visibility, "visibility", scene).items()}
+    ao_buffer = (*_buffer(ao, shape, "ao", fractions), _definition(ao_definition)) if ao is not None else None
     producer = ExternalProducer(name, buffers, ao_buffer, _texels(texels, shadow_maps, buffers, scene))
     scene, producers = select_producers(scene, techniques or [], options, None)
     if name in producers:
@@ -423,13 +426,13 @@ def select_producers(scene, techniques=None, options=None, shadow_map_size=None)
     return scene, producers
 
 
-def _buffer(values, shape, what):
-    """(spec, (H, W) float64) of a buffer given as an array or a file spec; ``what`` names an array in messages."""
+def _buffer(values, shape, what, fractions):
+    """(spec, (H, W) float64) of a buffer given as an array or a file spec; ``what`` names an array in messages; ``fractions``: refuse values outside [0, 1]."""
     from .external.buffers import checked_buffer, read_buffer
 
     if isinstance(values, (str, Path)):
-        return str(values), read_buffer(str(values), shape)
-    return f"{what} (an array)", checked_buffer(values, shape, f"{what} (an array)")
+        return str(values), read_buffer(str(values), shape, fractions=fractions)
+    return f"{what} (an array)", checked_buffer(values, shape, f"{what} (an array)", fractions=fractions)
 
 
 def _per_light(buffers, what, scene):

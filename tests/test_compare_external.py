@@ -132,3 +132,91 @@ def test_a_users_texel_coordinates_and_map_frustum_give_the_builtins_d(tmp_path,
     external = json.loads((tmp_path / "r" / "metrics.json").read_text())["results"]["external:sun"]["metrics"]
     assert external["d_median"] == run.metrics["shadow_map:sun.sampling_error"]["d_median"]
     assert external["d_measured_median"] == run.metrics["shadow_map:sun.sampling_error"]["d_measured_median"]
+
+
+# --- registration: the buffers users really get wrong (hybrid.external.buffers) ----------------------
+
+
+def _synthetic():
+    """An asymmetric truth (shadows of different shapes off-centre) and a good buffer of it: right but for 3 pixels at shadow edges (0.17%)."""
+    ys, xs = np.mgrid[0:36, 0:48]
+    truth = np.ones((36, 48))
+    truth[(ys - 9) ** 2 / 16 + (xs - 10) ** 2 / 49 < 1] = 0.0  # an ellipse, upper left
+    truth[20:31, 30:36] = 0.0  # a bar, lower right
+    truth[5:8, 35:46] = 0.0  # a thin strip, upper right
+    edges = np.flatnonzero((np.abs(np.diff(truth, axis=1, prepend=1.0)) > 0).ravel())
+    good = truth.copy().ravel()
+    wrong = edges[:: len(edges) // 3][:3]
+    good[wrong] = 1.0 - good[wrong]
+    return good.reshape(truth.shape), truth, np.ones(truth.shape, bool)
+
+
+def test_a_good_buffer_with_a_few_wrong_edge_pixels_is_accepted():
+    from hybrid.external.buffers import check_registration
+
+    good, truth, mask = _synthetic()
+    assert np.sum(good != truth) == 3
+    check_registration("good.npy", good, truth, mask)
+
+
+@pytest.mark.parametrize(
+    "fault, transform, named",
+    [
+        ("rolled 1 px in x (or a projection offset by 1 px)", lambda v: np.roll(v, 1, axis=1), "moved by -1 px in x and +0 px in y"),
+        ("rolled 3 px", lambda v: np.roll(v, (3, -3), axis=(0, 1)), "moved by +3 px in x and -3 px in y"),
+        ("mirrored left-right", np.fliplr, "mirrored left-right"),
+        ("rows read bottom-up", np.flipud, "rows look flipped"),
+        ("a mirrored projection, then rows flipped as once advised", lambda v: np.flipud(np.fliplr(v)), "turned by 180 degrees"),
+        ("matrices read as columns: nothing drawn, all lit", lambda v: np.ones_like(v), "every compared pixel is 1 where the truth varies"),
+        ("inverted convention (1 = shadowed)", lambda v: 1.0 - v, "inverted"),
+    ],
+)
+def test_a_misregistered_buffer_is_refused_in_one_line_naming_the_fault_and_its_fix(fault, transform, named):
+    from hybrid.core.errors import HybridError
+    from hybrid.external.buffers import check_registration
+
+    good, truth, mask = _synthetic()
+    with pytest.raises(HybridError) as refused:
+        check_registration("engine.npy", transform(good), truth, mask)
+    message = str(refused.value)
+    assert named in message and "\n" not in message, (fault, message)
+    assert refused.value.fields == ("skip_registration_check",)  # the CLI names --skip-registration-check
+    if "mirrored" in named or "180" in named:
+        assert "rows look flipped" not in message  # never advise the wrong fix
+
+
+@pytest.mark.parametrize(
+    "values, named",
+    [
+        (np.where(_synthetic()[0] > 0.5, 255.0, 0.0), "they look 8-bit (0-255): divide by 255"),
+        (np.where(_synthetic()[0] > 0.5, 65535.0, 0.0), "they look 16-bit (0-65535): divide by 65535"),
+        (_synthetic()[0] * 200.0 + 0.5, "outside [0, 1]"),
+        (_synthetic()[0] + 0j, "complex128 values"),
+        (np.full((36, 48), "1"), "<U1 values"),
+    ],
+)
+def test_values_a_visibility_or_ao_buffer_cannot_hold_are_refused_before_any_metric(values, named):
+    from hybrid.core.errors import HybridError
+    from hybrid.external.buffers import checked_buffer
+
+    with pytest.raises(HybridError, match=named.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[").replace("]", r"\]")):
+        checked_buffer(values, (36, 48), "engine.npy")
+    assert checked_buffer(np.clip(_synthetic()[0], 0, 1), (36, 48), "engine.npy").shape == (36, 48)
+
+
+def test_the_skip_compares_an_out_of_range_buffer_as_it_is():
+    from hybrid.external.buffers import checked_buffer
+
+    values = checked_buffer(_synthetic()[0] * 255.0, (36, 48), "engine.npy", fractions=False)
+    assert values.max() == 255.0
+
+
+def test_a_buffer_one_pixel_off_is_refused_end_to_end_with_exit_2(tmp_path, outside):
+    """Through the CLI, on the outside renderer's real buffer: the offset a 0.005 floor once let through."""
+    np.save(tmp_path / "off.npy", np.roll(outside / 255.0, 1, axis=1))
+    result = _invoke("compare", "sphere-over-plane", "--resolution", SIZE, "--visibility", f"sun={tmp_path / 'off.npy'}", "-q", "--out", tmp_path / "report")
+    assert result.exception is not None and "moved by -1 px in x" in str(result.exception)
+    assert not (tmp_path / "report").exists()
+    np.save(tmp_path / "bytes.npy", outside.astype(np.float64))  # 0/255 as a .npy: refused before the analysis
+    result = _invoke("compare", "sphere-over-plane", "--resolution", SIZE, "--visibility", f"sun={tmp_path / 'bytes.npy'}", "-q", "--out", tmp_path / "report")
+    assert result.exception is not None and "divide by 255" in str(result.exception)

@@ -10,10 +10,18 @@ Conventions (hybrid's, see ``hybrid export``): row 0 is the top of the
 image, pixel (x, y) covers [x, x + 1) x [y, y + 1) with its centre at
 (x + 0.5, y + 0.5), visibility and AO in [0, 1] (1 = lit, open).
 
+:func:`checked_buffer` refuses, before any metric, values a buffer of
+this kind cannot hold: NaN or infinity, complex numbers, and values outside
+[0, 1] (naming an 8- or 16-bit range, and the division that fixes it).
 :func:`check_registration` compares a buffer with the truth after the
-analysis: a buffer that matches the truth far better flipped upside down, or
-shifted by a pixel or two, is refused with one line saying so, never
-compared silently.
+analysis, relative to the buffer's own disagreement (no absolute floor, so
+a one-pixel offset of a good buffer is caught): one that is constant where
+the truth is not, that matches far better inverted (1 = shadowed), mirrored
+(rows, columns, both, or transposed: the best of them is named, so the fix
+it advises is the one that works) or shifted by up to :data:`MAX_SHIFT`
+pixels is refused with one line saying what was seen and the fix, never
+compared silently. An explicit skip (``--skip-registration-check``)
+compares it as it is.
 """
 
 from pathlib import Path
@@ -23,20 +31,26 @@ import numpy as np
 from ..core.errors import HybridError
 
 PNG_CHANNELS = "RGBA"
-# A buffer is called flipped (shifted) when that transform lowers its
-# disagreement with the truth below FLIP_GAIN (SHIFT_GAIN) of the
-# untransformed one, and the untransformed disagreement is above
-# REGISTRATION_FLOOR. A shift is held to more: a shadow displaced by its
+# A buffer is called inverted, mirrored (shifted) when that transform lowers
+# its disagreement with the truth below FLIP_GAIN (SHIFT_GAIN) of the
+# untransformed one. A shift is held to more: a shadow displaced by its
 # bias (peter-panning) also improves when moved, though less than a view
 # rendered off by whole pixels.
 FLIP_GAIN = 0.5
 SHIFT_GAIN = 0.25
-REGISTRATION_FLOOR = 0.005
-MAX_SHIFT = 2
+MAX_SHIFT = 8
+#: How far past [0, 1] a value may lie and still be a fraction (float16 and 8-bit rounding).
+RANGE_SLACK = 1e-3
+#: The mirrors a buffer is tried under: what it looks like, the transform, and the fix.
+MIRRORS = (
+    ("its rows look flipped (row 0 must be the image's top)", np.flipud, "flip its rows, e.g. glReadPixels reads bottom-up"),
+    ("it looks mirrored left-right (a mirrored projection or x axis)", np.fliplr, "mirror the projection's x back"),
+    ("it looks turned by 180 degrees (rows and columns both reversed)", lambda v: v[::-1, ::-1], "flip its rows and mirror x"),
+)
 
 
-def read_buffer(spec, shape):
-    """The buffer ``spec`` as (H, W) float64; ``shape`` is the scene's (H, W), checked."""
+def read_buffer(spec, shape, *, fractions=True):
+    """The buffer ``spec`` as (H, W) float64; ``shape`` is the scene's (H, W), checked (:func:`checked_buffer`)."""
     path, _, channel = _split(spec)
     if not path.is_file():
         raise HybridError(f"{spec}: no such file")
@@ -44,12 +58,19 @@ def read_buffer(spec, shape):
     readers = {".exr": _read_exr, ".png": _read_png, ".npy": _read_npy}
     if suffix not in readers:
         raise HybridError(f"{spec}: unknown buffer format '{suffix}' (give .exr, .png or .npy)")
-    return checked_buffer(readers[suffix](path, channel or None, spec), shape, spec)
+    return checked_buffer(readers[suffix](path, channel or None, spec), shape, spec, fractions=fractions)
 
 
-def checked_buffer(values, shape, spec):
-    """``values`` (a file's or an array handed in) as (H, W) float64, refused in one line unless (H, W) ``shape`` and finite."""
-    values = np.asarray(values, dtype=np.float64)
+def checked_buffer(values, shape, spec, *, fractions=True):
+    """``values`` (a file's or an array handed in) as (H, W) float64, refused in one line unless (H, W) ``shape``, real and finite.
+
+    With ``fractions`` (unless the registration check is skipped) values
+    must also lie in [0, 1], the convention of visibility and AO.
+    """
+    values = np.asarray(values)
+    if np.iscomplexobj(values) or not (np.issubdtype(values.dtype, np.number) or values.dtype == bool):
+        raise HybridError(f"{spec}: holds {values.dtype} values; a buffer holds real numbers in [0, 1]")
+    values = values.astype(np.float64)
     if values.ndim != 2:
         raise HybridError(f"{spec}: a buffer must be (H, W), got shape {values.shape}")
     if values.shape != tuple(shape):
@@ -57,7 +78,22 @@ def checked_buffer(values, shape, spec):
         raise HybridError(f"{spec}: the buffer is {w}x{h}, the scene renders {shape[1]}x{shape[0]} (analyze the scene at resolution {w}x{h}, or render the buffer at the scene's size)", fields=("resolution",))
     if not np.isfinite(values).all():
         raise HybridError(f"{spec}: {int((~np.isfinite(values)).sum())} pixels are NaN or infinite")
+    if fractions:
+        _check_range(values, spec)
     return values
+
+
+def _check_range(values, spec):
+    """Refuse values outside [0, 1], naming an 8- or 16-bit range where the values look like one."""
+    low, high = float(values.min()), float(values.max())
+    if low >= -RANGE_SLACK and high <= 1.0 + RANGE_SLACK:
+        return
+    whole = bool(np.all(values == np.round(values)))
+    looks = next((f"; they look {bits}-bit (0-{top}): divide by {top}" for bits, top in ((8, 255), (16, 65535)) if whole and low >= 0 and high <= top), "")
+    raise HybridError(
+        f"{spec}: values run from {low:g} to {high:g}, outside [0, 1] (1 = lit, or open){looks}",
+        fields=("skip_registration_check",),
+    )
 
 
 def read_texels(spec, shape):
@@ -70,7 +106,7 @@ def read_texels(spec, shape):
     elif path.suffix.lower() == ".exr":
         for u, v in (("u", "v"), ("X", "Y")):
             try:
-                planes = [read_buffer(f"{spec}:{u}", shape), read_buffer(f"{spec}:{v}", shape)]
+                planes = [read_buffer(f"{spec}:{axis}", shape, fractions=False) for axis in (u, v)]  # texel coordinates, not fractions
                 break
             except HybridError:
                 planes = None
@@ -175,32 +211,50 @@ def _choose(channels, channel, spec):
 
 
 def check_registration(spec, values, truth, mask):
-    """Refuse a buffer that agrees with ``truth`` far better flipped upside down or shifted: it is not registered.
+    """Refuse a buffer that is constant where ``truth`` is not, or agrees with it far better inverted, mirrored or shifted.
 
     ``values`` and ``truth`` are (H, W); the disagreement is the mean
-    absolute difference over ``mask`` (the pixels the comparison uses).
+    absolute difference over ``mask`` (the pixels the comparison uses),
+    and every test is relative to the buffer's own (module docstring).
     """
-    if not mask.any():
+    error = _disagreement(values, truth, mask) if mask.any() else 0.0
+    if error == 0.0:
         return
-    error = _disagreement(values, truth, mask)
-    if error <= REGISTRATION_FLOOR:
-        return
-    flipped = _disagreement(np.flipud(values), truth, mask)
-    if flipped < FLIP_GAIN * error:
-        raise HybridError(
-            f"{spec}: its rows look flipped (row 0 must be the image's top; as read, it disagrees with the truth on "
-            f"{error:.1%} of the compared pixels, flipped on {flipped:.1%}): flip it, e.g. glReadPixels rows bottom-up"
+    seen = values[mask]
+    if np.ptp(seen) == 0.0:
+        raise _refused(
+            spec,
+            f"every compared pixel is {seen[0]:g} where the truth varies (it disagrees on {error:.1%})",
+            "nothing was drawn into it, or nothing shadowed: check the light's and the camera's matrices (row- against "
+            "column-major: three.js's Matrix4.fromArray reads column-major)",
         )
+    inverted = _disagreement(1.0 - values, truth, mask)
+    if inverted < FLIP_GAIN * error:
+        raise _refused(spec, f"it matches the truth far better inverted ({inverted:.1%} against {error:.1%} disagreement)",
+                       "hybrid's convention is 1 = lit (AO: 1 = open): give 1 - value")  # fmt: skip
+    _check_mirrors(spec, values, truth, mask, error)
     shifts = [(dy, dx) for dy in range(-MAX_SHIFT, MAX_SHIFT + 1) for dx in range(-MAX_SHIFT, MAX_SHIFT + 1) if (dy, dx) != (0, 0)]
     best = min(shifts, key=lambda s: _disagreement(np.roll(values, s, axis=(0, 1)), truth, mask))
     shifted = _disagreement(np.roll(values, best, axis=(0, 1)), truth, mask)
     if shifted < SHIFT_GAIN * error:
-        raise HybridError(
-            f"{spec}: it matches the truth far better moved by {best[1]:+d} px in x and {best[0]:+d} px in y "
-            f"({shifted:.1%} against {error:.1%} disagreement): rendered with another camera, viewport or pixel "
-            "centre? (skipping the registration check compares it as it is)",
-            fields=("skip_registration_check",),
-        )
+        raise _refused(spec, f"it matches the truth far better moved by {best[1]:+d} px in x and {best[0]:+d} px in y "
+                       f"({shifted:.1%} against {error:.1%} disagreement)",
+                       "rendered with another camera, viewport or pixel centre?")  # fmt: skip
+
+
+def _check_mirrors(spec, values, truth, mask, error):
+    """Refuse a buffer that one of :data:`MIRRORS` (or, square, a transpose) fixes, naming the one that fixes it best."""
+    tried = [(looks, _disagreement(transform(values), truth, mask), fix) for looks, transform, fix in MIRRORS]
+    if values.shape[0] == values.shape[1]:
+        tried.append(("it looks transposed (rows and columns swapped)", _disagreement(values.T, truth, mask), "read it row-major"))
+    looks, best, fix = min(tried, key=lambda entry: entry[1])
+    if best < FLIP_GAIN * error:
+        raise _refused(spec, f"{looks}: as read it disagrees with the truth on {error:.1%} of the compared pixels, so transformed on {best:.1%}", fix)
+
+
+def _refused(spec, seen, fix):
+    """The one line that refuses a buffer: what was seen, and the fix (or the explicit skip)."""
+    return HybridError(f"{spec}: {seen}; {fix} (skipping the registration check compares it as it is)", fields=("skip_registration_check",))
 
 
 def _disagreement(values, truth, mask):
