@@ -104,13 +104,16 @@ def compare_buffers(scene, *, visibility=None, ao=None, ao_definition="uniform,n
     fractions = not skip_registration_check  # values outside [0, 1] are refused before any metric, unless the check is skipped
     buffers = {light: _buffer(values, shape, f"visibility {light}", fractions) for light, values in _per_light(visibility, "visibility", scene).items()}
     ao_buffer = (*_buffer(ao, shape, "ao", fractions), _definition(ao_definition)) if ao is not None else None
-    producer = ExternalProducer(name, buffers, ao_buffer, _texels(texels, shadow_maps, buffers, scene))
+    # Shadows and AO are two producers (<name> and <name>_ao): each kind's preview is its producer's one image.
+    external = [ExternalProducer(name, buffers, None, _texels(texels, shadow_maps, buffers, scene))] if buffers else []
+    external += [ExternalProducer(f"{name}_ao" if buffers else name, None, ao_buffer)] if ao_buffer else []
     scene, producers = select_producers(scene, techniques or [], options, None)
-    if name in producers:
-        raise HybridError(f"name {name}: a built-in technique has that name; choose another", fields=("name",))
-    producers[name] = producer
+    for producer in external:
+        if producer.name in producers:
+            raise HybridError(f"name {producer.name}: a built-in technique has that name; choose another", fields=("name",))
+        producers[producer.name] = producer
     settings = Settings.for_scene(scene, seed=seed, truth=truth)
-    check = None if skip_registration_check else (lambda report: _check_registration(producer, report.layers))
+    check = None if skip_registration_check else (lambda report: [_check_registration(producer, report.layers) for producer in external])
     return _run(replace(scene, techniques=tuple(producers)), producers, settings, source=source, repeats=0, on_step=on_step, out=out, check=check)
 
 

@@ -220,3 +220,15 @@ def test_a_buffer_one_pixel_off_is_refused_end_to_end_with_exit_2(tmp_path, outs
     np.save(tmp_path / "bytes.npy", outside.astype(np.float64))  # 0/255 as a .npy: refused before the analysis
     result = _invoke("compare", "sphere-over-plane", "--resolution", SIZE, "--visibility", f"sun={tmp_path / 'bytes.npy'}", "-q", "--out", tmp_path / "report")
     assert result.exception is not None and "divide by 255" in str(result.exception)
+
+
+def test_a_visibility_and_an_ao_buffer_of_one_renderer_are_compared_in_one_run(outside):
+    """The README's example: shadows and AO at once (their previews clashed as one producer's 'external.shade')."""
+    import hybrid
+
+    ao = np.clip(outside / 255.0 * 0.5 + 0.4, 0.0, 1.0)  # any AO: the run, not its figures, is the point
+    report = hybrid.compare_buffers("sphere-over-plane", visibility={"sun": outside / 255.0}, ao=ao, ao_definition="cosine",
+                                    resolution=RESOLUTION, skip_registration_check=True)  # fmt: skip
+    assert {"external:sun", "external_ao"} <= set(report.results)
+    assert report.results["external:sun"].metrics["misclassified"] <= 0.005
+    assert report.results["external_ao"].effect == "ambient_occlusion"

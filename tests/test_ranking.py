@@ -96,3 +96,8 @@ def test_a_camera_paths_flicker_is_its_own_table(flicker):
     tables = {table.effect: table for table in rank(_document(results))}
     order = [row.key for row in tables["flicker"].rows]
     assert order == (["pssm:sun", "shadow_map:sun"] if flicker > 0.2 else ["shadow_map:sun", "pssm:sun"])
+
+
+def test_a_single_result_is_not_called_the_best_of_one():
+    table = rank(_document({"a:l": _soft(0.01, 0.009, 0.011)}))[0]
+    assert table.verdict.startswith("One result to rank: a:l (rmse_penumbra 0.0100") and "cheapest" not in table.verdict

@@ -151,7 +151,10 @@ def verdict(rows: list[Ranked], metric: str) -> str:
     """The sentence under an effect's table: best, cheapest within :data:`CHEAPEST_FACTOR` of it, and what was not ranked."""
     ranked = [row for row in rows if row.value is not None]
     parts = []
-    if ranked:
+    if len(ranked) == 1:
+        only = ranked[0]
+        parts.append(f"One result to rank: {only.key} ({metric} {format_value(metric, only.value)}{_interval_text(metric, only.interval)})")
+    elif ranked:
         best = ranked[0]
         parts.append(f"Best: {best.key} ({metric} {format_value(metric, best.value)}{_interval_text(metric, best.interval)})")
         tied = [row.key for row in ranked[1:] if _overlaps(best.interval, row.interval)]
