@@ -232,3 +232,20 @@ def test_a_visibility_and_an_ao_buffer_of_one_renderer_are_compared_in_one_run(o
     assert {"external:sun", "external_ao"} <= set(report.results)
     assert report.results["external:sun"].metrics["misclassified"] <= 0.005
     assert report.results["external_ao"].effect == "ambient_occlusion"
+
+
+def test_compare_writes_beside_analyzes_report_and_prints_its_results_even_quiet_or_as_json(tmp_path, outside, monkeypatch):
+    """A command people script: the default --out never replaces another command's report, -q hides progress only, --json as analyze."""
+    monkeypatch.chdir(tmp_path)
+    np.save("sun.npy", outside / 255.0)
+    analyzed = tmp_path / "reports" / "sphere-over-plane"
+    analyzed.mkdir(parents=True)
+    (analyzed / "metrics.json").write_text("{}")  # another command's report
+    quiet = _invoke("compare", "sphere-over-plane", "--resolution", SIZE, "--visibility", "sun=sun.npy", "-q")
+    assert quiet.exit_code == 0, quiet.output
+    assert "hard shadows: ranked by misclassified" in quiet.stdout and "external:sun" in quiet.stdout
+    assert (analyzed / "metrics.json").read_text() == "{}"
+    assert (tmp_path / "reports" / "sphere-over-plane-external" / "metrics.json").is_file()
+    as_json = _invoke("compare", "sphere-over-plane", "--resolution", SIZE, "--visibility", "sun=sun.npy", "--json", "--out", tmp_path / "j")
+    assert as_json.exit_code == 0, as_json.output
+    assert json.loads(as_json.stdout)["results"]["external:sun"]["metrics"]["misclassified"] <= 0.005

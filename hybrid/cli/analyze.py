@@ -17,7 +17,7 @@ def options_epilog():
     return "\n\n".join(lines[:1] + [f"  {line}" for line in options_help()])
 
 
-class _Progress:
+class Progress:
     """Pass-by-pass progress on stderr: a live bar on a terminal, plain lines otherwise (CI)."""
 
     def __init__(self, quiet, verbose=False):
@@ -65,7 +65,7 @@ def analyze(
     repeats: Annotated[int, typer.Option(min=0, help="Timed repeats after a warm-up run; times are their median.")] = 3,
     truth: Annotated[Optional[list[str]], TruthOption] = None,
     json: Annotated[bool, typer.Option("--json", help="Print the results as JSON on stdout (each result's metrics and times) instead of the table.")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress or messages on stderr (the results still go to stdout).")] = False,
     verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Progress lines (never a live bar) that say what each pass does.")] = False,
 ):
     """Render every technique the scene calls for, trace the truth, and write the report.
@@ -79,19 +79,25 @@ def analyze(
     for note in loaded.notes:
         say(quiet or json, f"note: {note}")
     out = out or Path("reports") / loaded.name
-    with _Progress(quiet or json, verbose) as progress:
+    with Progress(quiet or json, verbose) as progress:
         report = api.analyze(loaded, technique, options=overrides(setting or [], None), shadow_map_size=shadow_map_size, edge_width=edge_width,
                              truth=truth_values(truth), seed=seed, repeats=repeats, on_step=progress, out=out, source=scene)  # fmt: skip
+    show(report, out, json=json, quiet=quiet)
+
+
+def show(report, out, *, json, quiet):
+    """The results on stdout, as JSON or as the ranked tables, shared by analyze and compare; ``quiet`` hides only what goes to stderr."""
     if json:
         from ..report.metrics_json import dumps
 
         print(dumps({key: report.document[key] for key in ("scene", "resolution", "seed", "compile_ms", "results")}))
-    elif not quiet:
-        print_summary(report, out)
+        return
+    print_summary(report)
+    say(quiet, f"wrote {len(report.files)} files to {out}/ — open {out / 'index.html'}")
 
 
-def print_summary(report, out):
-    """One ranked table per effect with its sentence, then the costs outside the techniques (:mod:`hybrid.report.ranking`); shared by analyze and compare."""
+def print_summary(report):
+    """One ranked table per effect with its sentence, then the costs outside the techniques (:mod:`hybrid.report.ranking`)."""
     from rich import box
     from rich.console import Console
     from rich.table import Table
@@ -130,4 +136,3 @@ def print_summary(report, out):
         for cost in spent:
             grid.add_row(cost.key, cost.what, f"{cost.ms:.1f}")
         console.print(grid)
-    Console(stderr=True).print(f"wrote {len(report.files)} files to {out}/ — open {out / 'index.html'}")

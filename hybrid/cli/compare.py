@@ -20,12 +20,14 @@ def compare(
     name: Annotated[str, typer.Option(help="Your renderer's name in the report (letters, digits, _ and -).")] = "external",
     technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Built-in techniques to measure beside yours (repeatable) [default: none].")] = None,
     setting: Annotated[Optional[list[str]], typer.Option("--set", help="A built-in technique's option, TECHNIQUE.OPTION=VALUE.")] = None,
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE].")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Report folder [default: reports/SCENE-NAME, beside analyze's reports/SCENE, never replacing it].")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's]; your buffers must have it.")] = None,
     skip_registration_check: Annotated[bool, typer.Option(help="Compare the buffers as they are, even if they look flipped or shifted.")] = False,
     seed: Annotated[int, typer.Option(help="Seed of every stochastic estimate.")] = 0,
     truth: Annotated[Optional[list[str]], TruthOption] = None,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+    json: Annotated[bool, typer.Option("--json", help="Print the results as JSON on stdout (each result's metrics and times) instead of the table.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress or messages on stderr (the results still go to stdout).")] = False,
+    verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Progress lines (never a live bar) that say what each pass does.")] = False,
 ):
     """Measure buffers rendered outside hybrid: the same comparison as a built-in technique, into the same report.
 
@@ -35,28 +37,29 @@ def compare(
     naming what differs.
     """
     from .. import api
-    from .analyze import print_summary
+    from .analyze import Progress, show
 
     loaded = api.load_scene(scene, resolution)
-    out = out or Path("reports") / loaded.name
-    report = api.compare_buffers(
-        loaded,
-        visibility=dict(_pairs(visibility, "--visibility", loaded)),
-        ao=ao,
-        ao_definition=ao_definition,
-        texels=dict(_pairs(texels, "--texels", loaded)),
-        shadow_maps=dict(_pairs(shadow_map, "--shadow-map", loaded)),
-        name=name,
-        techniques=technique or (),
-        options=overrides(setting or [], None),
-        skip_registration_check=skip_registration_check,
-        truth=truth_values(truth),
-        seed=seed,
-        out=out,
-        source=scene,
-    )
-    if not quiet:
-        print_summary(report, out)
+    out = out or Path("reports") / f"{loaded.name}-{name}"  # beside analyze's reports/SCENE: never replaces it
+    with Progress(quiet or json, verbose) as progress:
+        report = api.compare_buffers(
+            loaded,
+            visibility=dict(_pairs(visibility, "--visibility", loaded)),
+            ao=ao,
+            ao_definition=ao_definition,
+            texels=dict(_pairs(texels, "--texels", loaded)),
+            shadow_maps=dict(_pairs(shadow_map, "--shadow-map", loaded)),
+            name=name,
+            techniques=technique or (),
+            options=overrides(setting or [], None),
+            skip_registration_check=skip_registration_check,
+            truth=truth_values(truth),
+            seed=seed,
+            on_step=progress,
+            out=out,
+            source=scene,
+        )
+    show(report, out, json=json, quiet=quiet)
 
 
 def _pairs(texts, option, loaded):
