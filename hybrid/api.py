@@ -157,13 +157,12 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
     todo = configurations(grid)
     for variant in dict.fromkeys(c.scene for c in todo):
         apply_scene_settings(loaded, variant)  # a light the scene lacks is an error now, not mid-sweep
-    with store.hold():
+    with _dask_client(workers, scheduler) as client, store.hold():  # a scheduler that cannot be reached leaves no store behind
         pending = [c for c in todo if not store.done(c)]
         note(f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
         done = iter(range(1, len(pending) + 1))
         progress = (lambda configuration: on_progress(next(done), len(pending), configuration)) if on_progress else None
-        with _dask_client(workers, scheduler) as client:
-            run_sweep(store, pending, partial(run_configuration, source, tuple(size), settings, repeats), client=client, on_done=progress)
+        run_sweep(store, pending, partial(run_configuration, source, tuple(size), settings, repeats), client=client, on_done=progress)
     records = store.records()
     charted = charted_metrics(records, metrics, note)
     write_front_files(folder, records, charted)
@@ -544,7 +543,7 @@ class _dask_client:
         if self.scheduler:
             try:
                 self.client = Client(self.scheduler, timeout="10s")
-            except (OSError, TimeoutError) as err:
+            except (OSError, TimeoutError, ValueError) as err:  # ValueError: not an address (no port, unknown protocol)
                 raise HybridError(f"scheduler {self.scheduler}: cannot connect: {err}", fields=("scheduler",)) from None
         else:
             self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None)

@@ -194,3 +194,14 @@ def test_ssao_kernel_lies_in_the_unit_ball_on_the_normals_side(kernel_shape):
     assert np.all(np.linalg.norm(points, axis=1) <= 1.0 + 1e-6)
     below = np.mean(points[:, 2] < 0.0)
     assert below == (0.0 if kernel_shape == "hemisphere" else pytest.approx(0.5, abs=0.1))
+
+
+def test_ssim_of_an_image_under_its_window_takes_the_largest_window_that_fits_and_none_under_3_px():
+    """A 6x5 frame (under SSIM's 7 px window) gets a 5 px window, not a traceback; 2 px a side has no SSIM."""
+    from hybrid.compare.ambient_occlusion import masked_ssim
+
+    rng = np.random.default_rng(0)
+    truth = rng.uniform(0, 1, (5, 6))
+    assert masked_ssim(truth, truth, np.ones(truth.shape, bool)) == pytest.approx(1.0)
+    assert masked_ssim(truth, 1.0 - truth, np.ones(truth.shape, bool)) < 0.5
+    assert masked_ssim(truth[:2, :2], truth[:2, :2], np.ones((2, 2), bool)) is None

@@ -53,6 +53,7 @@ OPTIONS = {
     "params": "--param",
     "metrics": "--metric",
     "scheduler": "--scheduler",
+    "seed": "--seed",
     "name": "--name",
     "visibility": "--visibility",
     "ao": "--ao",

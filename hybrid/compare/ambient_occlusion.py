@@ -233,13 +233,18 @@ def region_codes(domain, occluded, halo, coverage):
 # -- metrics ------------------------------------------------------------------
 
 
+#: SSIM's window, in pixels a side (scikit-image's default); a smaller image takes the largest odd size it holds.
+SSIM_WINDOW = 7
+
+
 def masked_ssim(truth, test, mask):
-    """Mean SSIM (Wang et al. 2004, scikit-image) of two [0, 1] images over the windows centred in ``mask``."""
+    """Mean SSIM (Wang et al. 2004, scikit-image) of two [0, 1] images over the windows centred in ``mask``; None under 3 px a side."""
     from skimage.metrics import structural_similarity
 
-    if not mask.any():
+    window = min(SSIM_WINDOW, (min(mask.shape) - 1) // 2 * 2 + 1)  # odd, at most the image's smaller side
+    if not mask.any() or window < 3:
         return None
-    _, ssim_map = structural_similarity(truth.astype(np.float64), test.astype(np.float64), data_range=1.0, full=True)
+    _, ssim_map = structural_similarity(truth.astype(np.float64), test.astype(np.float64), data_range=1.0, full=True, win_size=window)
     return float(ssim_map[mask].mean())
 
 

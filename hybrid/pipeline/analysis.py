@@ -56,6 +56,8 @@ class Settings:
         :class:`TruthSampling`; either way :meth:`TruthSampling.from_values`
         checks them, the scene's table first, so an error says whose it is.
         """
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise HybridError(f"seed {seed}: a seed is a whole number, 0 or more", fields=("seed",))
         if isinstance(truth, TruthSampling):
             return cls(edge_width=edge_width, seed=seed, ao_truth=truth)
         try:

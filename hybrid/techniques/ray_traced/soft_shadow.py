@@ -23,6 +23,7 @@ from ..hard_shadow import HardShadowTechnique
 from ..technique import option, register
 
 STREAM = 0x5EED  # the technique's seed stream, apart from the truth's
+MAX_RAYS = 1 << 16  # a budget past this is no real-time technique, and its point set alone would fill memory
 FILTER_NORMAL_COS = np.cos(np.radians(25.0))
 FILTER_DEPTH_FRACTION = 0.02
 
@@ -33,8 +34,8 @@ class RayTracedSoftOptions:
     filter: bool = option(False, "3x3 cross-bilateral filter of the result (normals within 25 deg, depth within 2%)")
 
     def __post_init__(self):
-        if self.rays < 1:
-            raise ValueError(f"rays must be at least 1, got {self.rays}")
+        if not 1 <= self.rays <= MAX_RAYS:
+            raise ValueError(f"rays must be from 1 to {MAX_RAYS} (the truth itself traces at most max_samples, 2048 by default), got {self.rays}")
 
 
 @register
