@@ -34,6 +34,9 @@ CASES = {
     "extra argument": ["analyze", "pillars", "extra"],
     "seed not a number": ["analyze", "--seed", "abc"],
     "seed negative": ["analyze", "box.toml", "--seed", "-3"],
+    "obj face index 0": ["analyze", "zeroface.toml"],
+    "regress bound text": ["regress", "boundtext.toml"],
+    "regress bound nan": ["regress", "boundnan.toml"],
     "sweep seed negative": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--seed", "-1"],
     "sweep scheduler not an address": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--scheduler", "notaurl"],
     "rt_soft rays past any budget": ["analyze", "spheres-under-area-light", "--resolution", "32x24", "-t", "rt_soft", "--set", "rt_soft.rays=100000000"],
@@ -171,6 +174,9 @@ SCENE_VARIANTS = {
     "nolight.toml": GOOD_SCENE.split("[[light]]")[0],
     "missingmesh.toml": GOOD_SCENE.replace('shape = "box"', 'file = "nowhere.obj"'),
     "nanmesh.toml": GOOD_SCENE.replace('shape = "box"', 'file = "nan.obj"'),
+    "zeroface.toml": GOOD_SCENE.replace('shape = "box"', 'file = "zero.obj"'),
+    "boundtext.toml": '[[check]]\nscene = "box.toml"\ntechnique = "shadow_map"\n[check.metrics]\nmisclassified = {max = "0.1"}\n',
+    "boundnan.toml": '[[check]]\nscene = "box.toml"\ntechnique = "shadow_map"\n[check.metrics]\nmisclassified = {max = nan}\n',
     "lasertype.toml": GOOD_SCENE.replace('type = "directional"', 'type = "laser"'),
     "zerodir.toml": GOOD_SCENE.replace("direction = [0, -1, 0]", "direction = [0, 0, 0]"),
     "twosuns.toml": GOOD_SCENE + '[[light]]\nname = "sun"\ntype = "directional"\ndirection = [0, -1, 1]\n',
@@ -210,6 +216,7 @@ def _folder(tmp_path):
     (tmp_path / "folder.toml").mkdir()
     (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
     (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "zero.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n")  # 0-based: OBJ counts from 1
     (tmp_path / "escape.toml").write_text(GOOD_SCENE.replace('name = "box"', 'name = "../../x"'))
     (tmp_path / "a-file").write_text("not a folder")
     (tmp_path / "plain.glsl").write_text("float f() { return 1.0; }\n")

@@ -90,6 +90,9 @@ def load_baseline(path):
         for metric, bound in check["metrics"].items():
             if not isinstance(bound, dict) or not (set(bound) == {"max"} or set(bound) == {"value", "tolerance"}):
                 raise HybridError(f"{where}.metrics.{metric}: give {{max = X}} or {{value = X, tolerance = T}}")
+            for key, number in bound.items():  # a text or NaN bound would fail every run, or none
+                if isinstance(number, bool) or not isinstance(number, int | float) or not math.isfinite(number) or (key == "tolerance" and number < 0):
+                    raise HybridError(f"{where}.metrics.{metric}.{key}: {number!r} is not a finite number" + (" of 0 or more" if key == "tolerance" else ""))
     return document
 
 

@@ -339,6 +339,8 @@ def _load_mesh_file(file, key, source, base_dir):
         raise SceneError(f"{source}: {key}.file: no such mesh file '{path}'")
     import trimesh
 
+    if path.suffix.lower() == ".obj":
+        _check_obj_indices(path, f"{source}: {key}.file")
     try:
         tm = trimesh.load(path, force="mesh", process=False)
     except Exception as err:  # trimesh raises many types for unreadable files
@@ -349,6 +351,21 @@ def _load_mesh_file(file, key, source, base_dir):
         bad = int((~np.isfinite(tm.vertices)).any(axis=1).sum())
         raise SceneError(f"{source}: {key}.file: '{path}' has {bad} vertices with NaN or inf coordinates")
     return tm
+
+
+def _check_obj_indices(path, where):
+    """Refuse an OBJ face whose vertex index is 0 or past the vertices read so far: OBJ counts from 1 (negative: back from the last)."""
+    vertices = 0
+    with open(path, errors="replace") as lines:
+        for number, line in enumerate(lines, 1):
+            words = line.split()
+            if words[:1] == ["v"]:
+                vertices += 1
+            elif words[:1] == ["f"]:
+                for word in words[1:]:
+                    index = word.split("/")[0]
+                    if not index.lstrip("-").isdigit() or int(index) == 0 or abs(int(index)) > vertices:
+                        raise SceneError(f"{where}: '{path}' line {number}: face index {index!r} is not a vertex (OBJ counts vertices from 1, {vertices} so far)")
 
 
 def _build_light(spec, index, source):
