@@ -102,8 +102,6 @@ def print_summary(report):
     from rich.console import Console
     from rich.table import Table
 
-    from ..report.ranking import format_value
-
     document = report.document
     console = Console()  # results on stdout; progress and messages on stderr
     if not console.is_terminal:
@@ -113,18 +111,11 @@ def print_summary(report):
         grid = Table(title=f"{table.title}: ranked by {table.metric}", title_justify="left", box=box.SIMPLE_HEAD)
         grid.add_column("#", justify="right")
         grid.add_column("result", no_wrap=True)
-        grid.add_column(table.metric, justify="right", no_wrap=True)
-        if table.has_intervals:
-            grid.add_column("95% interval", justify="right", no_wrap=True)
-        for name in table.details:
-            grid.add_column(name, justify="right", no_wrap=True)
+        for heading in table.columns:
+            grid.add_column(heading, justify="right", no_wrap=True)
         grid.add_column("ms", justify="right")
         for place, row in enumerate(table.rows, 1):
-            value = format_value(table.metric, row.value) if row.value is not None else "not ranked"
-            interval = "" if row.interval is None else f"[{format_value(table.metric, row.interval[0])}, {format_value(table.metric, row.interval[1])}]"
-            details = [format_value(name, row.details.get(name)) if name in row.details else "" for name in table.details]
-            cells = [value, *([interval] if table.has_intervals else []), *details]
-            grid.add_row(str(place) if row.value is not None else "", row.key, *cells, f"{row.wall_ms:.1f}")
+            grid.add_row(str(place) if row.value is not None else "", row.key, *table.cells(row), f"{row.wall_ms:.1f}")
         console.print(grid)
         console.print(table.verdict, soft_wrap=False)
         console.print()

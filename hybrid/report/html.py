@@ -48,7 +48,7 @@ from hybrid.core import names as names_  # `names` is a parameter name here
 from hybrid.core.metrics import CATALOGUE, D_UNIT, INTERVAL, MORE_SAMPLES, Metric, find
 from hybrid.report.atomic import atomic_write_text
 from hybrid.report.penumbra_plot import PENUMBRA_PNG
-from hybrid.report.ranking import TECHNIQUE, costs, format_value, rank, role
+from hybrid.report.ranking import TECHNIQUE, costs, rank, role
 from hybrid.report.units import is_d, is_fraction
 
 HTML_NAME = "index.html"
@@ -313,7 +313,7 @@ def _summary(document: Mapping, techniques: list[str], anchors: Mapping[str, str
     tables = [
         SummaryTable(
             f"{table.title}: ranked by {table.metric}",
-            [table.metric, *(["95% interval"] if table.has_intervals else []), *table.details],
+            table.columns,
             [_summary_row(table, row, place, anchors) for place, row in enumerate(table.rows, 1)],
             table.verdict,
         )
@@ -324,11 +324,7 @@ def _summary(document: Mapping, techniques: list[str], anchors: Mapping[str, str
 
 
 def _summary_row(table, row, place: int, anchors: Mapping[str, str]) -> SummaryRow:
-    interval = "" if row.interval is None else f"[{format_value(table.metric, row.interval[0])}, {format_value(table.metric, row.interval[1])}]"
-    value = format_value(table.metric, row.value) if row.value is not None else "not ranked"
-    details = [format_value(name, row.details[name]) if name in row.details else "" for name in table.details]
-    cells = [value, *([interval] if table.has_intervals else []), *details]
-    return SummaryRow(str(place) if row.value is not None else "", row.key, anchors[row.key], cells, _ms(row.wall_ms))
+    return SummaryRow(str(place) if row.value is not None else "", row.key, anchors[row.key], table.cells(row), _ms(row.wall_ms))
 
 
 def _unshadowed_light_notes(lights: list[Mapping], results: Mapping, techniques: list[str]) -> list[str]:

@@ -86,6 +86,17 @@ class EffectTable:
         """Whether any row has a 95% interval (a sampled truth's); an exact truth's table has no such column."""
         return any(row.interval is not None for row in self.rows)
 
+    @property
+    def columns(self) -> list[str]:
+        """The headings of a row's :meth:`cells`: the headline, its interval where any row has one, the further metrics."""
+        return [self.metric, *(["95% interval"] if self.has_intervals else []), *self.details]
+
+    def cells(self, row: Ranked) -> list[str]:
+        """``row``'s values as text under :attr:`columns` (the CLI's table and the page's show the same)."""
+        value = format_value(self.metric, row.value) if row.value is not None else "not ranked"
+        interval = [format_interval(self.metric, row.interval)] if self.has_intervals else []
+        return [value, *interval, *(format_value(name, row.details[name]) if name in row.details else "" for name in self.details)]
+
 
 @dataclass(frozen=True)
 class Cost:
@@ -180,7 +191,12 @@ def _overlaps(a, b) -> bool:
 
 
 def _interval_text(metric: str, interval) -> str:
-    return "" if interval is None else f", 95% interval [{format_value(metric, interval[0])}, {format_value(metric, interval[1])}]"
+    return "" if interval is None else f", 95% interval {format_interval(metric, interval)}"
+
+
+def format_interval(metric: str, interval) -> str:
+    """An interval as text, ``[low, high]`` in the metric's format; "" for none (an exact truth)."""
+    return "" if interval is None else f"[{format_value(metric, interval[0])}, {format_value(metric, interval[1])}]"
 
 
 def format_value(metric: str, value) -> str:
