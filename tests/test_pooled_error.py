@@ -56,3 +56,11 @@ def test_pooling_brings_3_sigma_coverage_of_16_replicate_error_bars_near_the_nor
     assert own_within < 0.993 < pooled_within
     true = 1.0 / np.sqrt(replicates)
     assert abs(np.sqrt(np.mean(pooled**2)) / true - 1.0) < 0.01  # still calibrated
+
+
+def test_no_traced_pixel_gives_no_error_bars_not_an_error():
+    # a view of the sky alone: an AO or area-light truth has no receiver to pool over
+    positions, normals = _plane(2, 3)
+    untraced = np.zeros((2, 3), bool)
+    assert pooled_stderr(np.empty(0), np.empty(0), untraced, positions, normals, EYE).shape == (0,)
+    assert pooled_stderr(np.empty((2, 0)), np.empty(0), untraced, positions, normals, EYE).shape == (2, 0)

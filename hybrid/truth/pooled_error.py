@@ -50,7 +50,8 @@ def pooled_stderr(stderr, samples, traced, positions, normals, eye):
     neighbourhood = _same_surface(samples, coverage, positions, normals, eye)
     count = sum(same for _, same in neighbourhood)[coverage]
     errors = np.asarray(stderr, dtype=np.float64)
-    pooled = np.empty(errors.reshape(-1, errors.shape[-1]).shape)
+    # K rows of N, spelled out: reshape(-1, N) cannot infer K where no pixel was traced (N = 0)
+    pooled = np.empty((int(np.prod(errors.shape[:-1])), errors.shape[-1]))
     for k, own in enumerate(errors.reshape(pooled.shape)):
         variance = np.zeros(coverage.shape)
         variance[coverage] = own**2
