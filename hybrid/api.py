@@ -40,15 +40,19 @@ def load_scene(source, resolution=None):
     ``source`` is a built-in scene's name, a scene file (.toml, .gltf, .glb),
     a dict in the scene file's layout, or a ``Scene`` built in code.
     """
+    from .scene.preflight import check_scene
     from .scene.scene_file import scene_from_dict
     from .scene.source import checked_resolution, load_scene as load_source, parse_resolution
 
     if isinstance(source, Scene):
         scene = source.camera_relative()  # as every loaded scene is: float32 keeps its precision near the eye
+        check_scene(scene)
     elif isinstance(source, Mapping):
-        scene = scene_from_dict(dict(source), source=str(source.get("name", "scene")))
+        named = str(source.get("name", "scene"))
+        scene = scene_from_dict(dict(source), source=named)
+        check_scene(scene, source=named)
     else:
-        scene = load_source(str(source))
+        scene = load_source(str(source))  # checks it
     if resolution is None:
         return scene
     return scene.with_resolution(*(parse_resolution(resolution) if isinstance(resolution, str) else checked_resolution(*resolution)))

@@ -76,6 +76,7 @@ CASES = {
     "scene no light": ["analyze", "nolight.toml"],
     "scene missing mesh file": ["analyze", "missingmesh.toml"],
     "scene nan vertex": ["analyze", "nanmesh.toml"],
+    "scene vertex past float32": ["analyze", "hugemesh.toml"],
     "scene light type": ["analyze", "lasertype.toml"],
     "scene zero direction": ["analyze", "zerodir.toml"],
     "scene duplicate light names": ["analyze", "twosuns.toml"],
@@ -147,6 +148,9 @@ CASES = {
     "scene probe blocker above the light": ["analyze", "probehigh.toml"],
     "scene probe blocker nan": ["analyze", "probenan.toml"],
     "scene probe unknown key": ["analyze", "probekey.toml"],
+    "scene probe without a blocker": ["analyze", "probeempty.toml"],
+    "scene camera path eye at target": ["analyze", "patheye.toml"],
+    "scene camera path looking along up": ["analyze", "pathup.toml"],
     # more option values
     "analyze voxel grid 2": ["analyze", "box.toml", "-t", "voxel_ao", "--set", "voxel_ao.grid=2"],
     "analyze voxel cones 0": ["analyze", "box.toml", "-t", "voxel_ao", "--set", "voxel_ao.cones=0"],
@@ -174,6 +178,7 @@ SCENE_VARIANTS = {
     "nolight.toml": GOOD_SCENE.split("[[light]]")[0],
     "missingmesh.toml": GOOD_SCENE.replace('shape = "box"', 'file = "nowhere.obj"'),
     "nanmesh.toml": GOOD_SCENE.replace('shape = "box"', 'file = "nan.obj"'),
+    "hugemesh.toml": GOOD_SCENE.replace('shape = "box"', 'file = "huge.obj"'),
     "zeroface.toml": GOOD_SCENE.replace('shape = "box"', 'file = "zero.obj"'),
     "boundtext.toml": '[[check]]\nscene = "box.toml"\ntechnique = "shadow_map"\n[check.metrics]\nmisclassified = {max = "0.1"}\n',
     "boundnan.toml": '[[check]]\nscene = "box.toml"\ntechnique = "shadow_map"\n[check.metrics]\nmisclassified = {max = nan}\n',
@@ -198,6 +203,9 @@ SCENE_VARIANTS = {
     "probesun.toml": GOOD_SCENE + '[[penumbra_probe]]\nlight = "sun"\nblocker = [0, 1, 0]\n',
     "probehigh.toml": DISK_SCENE + '[[penumbra_probe]]\nlight = "disk"\nblocker = [0, 9, 0]\n',
     "probenan.toml": DISK_SCENE + '[[penumbra_probe]]\nlight = "disk"\nblocker = [0, nan, 0]\n',
+    "probeempty.toml": DISK_SCENE + '[[penumbra_probe]]\nlight = "disk"\nblocker = [2, 1, 0]\n',  # the box spans -0.5 to 0.5
+    "patheye.toml": GOOD_SCENE + '[camera_path]\nkeyframes = [{eye = [0, 2, 5], target = [0, 2, 5]}, {eye = [1, 2, 5], target = [0, 0, 0]}]\n',
+    "pathup.toml": GOOD_SCENE + '[camera_path]\nkeyframes = [{eye = [0, 2, 5], target = [0, 0, 0]}, {eye = [0, 5, 0], target = [0, 0, 0]}]\n',
     "probekey.toml": DISK_SCENE + '[[penumbra_probe]]\nlight = "disk"\nblocker = [0, 1, 0]\nradius = 2\n',
     "spotfov.toml": GOOD_SCENE.replace('type = "directional"\ndirection = [0, -1, 0]', 'type = "spot"\nposition = [0, 3, 0]\ntarget = [0, 0, 0]\nfov = 0'),
     "scalezero.toml": GOOD_SCENE.replace('shape = "box"', 'file = "nan.obj"\nscale = 0').replace("nan.obj", "tri.obj"),
@@ -216,6 +224,7 @@ def _folder(tmp_path):
     (tmp_path / "folder.toml").mkdir()
     (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
     (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1e38 0 0\nv 0 1 0\nf 1 2 3\n")  # finite in float64, past float32's reach
     (tmp_path / "zero.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n")  # 0-based: OBJ counts from 1
     (tmp_path / "escape.toml").write_text(GOOD_SCENE.replace('name = "box"', 'name = "../../x"'))
     (tmp_path / "a-file").write_text("not a folder")

@@ -79,3 +79,25 @@ def test_check_camera_outside_ignores_an_open_mesh_around_the_eye():
     open_crate = type(crate)(crate.name, crate.vertices, crate.faces[:-2])  # one side missing
     check_camera_outside(type(scene)(scene.name, (open_crate,), scene.camera, scene.lights))
     assert np.all(np.abs(scene.camera.eye) < 2.0)
+
+
+def test_a_scene_built_in_code_is_refused_where_its_camera_looks_nowhere_as_a_files_is():
+    from dataclasses import replace
+
+    from hybrid import api
+
+    scene = scene_with_eye([0, 2, 5])
+    with pytest.raises(HybridError, match=r"camera: the eye equals the target"):
+        api.load_scene(replace(scene, camera=replace(scene.camera, target=scene.camera.eye.copy())))
+    with pytest.raises(HybridError, match=r"camera: the up vector is parallel"):
+        api.load_scene(replace(scene, camera=replace(scene.camera, up=scene.camera.target - scene.camera.eye)))
+
+
+def test_coordinates_past_float32s_reach_are_refused_and_those_within_kept():
+    from hybrid.scene.preflight import MAX_COORDINATE, check_coordinates
+
+    check_coordinates([[MAX_COORDINATE, -MAX_COORDINATE, 0.0]], "mesh 'm'")
+    with pytest.raises(HybridError, match=r"mesh 'm': a coordinate of 1e\+13 is past 1e\+12"):
+        check_coordinates([[0.0, 1e13, 0.0]], "mesh 'm'")
+    with pytest.raises(HybridError, match=r"NaN or infinite"):
+        check_coordinates([[0.0, np.inf, 0.0]], "mesh 'm'")

@@ -15,6 +15,12 @@ from ..core.errors import HybridError
 BYTES_PER_PIXEL = 2048
 # Host memory per shadow-map texel (the read-back-free R32F map plus its depth buffer).
 BYTES_PER_TEXEL = 16
+# The largest coordinate a scene may hold (after it is made camera-relative). GL and Embree
+# compute in float32 (largest 3.4e38), and a ray-triangle test forms products of three
+# coordinates (Embree's T = dot(cross(e1, e2), v0)): 1e12 cubed stays finite, 1e13 cubed does not.
+MAX_COORDINATE = 1e12
+# A view direction within this sine of the up vector leaves the camera's roll undefined.
+PARALLEL_SINE = 1e-9
 
 
 def available_memory():
@@ -89,6 +95,62 @@ def check_camera_outside(scene, *, source=None):
                 f"{source or scene.name}: camera.eye ({where}) is inside the closed mesh '{mesh.name}'; "
                 "move the camera outside it"
             )
+
+
+def check_scene(scene, *, source=None):
+    """Refuse a scene whose numbers float32 cannot carry or whose cameras or probes point at nothing; every loaded scene comes through here."""
+    where = source or scene.name
+    for what, points in _positions(scene):
+        check_coordinates(points, f"{where}: {what}")
+    for index, camera in _cameras(scene):
+        fault = view_fault(camera.eye, camera.target, camera.up)
+        if fault:
+            raise HybridError(f"{where}: {'camera' if index is None else f'camera_path, frame {index}'}: {fault}")
+    for index, probe in enumerate(scene.penumbra_probes):
+        if not any(np.all(mesh.vertices.min(axis=0) <= probe.blocker) and np.all(probe.blocker <= mesh.vertices.max(axis=0)) for mesh in scene.meshes):
+            where_blocker = ", ".join(f"{v:g}" for v in probe.blocker + scene.origin)
+            raise HybridError(f"{where}: penumbra_probe[{index}].blocker: no mesh is at ({where_blocker}); put a blocker there or move the probe to one")
+
+
+def check_coordinates(points, what):
+    """Refuse ``points`` (..., 3) with a NaN, an inf or a coordinate past :data:`MAX_COORDINATE`; ``what`` names them."""
+    points = np.asarray(points, dtype=np.float64)
+    if not np.isfinite(points).all():
+        raise HybridError(f"{what}: a coordinate is NaN or infinite")
+    largest = float(np.abs(points).max(initial=0.0))
+    if largest > MAX_COORDINATE:
+        raise HybridError(f"{what}: a coordinate of {largest:.3g} is past {MAX_COORDINATE:g}, where float32 (GL's, Embree's) overflows; scale the scene down")
+
+
+def view_fault(eye, target, up):
+    """Why a look-at from ``eye`` to ``target`` with ``up`` has no orientation, or None if it has one."""
+    forward = np.asarray(target, dtype=np.float64) - np.asarray(eye, dtype=np.float64)
+    if not forward.any():
+        return "the eye equals the target"
+    if np.linalg.norm(np.cross(forward, up)) <= PARALLEL_SINE * np.linalg.norm(forward) * np.linalg.norm(up):
+        return "the up vector is parallel to the viewing direction"
+    return None
+
+
+def _positions(scene):
+    """(what, points) of every position and length a scene gives GL and Embree."""
+    for mesh in scene.meshes:
+        yield f"mesh '{mesh.name}'", mesh.vertices
+    camera = scene.camera
+    yield "camera", [camera.eye, camera.target]
+    for light in scene.lights:
+        yield f"light '{light.name}'", [getattr(light, key) for key in ("position", "target") if hasattr(light, key)]
+    for index, probe in enumerate(scene.penumbra_probes):
+        yield f"penumbra_probe[{index}]", [probe.blocker, [0.0, probe.plane, 0.0]]
+    if scene.camera_path is not None:
+        yield "camera_path", [point for pose in scene.camera_path.keyframes for point in pose]
+
+
+def _cameras(scene):
+    """(None, the scene's camera), then (frame, camera) along its camera path."""
+    yield None, scene.camera
+    if scene.camera_path is not None:
+        yield from enumerate(scene.camera_path.cameras(scene.camera))
 
 
 def preflight(scene, map_sizes, *, source=None):

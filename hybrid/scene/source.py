@@ -16,12 +16,14 @@ def load_scene(source, resolution=None):
     """The scene ``source`` names (built-in or file); ``resolution`` is "WxH", (W, H) or None."""
     from .builtin import builtin_scene
     from .gltf import is_gltf, load_gltf
+    from .preflight import check_scene
     from .scene_file import load_scene_file
 
     if is_gltf(source):
         scene = load_gltf(source)
     else:
         scene = load_scene_file(source) if source.endswith(".toml") or Path(source).is_file() else builtin_scene(source)
+    check_scene(scene, source=source)
     if resolution:
         scene = scene.with_resolution(*(parse_resolution(resolution) if isinstance(resolution, str) else checked_resolution(*resolution)))
     return scene
