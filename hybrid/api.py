@@ -29,6 +29,7 @@ from .compare.error_classes import DEFAULT_EDGE_WIDTH
 from .core import names
 from .core.errors import HybridError
 from .pipeline.analysis import Settings
+from .report.out_folder import writable_folder
 from .scene.model import Scene
 
 EXTERNAL_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")  # an external renderer's name is a result key's subject
@@ -154,7 +155,7 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
     source = str(scene)
     loaded = load_scene(source, resolution)
     grid = with_default_techniques(grid, loaded)
-    folder = _report_folder(out if out is not None else Path("reports") / loaded.name)
+    folder = writable_folder(out if out is not None else Path("reports") / loaded.name)
     size = [loaded.camera.width, loaded.camera.height]
     settings = Settings.for_scene(loaded, seed=seed, truth=truth)
     store = SweepStore(folder, sweep_identity(loaded, source, size, settings))
@@ -339,7 +340,7 @@ class Report:
         """Write report.exr, metrics.json, the previews and index.html into ``folder``, replacing its report whole; the files."""
         from .report.report_set import hold
 
-        folder = _report_folder(folder)
+        folder = writable_folder(folder)
         with hold(folder):
             return self._publish(folder)
 
@@ -373,7 +374,7 @@ def _run(scene, producers, settings, *, source, repeats, on_step, out, check=Non
 
     map_sizes = [t.atlas_shape() for t in producers.values() if hasattr(t, "atlas_shape")]
     preflight(scene, map_sizes, source=source)
-    folder = _report_folder(out) if out is not None else None
+    folder = writable_folder(out) if out is not None else None
     check_gl_limits(scene, map_sizes, create_context())
     options = {"edge_width": settings.edge_width, "seed": settings.seed, "repeats": repeats, "truth": asdict(settings.ao_truth),
                **{name: producer.options_dict() for name, producer in producers.items()}}  # fmt: skip
@@ -398,13 +399,6 @@ def _source(scene, source):
     if isinstance(scene, Scene):
         return scene.name
     return str(scene.get("name", "scene")) if isinstance(scene, Mapping) else str(scene)
-
-
-def _report_folder(out):
-    folder = Path(out)
-    if folder.exists() and not folder.is_dir():
-        raise HybridError(f"out {folder}: exists and is not a folder; choose another", fields=("out",))
-    return folder
 
 
 def select_producers(scene, techniques=None, options=None, shadow_map_size=None):

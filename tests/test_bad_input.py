@@ -63,6 +63,11 @@ CASES = {
     "sweep param not typed": ["sweep", "pillars", "--param", "shadow_map.size=1x"],
     "sweep into a file": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--out", "a-file"],
     "analyze into a file": ["analyze", "box.toml", "--out", "a-file"],
+    "analyze under a file": ["analyze", "box.toml", "-t", "shadow_map", "--out", "a-file/report"],
+    "analyze into /proc": ["analyze", "box.toml", "-t", "shadow_map", "--out", "/proc/hybrid-report"],
+    "compare under a file": ["compare", "box.toml", "--visibility", "sun=fit.npy", "--out", "a-file/a/b"],
+    "compare into /proc": ["compare", "box.toml", "--visibility", "sun=fit.npy", "--out", "/proc/hybrid-report"],
+    "sweep under a file": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--out", "a-file/sweep"],
     "compare without buffers": ["compare", "pillars"],
     "compare unknown light": ["compare", "pillars", "--visibility", "moon=x.npy"],
     "compare missing buffer": ["compare", "pillars", "--visibility", "sun=missing.npy"],
@@ -241,9 +246,21 @@ def _folder(tmp_path):
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, name):
+    _assert_refused(_folder(tmp_path), CASES[name])
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into a read-only folder")
+@pytest.mark.parametrize("command", [["analyze", "box.toml", "-t", "shadow_map"], ["compare", "box.toml", "--visibility", "sun=fit.npy"]])
+def test_a_read_only_out_is_refused_before_any_work(tmp_path, command):
     folder = _folder(tmp_path)
+    (folder / "locked").mkdir(mode=0o555)
+    _assert_refused(folder, [*command, "--out", "locked/report"])
+
+
+def _assert_refused(folder, arguments):
+    """``hybrid ARGUMENTS`` run in ``folder``: exit 2, one line, no traceback, nothing new in the folder."""
     before = set(os.listdir(folder))
-    done = subprocess.run([str(HYBRID), *CASES[name]], cwd=folder, capture_output=True, text=True, timeout=120, env={**os.environ, "COLUMNS": "200"})
+    done = subprocess.run([str(HYBRID), *arguments], cwd=folder, capture_output=True, text=True, timeout=120, env={**os.environ, "COLUMNS": "200"})
     lines = done.stderr.strip().splitlines()
     assert done.returncode == 2, (done.returncode, done.stderr[-500:])
     assert len(lines) == 1 and lines[0].startswith("hybrid: error: "), done.stderr
