@@ -105,6 +105,20 @@ def test_a_second_sweep_into_a_store_a_live_sweep_holds_is_refused(tmp_path):
         pass
 
 
+@pytest.mark.parametrize("content", [b"[1, 2]", b'{"identity": 3}', b"\xff\xfe", b'{"identity": {"scene": "x"}', b'{"identity": {"scene": "x"}, "records": 5}'])
+def test_a_foreign_or_damaged_file_in_a_store_is_no_record_and_its_configuration_is_computed_again(tmp_path, content):
+    from hybrid.pipeline.sweep import SweepStore
+
+    store = SweepStore(tmp_path, {"scene": "x"})
+    made = Configuration("shadow_map", (("size", 64),))
+    store.save(made, [{"result": "shadow_map:sun"}])
+    damaged = Configuration("shadow_map", (("size", 128),))
+    store.path(damaged).write_bytes(content)
+    (store.root / "shadow_map" / "notes.json").write_bytes(content)  # a file no configuration names
+    assert store.done(made) and not store.done(damaged)
+    assert store.records() == [{"result": "shadow_map:sun"}]
+
+
 def test_scene_parameters_multiply_the_grid_and_a_plain_configuration_keeps_its_key():
     found = configurations(parse_params(["pcss.size=512,1024", "light.disk.radius=0.5,1"]))
     assert len(found) == 4 and {c.scene for c in found} == {(("light.disk.radius", 0.5),), (("light.disk.radius", 1.0),)}

@@ -179,13 +179,18 @@ class SweepStore:
             yield self
 
     def done(self, configuration):
-        path = self.path(configuration)
-        if not path.is_file():
-            return False
+        return self._read(self.path(configuration)) is not None
+
+    def _read(self, path):
+        """The records stored at ``path`` for this sweep's identity; None where it holds none (missing, of another run, foreign or damaged)."""
         try:
-            return json.loads(path.read_text())["identity"] == self.identity
-        except (json.JSONDecodeError, KeyError):
-            return False  # a foreign or damaged file: compute again (atomic writes never leave half a file)
+            document = json.loads(path.read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+            return None  # a folder, binary or cut-off file: not a record (atomic writes never leave half of one)
+        if not isinstance(document, dict) or document.get("identity") != self.identity:
+            return None
+        records = document.get("records")
+        return records if isinstance(records, list) and all(isinstance(record, dict) for record in records) else None
 
     def save(self, configuration, records):
         document = {"identity": self.identity, "configuration": configuration.describe(), "records": records}
@@ -195,9 +200,7 @@ class SweepStore:
         """Every stored record of this sweep's identity."""
         out = []
         for path in sorted(self.root.glob("*/[!.]*.json")):  # not a temp file of an unfinished write
-            document = json.loads(path.read_text())
-            if document.get("identity") == self.identity:
-                out += document["records"]
+            out += self._read(path) or []  # a damaged record was computed again; a foreign file is not this sweep's
         return out
 
 
