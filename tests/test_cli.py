@@ -399,6 +399,23 @@ def test_help_and_scenes_import_no_gl_embree_scipy_or_trimesh(command):
     assert done.stdout.strip().splitlines()[-1] == "[]", done.stdout[-300:]
 
 
+@pytest.mark.parametrize("module", ["typer", "moderngl"])  # while the command line loads; inside a command (typer's Exit(130))
+def test_ctrl_c_at_any_moment_is_one_line_exit_130_and_writes_nothing(tmp_path, module):
+    # A deterministic Ctrl-C: the KeyboardInterrupt arrives as ``module`` is imported.
+    code = (
+        "import sys\n"
+        "class Interrupt:\n"
+        f"    def find_spec(self, name, *args):\n        if name == {module!r}:\n            raise KeyboardInterrupt\n"
+        "sys.meta_path.insert(0, Interrupt())\n"
+        "sys.argv = ['hybrid', 'analyze', 'sphere-over-plane', '--resolution', '32x24', '--out', 'report']\n"
+        "from hybrid.cli import main\n"
+        "main()\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 130 and done.stderr.strip().splitlines() == ["hybrid: error: interrupted"], (done.returncode, done.stderr[-800:])
+    assert not os.listdir(tmp_path)
+
+
 def test_truth_only_run_traces_the_scenes_truths_and_renders_no_technique(tmp_path):
     result = invoke("analyze", "pillars", "--resolution", "48x36", "-t", "truth", "--truth", "max_samples=64", "-q", "--out", tmp_path)
     assert result.exit_code == 0, result.output or repr(result.exception)

@@ -6,13 +6,15 @@ problems (bad input, no GL) end with one line on stderr and exit status 2;
 only bugs show a traceback.
 """
 
+import signal
 import sys
 
 from ..core.errors import HybridError
-from . import analyze, compare, export, plan, recommend, regress, scenes, sweep  # noqa: F401  (each registers its command)
-from .common import app
 
 __all__ = ["app", "main"]
+
+#: What typer returns for a Ctrl-C inside a command (it turns the KeyboardInterrupt into Exit(130)).
+INTERRUPTED = 130
 
 
 def main():
@@ -20,25 +22,53 @@ def main():
 
     A HybridError (bad input, no GL) and every usage error the option parser
     finds (an unknown option, a value out of range, a missing argument) exit
-    with status 2; Ctrl-C exits with 130; a command's own status (recommend's
-    1) passes through. Only bugs show a traceback.
+    with status 2; Ctrl-C, whenever it comes, "interrupted" and 130; a
+    command's own status (recommend's 1) passes through. Only bugs show a
+    traceback. Everything is imported inside the guard: a Ctrl-C while typer
+    and the commands load is as clean as one during a run.
     """
-    import typer
-
     try:
-        code = app(standalone_mode=False)
+        code = _app()(standalone_mode=False)
+    except KeyboardInterrupt:
+        _fail("interrupted", INTERRUPTED)
     except HybridError as err:
         _fail(cli_message(err), 2)
-    except (KeyboardInterrupt, typer.Abort):
-        _fail("interrupted", 130)
-    except typer.TyperException as err:  # the option parser's errors (click's, as typer carries them)
-        if type(err).__name__ == "NoArgsIsHelpError":  # bare `hybrid`: the help, as usage
-            print(err.format_message())
-            sys.exit(2)
-        context = getattr(err, "ctx", None)
-        hint = f" (see '{context.command_path} --help')" if context is not None else ""
-        _fail(err.format_message() + hint, getattr(err, "exit_code", 2))
+    except Exception as err:
+        _parser_error(err)
+    if code == INTERRUPTED:
+        _fail("interrupted", INTERRUPTED)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the work is done: a Ctrl-C while the interpreter tears down could only print a traceback
     sys.exit(code if isinstance(code, int) else 0)
+
+
+def __getattr__(name):
+    """``app``, the typer app with every command registered, loaded on first use so that :func:`main` loads it inside its guard."""
+    if name != "app":
+        raise AttributeError(f"module 'hybrid.cli' has no attribute {name!r}")
+    return _app()
+
+
+def _app():
+    from . import analyze, compare, export, plan, recommend, regress, scenes, sweep  # noqa: F401  (each registers its command)
+    from .common import app
+
+    return app
+
+
+def _parser_error(err):
+    """The option parser's errors (click's, as typer carries them) as one line; anything else is a bug and is raised again."""
+    import typer
+
+    if isinstance(err, typer.Abort):  # Ctrl-C or end of input at a prompt
+        _fail("interrupted", INTERRUPTED)
+    if not isinstance(err, typer.TyperException):
+        raise err
+    if type(err).__name__ == "NoArgsIsHelpError":  # bare `hybrid`: the help, as usage
+        print(err.format_message())
+        sys.exit(2)
+    context = getattr(err, "ctx", None)
+    hint = f" (see '{context.command_path} --help')" if context is not None else ""
+    _fail(err.format_message() + hint, getattr(err, "exit_code", 2))
 
 
 #: The option of each setting a HybridError may name (its ``fields``): the library says settings, the CLI its options.
