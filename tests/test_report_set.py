@@ -80,3 +80,24 @@ def test_a_second_run_into_a_folder_a_live_run_holds_is_refused(tmp_path):
         done = _analyze(out, "-t", "shadow_map")
     assert done.returncode == 2 and "another hybrid run is writing this report" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("fault", [OSError(28, "No space left on device"), KeyboardInterrupt()])
+def test_a_report_that_fails_half_written_leaves_the_previous_one_and_no_staged_folder(tmp_path, fault):
+    from hybrid.report.report_set import publish
+
+    out = tmp_path / "r"
+    publish(out, lambda staged: [_touch(staged / "report.exr")])
+
+    def fills_the_disk(staged):
+        _touch(staged / "report.exr")
+        raise fault
+
+    with pytest.raises(type(fault)):
+        publish(out, fills_the_disk)
+    assert sorted(os.listdir(tmp_path)) == ["r"] and sorted(os.listdir(out)) == ["manifest.json", "report.exr"]
+
+
+def _touch(path):
+    path.write_bytes(b"")
+    return path

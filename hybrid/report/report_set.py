@@ -63,10 +63,15 @@ def publish(out, write):
     token = secrets.token_hex(4)
     staged = _sibling(out, "new", token)
     staged.mkdir()
-    written = [Path(path).name for path in write(staged)]
-    atomic_write_text(staged / MANIFEST, json.dumps({"files": sorted(written)}, indent=2) + "\n")
+    try:
+        written = [Path(path).name for path in write(staged)]
+        atomic_write_text(staged / MANIFEST, json.dumps({"files": sorted(written)}, indent=2) + "\n")
+        if out.exists():
+            _carry_over(out, staged)
+    except BaseException:  # a full disk, a Ctrl-C: the previous report stays, with nothing half-made beside it
+        shutil.rmtree(staged, ignore_errors=True)
+        raise
     if out.exists():
-        _carry_over(out, staged)
         old = _sibling(out, "old", token)
         out.rename(old)
         staged.rename(out)
