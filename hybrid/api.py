@@ -29,7 +29,7 @@ from .compare.error_classes import DEFAULT_EDGE_WIDTH
 from .core import names
 from .core.errors import HybridError
 from .pipeline.analysis import Settings
-from .report.out_folder import writable_folder
+from .report.out_folder import writable_folder, writing
 from .scene.model import Scene
 
 EXTERNAL_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")  # an external renderer's name is a result key's subject
@@ -167,15 +167,17 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
         note(f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
         done = iter(range(1, len(pending) + 1))
         progress = (lambda configuration: on_progress(next(done), len(pending), configuration)) if on_progress else None
-        run_sweep(store, pending, partial(run_configuration, source, tuple(size), settings, repeats), client=client, on_done=progress)
+        with writing(folder, "the sweep's records (a rerun keeps those stored)"):
+            run_sweep(store, pending, partial(run_configuration, source, tuple(size), settings, repeats), client=client, on_done=progress)
     records = store.records()
     charted = charted_metrics(records, metrics, note)
-    write_front_files(folder, records, charted)
     renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
     title = f"({loaded.name}, {size[0]}x{size[1]})"
-    charts = [plot_fronts(folder, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, charted).items()]
-    remove_other_charts(folder, charts)
-    _refresh_html(folder)
+    with writing(folder, "the sweep's fronts and charts"):
+        write_front_files(folder, records, charted)
+        charts = [plot_fronts(folder, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, charted).items()]
+        remove_other_charts(folder, charts)
+        _refresh_html(folder)
     return Sweep(folder, records, charted, charts)
 
 
@@ -349,10 +351,8 @@ class Report:
         from .report.report_set import publish
         from .report.write import write_report
 
-        try:
+        with writing(folder, "the report"):
             self.files = publish(folder, lambda staged: write_report(self._analysis, staged, source=self.source, options=self.options))
-        except OSError as err:
-            raise HybridError(f"out {folder}: cannot write the report: {err.strerror or err}", fields=("out",)) from None
         return self.files
 
     def __repr__(self):

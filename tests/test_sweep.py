@@ -119,6 +119,20 @@ def test_a_foreign_or_damaged_file_in_a_store_is_no_record_and_its_configuration
     assert store.records() == [{"result": "shadow_map:sun"}]
 
 
+@pytest.mark.gl
+@pytest.mark.parametrize("full", ["hybrid.pipeline.sweep.atomic_write_text", "hybrid.report.pareto.atomic_write_text"])  # a record, the fronts
+def test_a_disk_that_fills_during_a_sweep_is_one_line_naming_the_folder(tmp_path, monkeypatch, full):
+    from hybrid import api
+    from hybrid.core.errors import HybridError
+
+    def no_space(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(full, no_space)
+    with pytest.raises(HybridError, match=r"^out .*: cannot write the sweep's .*: No space left on device$"):
+        api.sweep("sphere-over-plane", ["shadow_map.size=64"], out=tmp_path / "s", resolution=(32, 24), repeats=0)
+
+
 def test_scene_parameters_multiply_the_grid_and_a_plain_configuration_keeps_its_key():
     found = configurations(parse_params(["pcss.size=512,1024", "light.disk.radius=0.5,1"]))
     assert len(found) == 4 and {c.scene for c in found} == {(("light.disk.radius", 0.5),), (("light.disk.radius", 1.0),)}

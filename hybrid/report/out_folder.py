@@ -7,10 +7,12 @@ made. :func:`writable_folder` finds out, before the analysis runs, whether
 all of that can happen: nothing in the path is a file, and a probe folder
 can be made (and is removed at once) where the writes will go. It asks the
 file system rather than reading permission bits, which say nothing of
-/proc, a read-only mount or root.
+/proc, a read-only mount or root. What the check cannot foresee (the disk
+filling up on the way) :func:`writing` turns into one line.
 """
 
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..core.errors import HybridError
@@ -43,3 +45,12 @@ def _probe(folder, place):
         Path(tempfile.mkdtemp(prefix=".hybrid-probe-", dir=place)).rmdir()
     except OSError as err:
         raise HybridError(f"out {folder}: cannot write in {place} ({err.strerror or err}); choose another", fields=("out",)) from None
+
+
+@contextmanager
+def writing(folder, what):
+    """A block that writes ``what`` into ``folder``: a write that fails (a full disk) is one line naming both."""
+    try:
+        yield
+    except OSError as err:
+        raise HybridError(f"out {folder}: cannot write {what}: {err.strerror or err}", fields=("out",)) from None
