@@ -6,7 +6,9 @@ With raster visibility ``Vr`` and truth ``Vt`` (docs/design.md, "Hard shadows: e
 - *false light*: ``Vr >= 0.5 > Vt`` (light leaking, peter-panning);
 
 each split into *edge aliasing* (within ``edge_width`` pixels of a truth
-shadow boundary) and *bias error* (elsewhere).
+shadow boundary) and *bias error* (elsewhere), except the errors a bias's
+displacement explains (:mod:`hybrid.compare.bias_displacement`), which are
+*bias displacement* wherever they lie.
 
 False light away from the edges is *light bleeding* instead where it lies
 beside a *caster seam*: the line inside a shadow where the shadow of one
@@ -27,14 +29,16 @@ import numpy as np
 
 from ..core import names
 from ..core.graph import METRICS, Pass
+from ..truth.displaced import FAMILIES
+from . import bias_displacement
 from .same_plane import NEIGHBOURS
 
 DEFAULT_EDGE_WIDTH = 2
 #: Two same-plane neighbours sit on a caster seam when their occluders' distances differ by more than this share of the farther.
 SEAM_STEP = 0.25
 
-# LIGHT_BLEEDING came last, so that the older codes of EXR error-class layers kept their meaning.
-NOT_RECEIVER, LIT, SHADOWED, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING = range(8)
+# New classes come last, so that the older codes of EXR error-class layers keep their meaning.
+NOT_RECEIVER, LIT, SHADOWED, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING, BIAS_DISPLACEMENT = range(9)
 
 CLASS_LABELS = {
     NOT_RECEIVER: ("not a receiver", "#303030"),
@@ -45,6 +49,7 @@ CLASS_LABELS = {
     FALSE_LIGHT_BIAS: ("false light, bias (leak)", "#1f77b4"),
     FALSE_LIGHT_EDGE: ("false light, edge aliasing", "#9edae5"),
     LIGHT_BLEEDING: ("false light, bleeding at a seam", "#9467bd"),
+    BIAS_DISPLACEMENT: ("shadow moved by a bias (normal or depth offset)", "#2ca02c"),
 }
 
 
@@ -111,12 +116,14 @@ def bleeding(false_light, boundary_distance, occluder, seams):
     return np.concatenate([[False], mostly])[clusters]
 
 
-def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH, occluder=None, seams=None):
+def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH, occluder=None, seams=None, displaced=None):
     """The error class of every pixel, an int8 (H, W) image of the constants above.
 
     With the truth's ``occluder`` meshes and their :func:`caster_seams`,
     off-edge false light may be called light bleeding; without them, all of
-    it is a bias error.
+    it is a bias error. With ``displaced``, the (H, W) receivers a fitted
+    :class:`~hybrid.compare.bias_displacement.Displacement` explains, those
+    not bleeding are bias displacement.
     """
     lit_r, lit_t = raster >= 0.5, truth >= 0.5
     boundary_distance = shadow_boundary_distance(truth, receivers)
@@ -132,12 +139,14 @@ def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH, occlude
     classes[false_light & near_edge] = FALSE_LIGHT_EDGE
     if seams is not None:
         classes[bleeding(false_light, boundary_distance, occluder, seams) & ~near_edge] = LIGHT_BLEEDING
+    if displaced is not None:
+        classes[displaced & (false_shadow | false_light) & (classes != LIGHT_BLEEDING)] = BIAS_DISPLACEMENT
     return classes
 
 
 NO_RECEIVERS = "no receivers"
 #: The classes of a receiver the technique got wrong.
-MISCLASSIFIED = (FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING)
+MISCLASSIFIED = (FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING, BIAS_DISPLACEMENT)
 
 
 def class_fractions(classes, raster, truth, receivers):
@@ -148,20 +157,22 @@ def class_fractions(classes, raster, truth, receivers):
     """
     count = int(receivers.sum())
     if count == 0:
-        keys = ("false_shadow", "false_light", "edge_aliasing", "bias_error", "light_bleeding", "misclassified", "mae", "rmse")
+        keys = ("false_shadow", "false_light", "edge_aliasing", "bias_error", "light_bleeding", "bias_displacement", "misclassified", "mae", "rmse")
         return {"receivers": 0, "misclassified_pixels": 0, **{key: NO_RECEIVERS for key in keys}}
 
     def share(*members):
         return float(np.isin(classes, members).sum()) / count
 
+    lit_r, lit_t = np.asarray(raster) >= 0.5, np.asarray(truth) >= 0.5  # a displaced pixel's class does not say its side
     error = (np.asarray(raster, dtype=np.float64) - truth)[receivers]
     return {
         "receivers": int(receivers.sum()),
-        "false_shadow": share(FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE),
-        "false_light": share(FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING),
+        "false_shadow": float((receivers & ~lit_r & lit_t).sum()) / count,
+        "false_light": float((receivers & lit_r & ~lit_t).sum()) / count,
         "edge_aliasing": share(FALSE_SHADOW_EDGE, FALSE_LIGHT_EDGE),
         "bias_error": share(FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS),
         "light_bleeding": share(LIGHT_BLEEDING),
+        "bias_displacement": share(BIAS_DISPLACEMENT),
         "misclassified": share(*MISCLASSIFIED),
         "misclassified_pixels": int(np.isin(classes, MISCLASSIFIED).sum()),
         "mae": float(np.abs(error).mean()) if error.size else 0.0,
@@ -176,7 +187,8 @@ class ErrorClassPass(Pass):
     primary ray confirms; the others (a silhouette pixel, a back face the
     rasteriser kept) are left out and counted in ``excluded_primary_disagreement``.
     The caster seams come from the truth's first occluders
-    (:class:`~hybrid.truth.occluder.OccluderPass`).
+    (:class:`~hybrid.truth.occluder.OccluderPass`), the bias's displacement
+    from the truth at displaced points (:class:`~hybrid.truth.displaced.DisplacedTruthPass`).
     """
 
     def __init__(self, result, *, edge_width=DEFAULT_EDGE_WIDTH):
@@ -187,20 +199,25 @@ class ErrorClassPass(Pass):
         self.inputs = (
             result.visibility, names.truth_visibility(result.light), names.receivers(result.light), names.PRIMARY_AGREEMENT,
             names.truth_occluder_distance(result.light), names.truth_occluder(result.light), names.SAME_PLANE,
+            names.truth_displaced(result.light),
         )  # fmt: skip
         self.outputs = (self.name,)
 
     def options(self):
-        return {"edge_width": self.edge_width, "seam_step": SEAM_STEP}
+        return {"edge_width": self.edge_width, "seam_step": SEAM_STEP, "displacement_gain": bias_displacement.EXPLAINED_GAIN}
 
     def execute(self, frame, inputs):
-        raster, truth, receivers, agree, occluder_distance, occluder, same_plane = (inputs[name] for name in self.inputs)
+        raster, truth, receivers, agree, occluder_distance, occluder, same_plane, displaced = (inputs[name] for name in self.inputs)
         mask = receivers & agree
         occluder = np.where(mask, occluder, -1)
         seams = caster_seams(occluder_distance, occluder, same_plane)
-        classes = classify(raster, truth, mask, edge_width=self.edge_width, occluder=occluder, seams=seams)
+        bias = bias_displacement.fit(raster, truth, displaced, mask, occluder)
+        explained = None if bias is None else bias.explained
+        classes = classify(raster, truth, mask, edge_width=self.edge_width, occluder=occluder, seams=seams, displaced=explained)
+        offsets = {f"{family}_bias_offset": bias.offset if bias is not None and bias.family == family else 0.0 for family in FAMILIES}
         metrics = {
             **class_fractions(classes, raster, truth, mask),
+            **offsets,
             "caster_seam_pixels": int(seams.sum()),
             "excluded_primary_disagreement": int((receivers & ~agree).sum()),
         }

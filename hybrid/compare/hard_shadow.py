@@ -3,7 +3,10 @@
 For every light a producer shadows: the light's ray-traced visibility (owned
 by the analysis, one per light), the error classes of each receiver
 (:mod:`hybrid.compare.error_classes`, whose caster seams read the truth's
-first occluders and the same-plane neighbours), and, where the producer wrote its
+first occluders and the same-plane neighbours, and whose bias displacement
+the truth from displaced points), the same receivers judged as soft
+(:mod:`hybrid.compare.partial_shadow`: partial darkening and light, the
+absolute error), and, where the producer wrote its
 shadow-map texel coordinates, the sampling-error metric d
 (:mod:`hybrid.compare.sampling_error`). Per producer, one preview shaded
 with its visibility of every light, beside the truth's (:mod:`hybrid.compare.shading`).
@@ -12,6 +15,7 @@ with its visibility of every light, beside the truth's (:mod:`hybrid.compare.sha
 from ..core.results import HARD_SHADOWS, HardShadow
 from . import compares, truths_of
 from .error_classes import ErrorClassPass
+from .partial_shadow import PartialShadowPass
 from .same_plane import SamePlanePass
 from .sampling_error import ReceiverGeometryPass, SamplingErrorPass
 from .shading import request_preview, request_truth_preview
@@ -25,8 +29,11 @@ def compare_hard_shadow(result, graph):
     error_classes = ErrorClassPass(result, edge_width=graph.settings.edge_width)
     graph.once(SamePlanePass.name, lambda: [SamePlanePass()])
     graph.truth_occluder(light)
+    graph.truth_displaced(light)
     graph.add(error_classes)
-    graph.request(result.visibility, *error_classes.outputs)
+    partial = PartialShadowPass(result, error_classes.name)
+    graph.add(partial)
+    graph.request(result.visibility, *error_classes.outputs, *partial.outputs)
     if result.texels:
         d = SamplingErrorPass(result, light)
         graph.once(d.geometry, lambda: [ReceiverGeometryPass(light)])

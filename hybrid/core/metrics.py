@@ -155,13 +155,19 @@ AO_PIXELS = "compared pixels"
 # hybrid.compare.error_classes: the error class of each receiver (docs/design.md, "Hard shadows: error classes").
 HARD_SHADOW_CLASSES = declare(
     Metric("receivers", PIXELS, None, "the image", "pixels the light reaches; a comparison's are those the G-buffer check confirms, what its shares are of"),
-    Metric("misclassified", SHARE, LOWER, RECEIVERS, "whose binary visibility (lit at 0.5) differs from the truth's: edge_aliasing + bias_error + light_bleeding"),
+    Metric("misclassified", SHARE, LOWER, RECEIVERS, "whose binary visibility (lit at 0.5) differs from the truth's: edge_aliasing + bias_error + light_bleeding + bias_displacement"),
     Metric("misclassified_pixels", PIXELS, LOWER, RECEIVERS, "how many receivers are misclassified"),
     Metric("false_shadow", SHARE, LOWER, RECEIVERS, "shadowed where the truth is lit: acne, over-shadowing"),
     Metric("false_light", SHARE, LOWER, RECEIVERS, "lit where the truth is dark: leaks, peter-panning, bleeding"),
     Metric("edge_aliasing", SHARE, LOWER, RECEIVERS, "misclassified within edge_width pixels of a truth shadow boundary"),
-    Metric("bias_error", SHARE, LOWER, RECEIVERS, "misclassified away from every boundary: acne (false shadow) or a leak (false light)"),
+    Metric("bias_error", SHARE, LOWER, RECEIVERS, "misclassified away from every boundary, not a displaced shadow: acne (false shadow) or a leak (false light)"),
     Metric("light_bleeding", SHARE, LOWER, RECEIVERS, "falsely lit beside a seam where two casters' shadows meet at different depths: a filtered map mixing their depths"),
+    Metric("bias_displacement", SHARE, LOWER, RECEIVERS, "misclassified where the truth from points moved by a bias is right: a shadow moved by its normal or depth offset, which a smaller offset in world units fixes"),
+    Metric("normal_bias_offset", WORLD, None, RECEIVERS, "the normal offset the shadow looks moved by, fitted to its errors; 0 where no bias explains them"),
+    Metric("depth_bias_offset", WORLD, None, RECEIVERS, "the depth offset along the light the shadow looks moved by, fitted to its errors; 0 where no bias explains them"),
+    Metric("partial_darkening", SHARE, LOWER, RECEIVERS, "lit by the truth, darkened by more than 0.05 yet kept at 0.5 or above: a soft buffer's shadow the threshold does not count"),
+    Metric("partial_light", SHARE, LOWER, RECEIVERS, "shadowed by the truth, lightened by more than 0.05 yet kept below 0.5"),
+    Metric("fractional", SHARE, None, RECEIVERS, "whose visibility lies strictly between 0.05 and 0.95: how soft the buffer is"),
     Metric("caster_seam_pixels", PIXELS, None, RECEIVERS, "receivers on the near side of a seam between two casters' shadows"),
     Metric("excluded_primary_disagreement", PIXELS, None, "the light's receivers (AO: covered pixels)", "pixels left out of the comparison where Embree's primary hit disagrees with the G-buffer"),
 )
@@ -255,6 +261,7 @@ TRUTH = declare(
     Metric("stderr_max", VALUE, None, "covered pixels", "the AO truth's largest standard error"),
     Metric("stderr_rms", VALUE, None, "the light's receivers, or the covered pixels (AO: under the first definition traced)", "root-mean-square standard error of a sampled truth"),
     Metric("occluder_rays", RAYS, None, "receivers the truth shadows", "closest-hit rays that found each one's first occluder, for caster seams"),
+    Metric("displaced_rays", RAYS, None, "the light's receivers", "shadow rays from the receivers moved by each rung of the bias ladder, for bias displacement"),
     Metric("primary_agreement", SHARE, None, "covered pixels", "whose G-buffer point Embree's primary ray confirms: the G-buffer check"),
     Metric("translucent_share", SHARE, None, "the light's receivers", "that it reaches partly, through translucent casters"),
 )

@@ -112,6 +112,11 @@ def truth_occluder(light):
     return resource(TRUTH, "occluder", light)
 
 
+def truth_displaced(light):
+    """``truth:<name>.displaced``: the binary visibility of ``light`` from each receiver moved by a ladder of bias offsets."""
+    return resource(TRUTH, "displaced", light)
+
+
 #: Subject of the transmittance truth through translucent casters (one per point-like light).
 TRANSMITTANCE_TRUTH = "truth.transmittance"
 

@@ -25,6 +25,7 @@ from ..core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSL
 from ..techniques import TECHNIQUES, registered
 from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
 from ..truth.hard_shadow import HardShadowTruthPass
+from ..truth.displaced import DisplacedTruthPass
 from ..truth.occluder import OccluderPass
 from ..truth.primary import PrimaryVisibilityPass
 from ..truth.soft_shadow import SoftShadowTruthPass
@@ -122,7 +123,7 @@ class GraphBuilder:
 
     Comparisons (:mod:`hybrid.compare`) receive the builder: they :meth:`add`
     passes, :meth:`request` layers, add shared passes :meth:`once`, and ask
-    for truths with :meth:`truth_visibility`, :meth:`truth_occluder`, :meth:`truth_transmittance` and :meth:`ao_truth`.
+    for truths with :meth:`truth_visibility`, :meth:`truth_occluder`, :meth:`truth_displaced`, :meth:`truth_transmittance` and :meth:`ao_truth`.
     """
 
     def __init__(self, scene, settings, results):
@@ -183,17 +184,21 @@ class GraphBuilder:
 
     def truth_occluder(self, light):
         """The resources (occluder_distance, occluder) of a point-like ``light``'s first occluders, its pass added on first use."""
-        truth = OccluderPass(light)
-        if truth.name not in self.passes:
-            self.add(truth, effect=HARD_SHADOWS)
-        return truth.outputs
+        return self._truth(OccluderPass(light), HARD_SHADOWS)
+
+    def truth_displaced(self, light):
+        """The resource of a point-like ``light``'s truth from receivers moved by bias offsets, its pass added on first use."""
+        return self._truth(DisplacedTruthPass(light), HARD_SHADOWS)[0]
 
     def truth_transmittance(self, light):
         """The resource of a point-like ``light``'s ray-traced transmittance through the translucent casters, its pass added on first use."""
-        truth = TransmittanceTruthPass(light)
+        return self._truth(TransmittanceTruthPass(light), TRANSLUCENT_SHADOWS)[0]
+
+    def _truth(self, truth, effect):
+        """``truth``'s outputs, the pass added unless one of its name already is."""
         if truth.name not in self.passes:
-            self.add(truth, effect=TRANSLUCENT_SHADOWS)
-        return truth.outputs[0]
+            self.add(truth, effect=effect)
+        return truth.outputs
 
     def ao_truth(self, definition):
         """The resources (ao, stderr, spread, samples, selection) of the AO truth of ``definition``.

@@ -61,6 +61,8 @@ KIND_CAPTIONS = {
     "image": "image",
     "truth": "truth",
     "error_class": "error classes",
+    "partial_class": "judged as soft: partial darkening and partial light the 0.5 threshold does not count",
+    "abs_error": "absolute error, |technique − truth|",
     "error": "signed error, technique − truth",
     "crops": "largest error clusters, enlarged",
     "d": f"d: {D_UNIT}",
@@ -75,7 +77,7 @@ ZOOM_TEXT = "Zoom"  # the PNG text in which hybrid.report.previews records a map
 
 #: Groups of a result's metrics table, in page order: (heading, does a metric name belong).
 METRIC_GROUPS = (
-    ("error", lambda n: n.startswith(("misclassified", "false_", "edge_aliasing", "bias_error", "light_bleeding", "mae", "rmse",
+    ("error", lambda n: n.startswith(("misclassified", "false_", "edge_aliasing", "bias_", "light_bleeding", "partial_", "mae", "rmse",
                                       "mean_error", "max_error", "large_error", "ssim", "flip", "flicker", "path_", "definitional"))),
     ("sampling error d", lambda n: n == "d" or n.startswith("d_")),
     ("cost", lambda n: n.startswith(("rays", "samples", "pilot", "memory", "setup", "build", "stderr"))),

@@ -15,6 +15,7 @@ from ..core import names
 from ..core.metrics import D_UNIT
 from ..compare.ambient_occlusion import REGION_LABELS
 from ..compare.error_classes import CLASS_LABELS, MISCLASSIFIED, NOT_RECEIVER
+from ..compare import partial_shadow
 from ..compare.transmittance import LARGE_ERROR  # a pixel off by more than this is in an error cluster, as large_error counts
 from .crops import save_crops_png
 from .exr import write_exr
@@ -91,6 +92,25 @@ def _error_classes(path, name, image, layers, coverage):
     return [path, *_crops(path, name, rgb, np.isin(classes, MISCLASSIFIED).astype(np.float64), weighted=False)]
 
 
+def _partial_classes(path, name, image, layers, coverage):
+    """A hard shadow judged as soft; only where the buffer is (some receiver partly darkened or lit)."""
+    classes = image.astype(np.int64)
+    if not np.isin(classes, partial_shadow.PARTIAL).any():
+        return []
+    save_class_map_png(path, classes, partial_shadow.CLASS_LABELS, receivers=classes != partial_shadow.NOT_RECEIVER)
+    return [path]
+
+
+def _absolute_error(path, name, image, layers, coverage):
+    """|technique - truth| of a hard shadow; only where it is not just the misclassified pixels (a fractional buffer)."""
+    parsed = names.parse(name)
+    classes = layers[names.resource(parsed.subject, "partial_class", parsed.light)]
+    if not np.isin(classes, partial_shadow.PARTIAL).any():
+        return []
+    save_heatmap_png(path, image, classes != partial_shadow.NOT_RECEIVER, label="visibility error, |technique - truth|", log=False, vmin=0.0, vmax=1.0)
+    return [path]
+
+
 def _signed_error(path, name, image, layers, coverage):
     """AO, soft shadows, transmittance: technique - truth, 0 off the compared pixels."""
     rgb = save_heatmap_png(path, image, coverage, label=f"{_quantity(name)} error, technique - truth", log=False, center=0.0)
@@ -157,6 +177,8 @@ def _crops(path, name, rgb, weight, *, weighted):
 _WRITERS = {
     "image": _image,
     "error_class": _error_classes,
+    "partial_class": _partial_classes,
+    "abs_error": _absolute_error,
     "error": _signed_error,
     "stderr": _truth_stderr,
     "d": _sampling_error,
