@@ -347,6 +347,9 @@ def _load_mesh_file(file, key, source, base_dir):
         raise SceneError(f"{source}: {key}.file: cannot read '{path}' as a mesh: {err}") from None
     if len(tm.faces) == 0:
         raise SceneError(f"{source}: {key}.file: '{path}' holds no triangles")
+    if tm.faces.min() < 0 or tm.faces.max() >= len(tm.vertices):  # trimesh keeps a PLY's (or OFF's) indices unchecked
+        bad = tm.faces.max() if tm.faces.max() >= len(tm.vertices) else tm.faces.min()
+        raise SceneError(f"{source}: {key}.file: '{path}' has face index {bad}, outside its {len(tm.vertices)} vertices (they count from 0)")
     if not np.isfinite(tm.vertices).all():
         bad = int((~np.isfinite(tm.vertices)).any(axis=1).sum())
         raise SceneError(f"{source}: {key}.file: '{path}' has {bad} vertices with NaN or inf coordinates")
