@@ -73,6 +73,8 @@ CASES = {
     "compare missing buffer": ["compare", "pillars", "--visibility", "sun=missing.npy"],
     "compare bad definition": ["compare", "pillars", "--ao", "x.npy", "--ao-definition", "cos"],
     "user shader without header": ["analyze", "box.toml", "-t", "plain.glsl"],
+    "user shader binary": ["analyze", "box.toml", "-t", "binary.glsl"],
+    "user shader without its entry point": ["analyze", "box.toml", "-t", "noentry.glsl"],
     "scene name escaping": ["analyze", "escape.toml"],
     # scene files
     "scene not toml": ["analyze", "broken.toml"],
@@ -234,6 +236,8 @@ def _folder(tmp_path):
     (tmp_path / "escape.toml").write_text(GOOD_SCENE.replace('name = "box"', 'name = "../../x"'))
     (tmp_path / "a-file").write_text("not a folder")
     (tmp_path / "plain.glsl").write_text("float f() { return 1.0; }\n")
+    (tmp_path / "binary.glsl").write_bytes(b"\xff\xfe\x00// hybrid: shadow\n")
+    (tmp_path / "noentry.glsl").write_text("// hybrid: shadow\nfloat f(vec2 t) { return 1.0; }\n")
     import numpy as np
 
     np.save(tmp_path / "x.npy", np.ones((4, 4)))

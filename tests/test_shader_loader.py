@@ -83,6 +83,15 @@ def test_given_defines_come_before_the_files_defaults_so_they_win(tmp_path):
     assert lines.index("#define RADIUS 5") < lines.index("#ifndef RADIUS")
 
 
+def test_a_stand_in_is_read_from_its_own_path_in_place_of_the_folders_file(tmp_path):
+    _write(tmp_path, {"p.glsl": '#version 330 core\n#include "stub.glsl"\n', "stub.glsl": "float stub_value;\n"})
+    mine = _write(tmp_path / "elsewhere", {"mine.glsl": "float my_value;\n"}) / "mine.glsl"
+
+    source = preprocess("p", "vertex", root=tmp_path, stand_ins={"stub.glsl": mine})
+
+    assert "float my_value;" in source and "stub_value" not in source
+
+
 def test_define_values_become_glsl_literals(tmp_path):
     _write(tmp_path, {"p.glsl": PROGRAM})
     defines = {"ON": True, "OFF": False, "N": 3, "BIAS": 0.5, "TINY": 1e-5, "FLAG": None,

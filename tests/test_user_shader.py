@@ -1,5 +1,8 @@
 """Techniques from a user's GLSL file: registered by path, options from the header, compared like built-ins."""
 
+import os
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -43,6 +46,32 @@ def test_a_compile_error_names_the_users_file_and_line(run_techniques, tmp_path)
     name = resolve([str(shader)])[0]
     with pytest.raises(HybridError, match=r"broken_filter\.glsl:4"):
         run_techniques("sphere-over-plane", (32, 24), {name: {}})
+
+
+@pytest.mark.parametrize(
+    "body, named",
+    [
+        ("// hybrid: shadow\nfloat other(vec2 t) { return 1.0; }\n", r"defines no `float user_visibility\(vec2, vec2, float, vec3, vec3, vec3\)`"),
+        ("// hybrid: shadow\n// float user_visibility(vec2 tile, vec2 texel, float depth, vec3 p, vec3 n, vec3 l) {\n", "defines no"),  # a comment is no code
+        ("// hybrid: shadow\nfloat user_visibility(vec2 tile, vec2 texel) { return 1.0; }\n", r"user_visibility takes \(vec2, vec2\)"),
+        ("// hybrid: ao\nfloat other(ivec2 pixel) { return 1.0; }\n", r"defines no `float user_ao\(ivec2\)`"),
+    ],
+)
+def test_a_file_without_its_entry_point_is_refused_naming_the_users_file_not_hybrids_shader(tmp_path, body, named):
+    shader = tmp_path / "mine.glsl"
+    shader.write_text(body)
+    with pytest.raises(HybridError, match=named) as error:
+        resolve([str(shader)])
+    assert str(error.value).startswith(str(shader)) and "shadow_lookup" not in str(error.value) and "user_ao.glsl" not in str(error.value)
+
+
+def test_a_user_shader_run_leaves_no_folder_in_the_temp_directory(tmp_path):
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    command = [str(Path(sys.executable).with_name("hybrid")), "analyze", "sphere-over-plane", "--resolution", "32x24", "-t", str(TENT), "-t", str(CONE), "--repeats", "0", "-q", "--out", str(tmp_path / "r")]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300, env={**os.environ, "TMPDIR": str(temp)})
+    assert done.returncode == 0, done.stderr[-500:]
+    assert not os.listdir(temp)
 
 
 @pytest.mark.parametrize(

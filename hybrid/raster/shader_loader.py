@@ -26,6 +26,12 @@ each program keeps a table from index to file name (the program file is 0,
 then files in the order they are first included), and :func:`map_log`
 translates the driver's ``index:line`` references back to ``file.glsl:line``.
 
+A file of the folder may be stood in for by a file elsewhere (``stand_ins``:
+a user's shader in place of hybrid's stub, :mod:`hybrid.techniques.user_shader`):
+it is read from its own path, named by its own name in the log, and a
+program that fails to compile with it is reported as that file's failure,
+since hybrid's own files compile without it.
+
 Mesa (llvmpipe included) reports semantic errors, such as an undeclared
 identifier, with source-string number 0 whatever the ``#line`` said: only
 syntax errors keep it. So the file index is also carried in the line number:
@@ -105,7 +111,9 @@ class _Source:
     body: tuple[str, ...]
     """The lines after ``#version``, with ``#line`` directives."""
     files: tuple[str, ...]
-    """File names relative to the shader folder, indexed by source-string number."""
+    """File names relative to the shader folder (a stand-in's own), indexed by source-string number."""
+    blamed: str
+    """The file a compile error is reported under: the program's, or the stand-in's it reads."""
 
 
 def shader_dir() -> Path:
@@ -127,6 +135,7 @@ def preprocess(
     defines: Mapping[str, object] | None = None,
     *,
     root: Path | str | None = None,
+    stand_ins: Mapping[str, Path] | None = None,
 ) -> str:
     """Return the GLSL source of one stage of program ``name``, ready to compile.
 
@@ -142,13 +151,15 @@ def preprocess(
         bare ``#define KEY``).
     root : path, optional
         The shader folder; :func:`shader_dir` by default.
+    stand_ins : mapping, optional
+        ``{file: path}``: files of the folder read from ``path`` instead.
     """
-    return _assemble(_expand(_program_file(name), _root(root)), stage, defines or {})
+    return _assemble(_expand(_program_file(name), _Folder.of(root, stand_ins)), stage, defines or {})
 
 
 def program_stages(name: str, *, root: Path | str | None = None) -> tuple[str, ...]:
     """Return the stages that program ``name`` (or a file it includes) guards, in pipeline order."""
-    return _stages(_expand(_program_file(name), _root(root)))
+    return _stages(_expand(_program_file(name), _Folder.of(root, None)))
 
 
 def load_program(
@@ -158,13 +169,14 @@ def load_program(
     *,
     varyings: Sequence[str] | None = None,
     root: Path | str | None = None,
+    stand_ins: Mapping[str, Path] | None = None,
 ) -> moderngl.Program:
     """Compile and link program ``name``, or return it from this context's cache.
 
     Every stage the file guards is built with :func:`preprocess` and the same
     ``defines``; ``varyings`` are captured by transform feedback. Programs are
     cached per context, file, defines and varyings, so passes may ask again
-    every frame.
+    every frame. ``root`` and ``stand_ins`` as :func:`preprocess` takes them.
 
     Raises
     ------
@@ -173,11 +185,11 @@ def load_program(
         the driver rejects the program; compiler messages point at
         ``file.glsl:line`` in the original files.
     """
-    file, folder = _program_file(name), _root(root)
+    file, folder = _program_file(name), _Folder.of(root, stand_ins)
     defines = dict(defines or {})
     key = (
         file,
-        str(folder.resolve()),
+        folder.key,
         tuple(sorted(_define_lines(defines))),
         tuple(varyings) if varyings is not None else None,
     )
@@ -209,26 +221,48 @@ def map_log(log: str, files: Sequence[str]) -> str:
     return _LOG_REFERENCE_RE.sub(replace, log)
 
 
-def _root(root: Path | str | None) -> Path:
-    return shader_dir() if root is None else Path(root)
+@dataclass(frozen=True)
+class _Folder:
+    """Where a program's files are read: the shader folder, with some of its files stood in for."""
+
+    root: Path
+    stand_ins: tuple[tuple[str, Path], ...]
+
+    @classmethod
+    def of(cls, root: Path | str | None, stand_ins: Mapping[str, Path] | None) -> _Folder:
+        folder = shader_dir() if root is None else Path(root)
+        return cls(folder, tuple(sorted((name, Path(path)) for name, path in (stand_ins or {}).items())))
+
+    @property
+    def key(self) -> tuple:
+        """What makes two folders give the same programs."""
+        return (str(self.root.resolve()), tuple((name, str(path.resolve())) for name, path in self.stand_ins))
+
+    def path(self, file: str) -> Path:
+        return dict(self.stand_ins).get(file, self.root / file)
+
+    def shown(self, file: str) -> str:
+        """The name the log and errors give ``file``: a stand-in's own."""
+        return self.path(file).name if file in dict(self.stand_ins) else file
 
 
 def _program_file(name: str) -> str:
     return name if name.endswith(SHADER_SUFFIX) else name + SHADER_SUFFIX
 
 
-def _expand(file: str, root: Path) -> _Source:
+def _expand(file: str, root: _Folder) -> _Source:
     """Read program ``file`` and expand its includes, numbering files from 0."""
     lines = _read_lines(root, file, included_from=None)
     if not lines or not _VERSION_RE.match(lines[0]):
         raise ShaderError(f"{file}:1: a program file must start with its #version line")
     files = [file]
     body = [_line_directive(2, 0), *_expand_includes(root, lines[1:], 2, (file,), files)]
-    return _Source(version=lines[0], body=tuple(body), files=tuple(files))
+    blamed = next((root.shown(f) for f in files if f in dict(root.stand_ins)), file)
+    return _Source(version=lines[0], body=tuple(body), files=tuple(root.shown(f) for f in files), blamed=blamed)
 
 
 def _expand_includes(
-    root: Path, lines: Sequence[str], first_line: int, chain: tuple[str, ...], files: list[str]
+    root: _Folder, lines: Sequence[str], first_line: int, chain: tuple[str, ...], files: list[str]
 ) -> list[str]:
     """Replace the ``#include`` lines of ``chain[-1]`` (whose lines start at ``first_line``).
 
@@ -255,13 +289,16 @@ def _expand_includes(
     return out
 
 
-def _read_lines(root: Path, file: str, *, included_from: str | None) -> list[str]:
-    path = root / file
+def _read_lines(root: _Folder, file: str, *, included_from: str | None) -> list[str]:
+    path = root.path(file)
     if not path.is_file():
         if included_from is None:
-            raise ShaderError(f'shader program "{file}" not found in {root}')
-        raise ShaderError(f'{included_from}: included file "{file}" not found in {root}')
-    lines = path.read_text(encoding="utf-8").splitlines()
+            raise ShaderError(f'shader program "{file}" not found in {root.root}')
+        raise ShaderError(f'{included_from}: included file "{file}" not found in {root.root}')
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except UnicodeDecodeError:
+        raise ShaderError(f"{path}: not a text file (GLSL is UTF-8 text)") from None
     if len(lines) >= LINES_PER_FILE:
         raise ShaderError(f"{file}: a shader file must have fewer than {LINES_PER_FILE} lines")
     return lines
@@ -324,11 +361,10 @@ def _build(
     defines: Mapping[str, object],
     varyings: Sequence[str] | None,
 ) -> moderngl.Program:
-    program = source.files[0]
     stages = _stages(source)
     if "vertex" not in stages:
         raise ShaderError(
-            f"{program}: no `#if defined {_stage_macro('vertex')}` section; "
+            f"{source.files[0]}: no `#if defined {_stage_macro('vertex')}` section; "
             "every program needs a vertex stage"
         )
     sources = {f"{stage}_shader": _assemble(source, stage, defines) for stage in stages}
@@ -337,7 +373,7 @@ def _build(
     try:
         return ctx.program(**sources, varyings=tuple(varyings or ()))
     except moderngl.Error as exc:
-        raise ShaderError(f"{program}: {_one_line(map_log(str(exc), source.files))}") from exc
+        raise ShaderError(f"{source.blamed}: {_one_line(map_log(str(exc), source.files))}") from exc
 
 
 def _one_line(log: str) -> str:

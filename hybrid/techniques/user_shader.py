@@ -26,18 +26,21 @@ option of the technique (``--set my_pcf.width=3``, in metrics.json and
   ``linear_depth``, ``project``, ``pixel_noise``, ``radius``, ...); the
   result is compared with the truth of the declared definition.
 
-A compile error names the user's file and line. A packaged technique
+The entry point is looked for when the file is registered, so a file
+without it is refused before any work; a compile error names the user's
+file and line. hybrid's stand-in for the function is read from the user's
+file instead (the loader's ``stand_ins``): nothing is copied or linked
+into a temporary folder. A packaged technique
 instead registers a Python class through the ``hybrid.techniques`` entry
 point group (see :func:`hybrid.techniques.load_all`).
 """
 
 import re
-import tempfile
 from dataclasses import make_dataclass
 from pathlib import Path
 
 from ..core.errors import HybridError
-from ..raster.shader_loader import load_program, shader_dir
+from ..raster.shader_loader import load_program
 from ..core.results import Definition
 from .screen_space_ao.family import AOOptions, AOTechnique, ScreenSpaceAOPass
 from .shadow_maps.family import LOOKUP_SHADER
@@ -45,15 +48,22 @@ from .shadow_maps.shadow_map import ShadowMapTechnique
 from .technique import TECHNIQUES, option
 
 KINDS = {"shadow": "user_shadow.glsl", "ao": "user_ao_body.glsl"}  # the stand-in each kind replaces
+#: The function each kind's file defines: (name, parameter types), as hybrid's shaders call it.
+ENTRY_POINTS = {
+    "shadow": ("user_visibility", ("vec2", "vec2", "float", "vec3", "vec3", "vec3")),
+    "ao": ("user_ao", ("ivec2",)),
+}
 TYPES = {"int": int, "float": float, "bool": lambda text: text.lower() in ("1", "true", "yes")}
 _HEADER = re.compile(r"^\s*//\s*(hybrid|name|description|definition|option)\s*:\s*(.*?)\s*$")
-_ROOTS = {}  # user file -> its shader folder (kept for the process)
+_COMMENTS = re.compile(r"//[^\n]*|/\*.*?\*/", re.DOTALL)
+_QUALIFIERS = {"in", "const", "highp", "mediump", "lowp"}
 
 
 def register_user_shader(path):
     """Register the technique of the GLSL file ``path``; returns its name (the file is read now)."""
     path = Path(path).resolve()
-    header = _header(path)
+    text = _text(path)
+    header = _header(path, text)
     name = header.get("name", path.stem)
     if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", name):
         raise HybridError(f"{path}: name '{name}': use letters, digits and '_', starting with a letter")
@@ -61,15 +71,24 @@ def register_user_shader(path):
         raise HybridError(f"{path}: a technique called '{name}' exists already; give the file another `// name:`")
     fields = [(n, kind, option(default, text)) for n, kind, default, text in header["options"]]
     make = _shadow_technique if header["hybrid"] == "shadow" else _ao_technique
-    TECHNIQUES[name] = make(name, path, header, fields)
+    technique = make(name, path, header, fields)
+    _check_entry_point(path, text, header["hybrid"])  # after the header's own faults, which the header names
+    TECHNIQUES[name] = technique
     return name
 
 
-def _header(path):
+def _text(path):
     if not path.is_file():
         raise HybridError(f"{path}: no such shader file")
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise HybridError(f"{path}: not a text file (a GLSL shader is UTF-8 text)") from None
+
+
+def _header(path, text):
     header, options = {}, []
-    for number, line in enumerate(path.read_text().splitlines(), 1):
+    for number, line in enumerate(text.splitlines(), 1):
         match = _HEADER.match(line)
         if match is None:
             if line.strip() and not line.lstrip().startswith(("//", "#version")):
@@ -86,6 +105,23 @@ def _header(path):
     return header
 
 
+def _check_entry_point(path, text, kind):
+    """Refuse a file that does not define its kind's function with the parameters hybrid calls it with.
+
+    Left to the compiler, the call in hybrid's own shader would fail, and
+    the error would name that shader, not the user's file.
+    """
+    name, types = ENTRY_POINTS[kind]
+    signature = f"float {name}({', '.join(types)})"
+    code = _COMMENTS.sub(" ", text)
+    found = re.search(rf"\bfloat\s+{name}\s*\(([^)]*)\)\s*{{", code)
+    if found is None:
+        raise HybridError(f"{path}: defines no `{signature}`; a `// hybrid: {kind}` file must")
+    given = tuple(next(word for word in param.split() if word not in _QUALIFIERS) for param in found[1].split(",") if param.strip())
+    if given != types:
+        raise HybridError(f"{path}: {name} takes ({', '.join(given)}); hybrid calls `{signature}`")
+
+
 def _option(path, number, text):
     parts = text.split(None, 3)
     if len(parts) < 3 or parts[1] not in TYPES or not re.fullmatch(r"[a-z][a-z0-9_]*", parts[0]):
@@ -98,20 +134,6 @@ def _option(path, number, text):
     return parts[0], kind, default, parts[3] if len(parts) > 3 else ""
 
 
-def _root(path, kind):
-    """A shader folder: hybrid's shaders, with the kind's stand-in replaced by an include of the user's file."""
-    if path not in _ROOTS:
-        folder = Path(tempfile.mkdtemp(prefix="hybrid-user-shader-"))
-        for shader in shader_dir().glob("*.glsl"):
-            (folder / shader.name).symlink_to(shader)
-        (folder / path.name).unlink(missing_ok=True)
-        (folder / path.name).symlink_to(path)
-        (folder / KINDS[kind]).unlink()
-        (folder / KINDS[kind]).write_text(f'#include "{path.name}"\n')
-        _ROOTS[path] = folder
-    return _ROOTS[path]
-
-
 def _defines(options, names_):
     return {name.upper(): (int(v) if isinstance(v, bool) else v) for name, v in ((n, getattr(options, n)) for n in names_)}
 
@@ -121,7 +143,7 @@ def _shadow_technique(name, path, header, fields):
     own = [f[0] for f in fields]
 
     def lookup_program(self, ctx, defines):
-        return load_program(ctx, LOOKUP_SHADER, {**defines, "FILTER": 4, **_defines(self.options, own)}, root=_root(path, "shadow"))
+        return load_program(ctx, LOOKUP_SHADER, {**defines, "FILTER": 4, **_defines(self.options, own)}, stand_ins={KINDS["shadow"]: path})
 
     attributes = {
         "name": name,
@@ -145,7 +167,7 @@ def _ao_technique(name, path, header, fields):
 
     class UserAOPass(ScreenSpaceAOPass):
         def __init__(self, technique, seed):
-            self.shader, self.root = "user_ao", _root(path, "ao")
+            self.shader, self.stand_ins = "user_ao", {KINDS["ao"]: path}
             super().__init__(technique, seed)
             self.description = f"{name}: {technique.description} ({path.name})"
 

@@ -101,7 +101,7 @@ class ScreenSpaceAOPass(Pass):
 
     accounting = Accounting.RENDER
     shader = None
-    root = None  # the shader folder: hybrid's own, unless a user's technique brings its file
+    stand_ins = None  # {hybrid's stub: a user's file}, where a user's technique brings its own
 
     def __init__(self, technique, seed):
         self.technique, self.seed = technique, seed
@@ -121,7 +121,7 @@ class ScreenSpaceAOPass(Pass):
 
     def execute(self, frame, inputs):
         ctx, camera = frame.gl, frame.scene.camera
-        program = load_program(ctx, self.shader, {**COMMON_DEFINES, **self.defines()}, root=self.root)
+        program = load_program(ctx, self.shader, {**COMMON_DEFINES, **self.defines()}, stand_ins=self.stand_ins)
         noise = frame.gl_object(self, ("noise", self.seed), lambda: _noise_texture(ctx, self.seed, self.technique.name))
         fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _r32f_framebuffer(ctx, camera))
         _set(program, {**camera_uniforms(camera), "radius": self.config.radius, **self.uniforms(frame, inputs)})
