@@ -129,6 +129,7 @@ CASES = {
     "compare bad channel": ["compare", "box.toml", "--visibility", "sun=rgb.npy:7"],
     "compare texels without map": ["compare", "box.toml", "--visibility", "sun=fit.npy", "--texels", "sun=texels.npy"],
     "compare nan buffer": ["compare", "box.toml", "--visibility", "sun=nan.npy"],
+    "compare ao of 200": ["compare", "box.toml", "--ao", "ao200.npy"],
     "regress missing file": ["regress", "nobaseline.toml"],
     "regress not toml": ["regress", "broken.toml"],
     "analyze pssm splits 0": ["analyze", "box.toml", "-t", "pssm", "--set", "pssm.splits=0"],
@@ -245,6 +246,7 @@ def _folder(tmp_path):
     np.save(tmp_path / "rgb.npy", np.ones((24, 32, 3)))
     np.save(tmp_path / "texels.npy", np.ones((24, 32, 2)))
     np.save(tmp_path / "nan.npy", np.full((24, 32), np.nan))
+    np.save(tmp_path / "ao200.npy", np.full((24, 32), 200.0))  # an 8-bit AO not divided by 255
     return tmp_path
 
 
