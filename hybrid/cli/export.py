@@ -5,31 +5,31 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import SceneArg, app
+from .common import SceneArg, app, say
 
 
 @app.command()
 def export(
     scene: SceneArg = "pillars",
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Folder [default: reports/SCENE/export].")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Folder, replaced whole [default: reports/SCENE/export].")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
 ):
-    """Write scene.glb and scene.ply (triangles), camera.json (matrices, lights, conventions), gbuffer.exr and scene.toml.
+    """Write scene.glb (a node per mesh, normals, camera, lights), scene.ply, camera.json (matrices, lights, shadow-map frusta, conventions), gbuffer.exr and scene.toml.
 
     Render your technique with exactly this camera and resolution, then
     measure it with 'hybrid compare SCENE --visibility LIGHT=FILE'.
+    'hybrid analyze OUT/scene.glb' gives the same G-buffer and lights.
     """
-    from ..external.export import export_scene
-    from ..pipeline.frame import Frame
     from ..core.graph import run_pass
+    from ..external.export import export_folder, export_scene
+    from ..pipeline.frame import Frame
     from ..raster.gbuffer import GBufferPass
-    from ..core.errors import HybridError
     from ..scene.source import load_scene
 
     loaded = load_scene(scene, resolution)
-    out = out or Path("reports") / loaded.name / "export"
-    if out.exists() and not out.is_dir():
-        raise HybridError(f"--out {out}: exists and is not a folder; choose another --out")
+    for note in loaded.notes:
+        say(False, f"note: {note}")
+    out = export_folder(out or Path("reports") / loaded.name / "export")
     gbuffer = run_pass(GBufferPass(), Frame(loaded), {})
     for path in export_scene(loaded, out, gbuffer):
         print(path)
