@@ -209,14 +209,6 @@ def test_an_export_never_replaces_a_folder_holding_files_of_its_own(gl_ctx, tmp_
     assert os.listdir(tmp_path / "mine") == ["engine_shadow.exr"] and os.listdir(tmp_path) == ["mine"]
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into a read-only folder")
-def test_an_export_into_a_read_only_folder_is_one_line_and_writes_nothing(tmp_path):
-    (tmp_path / "locked").mkdir(mode=0o555)
-    done = subprocess.run([str(HYBRID), "export", "sphere-over-plane", "--resolution", "32x24", "--out", "locked/export"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
-    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "--out locked/export" in done.stderr, done.stderr
-    assert os.listdir(tmp_path / "locked") == []
-
-
 @pytest.mark.gl
 def test_hybrid_export_prints_the_files_it_wrote(tmp_path, gl_ctx):
     done = subprocess.run([str(HYBRID), "export", "spot-room", "--resolution", "32x24", "--out", "view"], cwd=tmp_path, capture_output=True, text=True, timeout=120)

@@ -46,7 +46,6 @@ position, look-at and up), and ``orthographic`` (``left``, ``right``,
 import json
 import math
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 

@@ -243,9 +243,9 @@ def _primitive_faces(mode, corners):
     return np.stack([corners[i + 1], corners[i + 2], np.full_like(i, corners[0] if len(corners) else 0)], axis=1)
 
 
-def _triangles(document, buffers, mesh_index, path):
-    """(vertices (V, 3) float64, faces (F, 3) int64) of a mesh's triangle primitives, in its own coordinates."""
-    mesh = _pick(document.get("meshes", []), mesh_index, "mesh", "a node", path)
+def _triangles(document, buffers, mesh_index, where, path):
+    """(vertices (V, 3) float64, faces (F, 3) int64) of a mesh's triangle primitives, in its own coordinates; ``where`` names who uses it."""
+    mesh = _pick(document.get("meshes", []), mesh_index, "mesh", where, path)
     vertices, faces = [], []
     for number, primitive in enumerate(mesh["primitives"]):
         where = f"mesh {mesh_index} primitive {number}"
@@ -277,7 +277,7 @@ def _meshes(document, buffers, worlds, path):
         node = nodes[index]
         if "mesh" not in node:
             continue
-        vertices, faces = _triangles(document, buffers, node["mesh"], path)
+        vertices, faces = _triangles(document, buffers, node["mesh"], f"node {index}", path)
         if not len(faces):
             continue
         if np.linalg.det(world[:3, :3]) < 0:
