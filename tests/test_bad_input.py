@@ -223,6 +223,51 @@ SCENE_VARIANTS = {
 }
 
 
+def _gltf(change):
+    """A one-triangle glTF, its buffer a data URI, with ``change(document)`` applied: its text."""
+    import base64
+    import json
+    import struct
+
+    data = struct.pack("<9f3I", 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1, 2)
+    document = {
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                      {"bufferView": 1, "componentType": 5125, "count": 3, "type": "SCALAR"}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12}],
+        "buffers": [{"byteLength": 48, "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()}],
+    }  # fmt: skip
+    change(document)
+    return json.dumps(document)
+
+
+# glTF and PLY files whose indices or matrices are wrong, and exports into places that cannot take them (issue 29).
+CASES.update({
+    "gltf vertex index out of range": ["analyze", "vertexindex.gltf"],
+    "gltf node index out of range": ["analyze", "nodeindex.gltf"],
+    "gltf mesh index out of range": ["analyze", "meshindex.gltf"],
+    "gltf accessor index out of range": ["analyze", "accessorindex.gltf"],
+    "gltf matrix not finite": ["analyze", "infmatrix.gltf"],
+    "gltf matrix singular": ["analyze", "singular.gltf"],
+    "ply face index out of range": ["analyze", "plyindex.toml"],
+    "export under a file": ["export", "box.toml", "--out", "a-file/export"],
+    "export into /proc": ["export", "box.toml", "--out", "/proc/hybrid-export"],
+    "export over a folder of the user's files": ["export", "box.toml", "--out", "."],
+})  # fmt: skip
+SCENE_VARIANTS.update({
+    "vertexindex.gltf": _gltf(lambda d: d["accessors"][0].update(count=2)),  # the triangle's index 2 is past 2 vertices
+    "nodeindex.gltf": _gltf(lambda d: d["scenes"][0].update(nodes=[4])),
+    "meshindex.gltf": _gltf(lambda d: d["nodes"][0].update(mesh=3)),
+    "accessorindex.gltf": _gltf(lambda d: d["meshes"][0]["primitives"][0]["attributes"].update(POSITION=7)),
+    "infmatrix.gltf": _gltf(lambda d: d["nodes"][0].update(translation=[float("inf"), 0, 0])),
+    "singular.gltf": _gltf(lambda d: d["nodes"][0].update(scale=[1, 0, 1])),
+    "plyindex.toml": GOOD_SCENE.replace('shape = "box"', 'file = "farindex.ply"'),
+    "farindex.ply": "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+    "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+})
+
+
 
 def _folder(tmp_path):
     (tmp_path / "box.toml").write_text(GOOD_SCENE)
@@ -272,3 +317,10 @@ def _assert_refused(folder, arguments):
     assert len(lines) == 1 and lines[0].startswith("hybrid: error: "), done.stderr
     assert "Traceback" not in done.stderr
     assert set(os.listdir(folder)) == before, "a refused command wrote files"
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into a read-only folder")
+def test_an_export_into_a_read_only_folder_is_refused_before_any_work(tmp_path):
+    folder = _folder(tmp_path)
+    (folder / "locked").mkdir(mode=0o555)
+    _assert_refused(folder, ["export", "box.toml", "--out", "locked/export"])
