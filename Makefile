@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test examples wheel-check bench clean
+.PHONY: demo test examples threejs wheel-check bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,11 +22,20 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
-# The user-shader examples: each held to its baseline, and its own test.
-examples: $(STAMP)
+# The user-shader examples: each held to its baseline, and its own test; and three.js measured end to end (threejs, run first).
+examples: $(STAMP) threejs
 	$(BIN)/hybrid regress examples/user-shadow/baseline.toml
 	$(BIN)/hybrid regress examples/user-ao/baseline.toml
 	$(BIN)/python -m pytest -q examples
+
+# three.js's Basic, PCF and VSM shadow maps rendered in headless Chromium (SwiftShader) and measured by
+# hybrid compare (examples/threejs/run.py; its table into reports/threejs/). Skipped only where node is missing.
+threejs: $(STAMP)
+	@if ! command -v node >/dev/null 2>&1; then echo "threejs: skipped, node is missing (install Node.js 18+ to run examples/threejs)"; exit 0; fi; \
+	if [ ! -f examples/threejs/node_modules/.package-lock.json ] || [ examples/threejs/package-lock.json -nt examples/threejs/node_modules/.package-lock.json ]; then \
+	  (cd examples/threejs && npm ci --no-audit --no-fund --loglevel=error) || exit 1; \
+	fi; \
+	$(BIN)/python examples/threejs/run.py --out reports/threejs
 
 # Build the wheel, install it into a fresh venv, and run it from outside the checkout.
 wheel-check: $(STAMP)
