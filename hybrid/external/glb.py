@@ -31,9 +31,10 @@ right-handed:
   sphere a ``point``, of intensity radiance x area; its node's -Z is its
   normal and +X its tangent, and ``extras.hybrid`` holds ``type = "area"``,
   ``shape`` and ``size`` [w, h] or ``radius``, so hybrid reads it back
-  exactly. Every light's ``extras.hybrid.intensity`` is hybrid's own
-  (relative; KHR's ``intensity`` is the same number, in candela or lux for
-  an engine, which also attenuates by distance where hybrid does not).
+  exactly. Every light's ``extras.hybrid.intensity`` is hybrid's own, in
+  relative units; KHR's ``intensity`` (candela or lux to an engine, which
+  also attenuates by distance where hybrid does not) is the same number
+  for a sun, point or spot.
 
 Node matrices are column-major (glTF's); what :mod:`hybrid.scene.gltf`
 reads from ``extras.hybrid`` is listed there.
@@ -50,7 +51,7 @@ from ..scene.transforms import any_up, look_at, normalize
 
 UNSIGNED_INT = 5125
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
-SPOT_EDGE = 1e-3
+SPOT_EDGE = 1e-3  # a spot's inner cone, short of its outer by this fraction: a hard edge (the specification asks inner < outer)
 
 
 def scene_glb(scene):
@@ -96,7 +97,7 @@ def _accessor(document, binary, array, target, bounds=False):
     return len(document["accessors"]) - 1
 
 
-def flat_vertices(vertices, faces):
+def _flat_vertices(vertices, faces):
     """(positions (V, 3), normals (V, 3), faces (F, 3)) with each face's own normal: a vertex is shared only where position and normal agree."""
     corners = vertices[faces]
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -111,7 +112,7 @@ def flat_vertices(vertices, faces):
 
 
 def _mesh_node(document, binary, mesh, material, origin):
-    positions, normals, faces = flat_vertices(mesh.vertices, mesh.faces)
+    positions, normals, faces = _flat_vertices(mesh.vertices, mesh.faces)
     primitive = {
         "attributes": {"POSITION": _accessor(document, binary, positions.astype(np.float32), ARRAY_BUFFER, bounds=True),
                        "NORMAL": _accessor(document, binary, normals.astype(np.float32), ARRAY_BUFFER)},

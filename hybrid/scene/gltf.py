@@ -14,11 +14,12 @@ normal.
 ``extras.hybrid`` (:data:`EXTRAS`; what ``hybrid export`` writes, see
 :mod:`hybrid.external.glb`) gives back what glTF cannot say in hybrid's
 terms: the scene's ``effects`` and ``ambient`` term; a camera's
-``resolution`` [W, H]; a light's ``intensity`` in
-hybrid's relative units; an area light (written as the nearest punctual
-light at its centre) as ``type = "area"``, ``shape`` and ``size`` or
-``radius``, its node placing it: translation the centre, -Z the normal,
-+X the tangent; a mesh's ``opacity``.
+``resolution`` [W, H]; a light's ``intensity`` in hybrid's relative units;
+an area light (written as the nearest punctual light at its centre) as
+``type = "area"``, ``shape`` and ``size`` or ``radius``, its node placing
+it (translation the centre, -Z the normal, +X the tangent); a mesh's
+``opacity``. A file without ``scenes`` shows the nodes no node names as a
+child.
 
 What a file does not say gets a documented default, and the scene carries a
 note saying so (``Scene.notes``, printed by the CLI):
