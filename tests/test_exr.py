@@ -149,3 +149,16 @@ def test_unsupported_shape_is_refused(tmp_path):
 def test_metadata_must_be_strings(tmp_path):
     with pytest.raises(TypeError, match="seed"):
         write_exr(tmp_path / "x.exr", {"a": np.zeros((2, 2))}, {"seed": 0})
+
+
+def test_a_file_cut_short_is_one_error_saying_why_and_openexr_prints_nothing(tmp_path, capfd):
+    path = tmp_path / "report.exr"
+    write_exr(path, _layers(), {})
+    data = path.read_bytes()
+    cut = tmp_path / "cut.exr"
+    cut.write_bytes(data[: len(data) - len(data) // 10])  # the header whole, the last scanlines gone
+    with pytest.raises(ValueError, match="corrupt|Unable|Invalid") as caught:
+        read_exr(cut)
+    assert "\n" not in str(caught.value)
+    printed = capfd.readouterr()
+    assert printed.out == "" and printed.err == "", printed  # OpenEXR's core (stderr) and binding (stdout) said nothing

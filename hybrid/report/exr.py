@@ -30,6 +30,9 @@ Row 0 of every array is the top row of the image (EXR's data-window order).
 
 NaN is refused (no NaN may reach a report); +inf is kept, since it marks
 masked pixels (e.g. the sampling-error metric d where the light grazes).
+
+EXR files are read with :func:`exr_channels`: a damaged one (cut short) is
+one ValueError, with nothing printed by OpenEXR itself.
 """
 
 from __future__ import annotations
@@ -37,6 +40,10 @@ from __future__ import annotations
 import io
 import json
 import os
+import re
+import sys
+import tempfile
+from contextlib import contextmanager, redirect_stderr, redirect_stdout
 
 import numpy as np
 import OpenEXR
@@ -54,6 +61,8 @@ _VECTOR = ("X", "Y", "Z")
 _COLOUR = ("R", "G", "B")
 _COLOUR_ALPHA = ("R", "G", "B", "A")
 _LAYOUTS = (_SCALAR, _VECTOR, _COLOUR, _COLOUR_ALPHA)
+# How OpenEXR's core reports what it found wrong: "<stream>: (EXR_ERR_BAD_CHUNK_LEADER) Preparing to read ..."
+_CORE_COMPLAINT = re.compile(r"\(EXR_ERR_\w+\) (.*)")
 
 
 def exr_layer(name: str) -> str:
@@ -114,10 +123,7 @@ def read_exr(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, 
     they were written with (the default RGB copy is not a layer of its own);
     metadata holds the other ``hybrid/`` attributes, without the prefix.
     """
-    with open(path, "rb") as handle:
-        exr = OpenEXR.File(handle, separate_channels=True)
-        channels = exr.channels()
-        header = exr.header()
+    channels, header = exr_channels(path)
     origin = json.loads(header.get(LAYERS_ATTRIBUTE, "{}"))
     if DEFAULT_RGB_ATTRIBUTE in header:
         channels = {name: c for name, c in channels.items() if name not in _COLOUR}
@@ -127,6 +133,49 @@ def read_exr(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, 
     skipped = (LAYERS_ATTRIBUTE, DEFAULT_RGB_ATTRIBUTE)
     metadata = {key[len(METADATA_PREFIX) :]: value for key, value in header.items() if key.startswith(METADATA_PREFIX) and key not in skipped}
     return layers, metadata
+
+
+def exr_channels(path: str | os.PathLike) -> tuple[dict, dict]:
+    """(channels, header) of the EXR file ``path``, read whole; a file OpenEXR cannot read is one ValueError saying why.
+
+    On a damaged file OpenEXR's core prints its complaint ("found corrupt
+    leader ...") to the process's stderr and its Python binding a warning to
+    sys.stdout, before raising an exception of its own that says less ("file
+    has 0 parts"). So the read runs with both captured: the core's complaint becomes the error's reason, and nothing else reaches
+    the user (or a stdout that carries JSON). What a successful read
+    printed is passed on to stderr.
+    """
+    try:
+        with _captured_output() as printed:
+            exr = OpenEXR.File(str(path), separate_channels=True)
+            channels, header = exr.channels(), exr.header()
+    except Exception as err:  # OpenEXR raises plain exceptions (RuntimeError, ValueError) for files it cannot read or find
+        said = [found[1] for found in map(_CORE_COMPLAINT.search, printed) if found]
+        raise ValueError(said[0] if said else str(err)) from None
+    if printed:
+        print("\n".join(printed), file=sys.stderr)
+    return channels, header
+
+
+@contextmanager
+def _captured_output():
+    """The lines printed during the block, in a list filled as it ends: to file descriptors 1 and 2 (the C++ core) and to sys.stdout and sys.stderr (the binding)."""
+    lines: list[str] = []
+    sys.stdout.flush()
+    sys.stderr.flush()
+    python = io.StringIO()
+    with tempfile.TemporaryFile() as sink, redirect_stdout(python), redirect_stderr(python):
+        saved = [os.dup(fd) for fd in (1, 2)]
+        try:
+            for fd in (1, 2):
+                os.dup2(sink.fileno(), fd)
+            yield lines
+        finally:
+            for fd, copy in zip((1, 2), saved):
+                os.dup2(copy, fd)
+                os.close(copy)
+            sink.seek(0)
+            lines += sink.read().decode(errors="replace").splitlines() + python.getvalue().splitlines()
 
 
 def _channels(layers: dict[str, np.ndarray], depth: str | None) -> tuple[dict[str, np.ndarray], dict[str, str]]:
