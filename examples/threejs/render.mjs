@@ -3,7 +3,8 @@
 //
 //   node render.mjs --export EXPORT_DIR --out BUFFER_DIR [--buffers basic:512,pcf:2048,...] [--format npy|png]
 //                   [--camera auto|glb|json] [--lights auto|glb|json] [--bias TYPE:NORMAL:DEPTH,...]
-//                   [--side glb|front|double] [--chromium /usr/bin/chromium]
+//                   [--side glb|front|double] [--mistake fromarray-camera|fromarray-light|no-flip]
+//                   [--chromium /usr/bin/chromium]
 //
 // Starts the system Chromium headless with WebGL2 on SwiftShader (no GPU needed), serves page/,
 // node_modules/three and the export folder from a server on 127.0.0.1 only, and writes one buffer
@@ -33,9 +34,13 @@ export const CHROMIUM_FLAGS = [
   "--no-default-browser-check",
 ];
 
+// Wrong on purpose (--mistake), to see what hybrid compare says: the camera's or the light's matrices
+// read with Matrix4.fromArray (column-major: hybrid's rows become columns), rows left bottom-up.
+const MISTAKES = ["none", "fromarray-camera", "fromarray-light", "no-flip"];
+
 function parseArgs(argv) {
   const options = { buffers: "basic:512,basic:2048,pcf:512,pcf:2048,vsm:512,vsm:2048", format: "npy", camera: "auto", lights: "auto",
-    chromium: process.env.CHROMIUM || "/usr/bin/chromium", timeout: 170, bias: "", side: "glb" };
+    chromium: process.env.CHROMIUM || "/usr/bin/chromium", timeout: 170, bias: "", side: "glb", mistake: "none" };
   for (let i = 0; i < argv.length; i++) {
     const key = argv[i].replace(/^--/, "");
     if (!(key in options) && key !== "export" && key !== "out") usage(`unknown option ${argv[i]}`);
@@ -56,12 +61,13 @@ function parseArgs(argv) {
     bias[type] = { normal: Number(normal), depth: Number(depth) };
   }
   if (!["glb", "front", "double"].includes(options.side)) usage("--side glb|front|double");
+  if (!MISTAKES.includes(options.mistake)) usage(`--mistake ${MISTAKES.join("|")}`);
   for (const key of ["camera", "lights"]) if (!["auto", "glb", "json"].includes(options[key])) usage(`--${key} auto|glb|json`);
   return { ...options, buffers, bias, timeout: Number(options.timeout) };
 }
 
 function usage(message) {
-  console.error(`render.mjs: ${message}\nusage: node render.mjs --export DIR --out DIR [--buffers basic:512,pcf:2048,...] [--format npy|png] [--camera auto|glb|json] [--lights auto|glb|json] [--bias TYPE:NORMAL:DEPTH,...] [--side glb|front|double] [--chromium PATH]`);
+  console.error(`render.mjs: ${message}\nusage: node render.mjs --export DIR --out DIR [--buffers basic:512,pcf:2048,...] [--format npy|png] [--camera auto|glb|json] [--lights auto|glb|json] [--bias TYPE:NORMAL:DEPTH,...] [--side glb|front|double] [--mistake ${MISTAKES.join("|")}] [--chromium PATH]`);
   process.exit(2);
 }
 
@@ -141,7 +147,7 @@ async function main() {
     });
     const hasWebGL2 = await page.evaluate(() => !!document.createElement("canvas").getContext("webgl2"));
     if (!hasWebGL2) throw new Error(`no WebGL2 context in headless Chromium (flags: ${CHROMIUM_FLAGS.join(" ")})`);
-    result = await page.evaluate((config) => window.renderVisibility(config), { buffers: options.buffers, camera: options.camera, lights: options.lights, bias: options.bias, side: options.side });
+    result = await page.evaluate((config) => window.renderVisibility(config), { buffers: options.buffers, camera: options.camera, lights: options.lights, bias: options.bias, side: options.side, mistake: options.mistake });
     if (errors.length) throw new Error(errors.join("; "));
   } finally {
     await browser.close();

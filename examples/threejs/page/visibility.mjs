@@ -41,6 +41,9 @@ export function rowMajor(rows) {
   return new THREE.Matrix4().set(...rows.flat());
 }
 
+// What --mistake fromarray-camera / fromarray-light does: hybrid's rows read as three.js's columns (a transpose).
+const columnMajorMistake = (rows) => new THREE.Matrix4().fromArray(rows.flat());
+
 /** A three.js Matrix4 as hybrid's row-major list of rows (Matrix4.elements is column-major). */
 function rows(m) {
   const e = m.elements;
@@ -93,7 +96,7 @@ function positionMaterial() {
 }
 
 /** Render `scene` with `camera` into a float target and read it back as RGBA float32, row 0 at the TOP. */
-function readBack(renderer, scene, camera, width, height) {
+function readBack(renderer, scene, camera, width, height, flip = true) {
   const target = new THREE.WebGLRenderTarget(width, height, { type: THREE.FloatType, samples: 0, depthBuffer: true });
   renderer.setRenderTarget(target);
   renderer.setClearColor(0x000000, 0);
@@ -103,6 +106,7 @@ function readBack(renderer, scene, camera, width, height) {
   renderer.readRenderTargetPixels(target, 0, 0, width, height, bottomUp); // glReadPixels: row 0 is the BOTTOM
   renderer.setRenderTarget(null);
   target.dispose();
+  if (!flip) return bottomUp; // --mistake no-flip
   const topDown = new Float32Array(bottomUp.length);
   const row = width * 4;
   for (let y = 0; y < height; y++) topDown.set(bottomUp.subarray((height - 1 - y) * row, (height - y) * row), y * row);
@@ -110,9 +114,9 @@ function readBack(renderer, scene, camera, width, height) {
 }
 
 /** The camera of camera.json, exactly: its matrices, never recomputed from fov and aspect. */
-function jsonCamera(doc) {
-  const view = rowMajor(doc.view);
-  const projection = rowMajor(doc.projection);
+function jsonCamera(doc, read = rowMajor) {
+  const view = read(doc.view);
+  const projection = read(doc.projection);
   const camera = new THREE.PerspectiveCamera();
   camera.matrixAutoUpdate = false;
   camera.matrixWorldAutoUpdate = false; // the renderer would recompute matrixWorldInverse from matrixWorld
@@ -209,9 +213,9 @@ function depthRange(view, bounds) {
 }
 
 /** The light frustum of a camera.json light entry, where the export wrote one (`shadow_map`, `frustum` or `view`/`projection`). */
-function exportedFrustum(entry) {
+function exportedFrustum(entry, read = rowMajor) {
   for (const f of [entry?.shadow_map, entry?.frustum, entry?.shadow, entry]) {
-    if (f && Array.isArray(f.view) && Array.isArray(f.projection)) return { view: rowMajor(f.view), projection: rowMajor(f.projection) };
+    if (f && Array.isArray(f.view) && Array.isArray(f.projection)) return { view: read(f.view), projection: read(f.projection) };
   }
   return null;
 }
@@ -282,7 +286,9 @@ export async function renderVisibility(config) {
 
   // The camera: the GLB's where it has one (then held to camera.json's matrices), else camera.json's.
   const notes = [];
-  const useGlbCamera = config.camera !== "json" && gltf.cameras.length > 0;
+  const mistake = config.mistake ?? "none";
+  if (mistake !== "none") notes.push(`MISTAKE ${mistake}: a wrong buffer on purpose, for hybrid compare to refuse`);
+  const useGlbCamera = config.camera !== "json" && gltf.cameras.length > 0 && mistake !== "fromarray-camera";
   if (config.camera === "glb" && gltf.cameras.length === 0) throw new Error("scene.glb has no camera (--camera glb)");
   let camera;
   if (useGlbCamera) {
@@ -294,7 +300,7 @@ export async function renderVisibility(config) {
     notes.push(`camera: scene.glb's "${camera.name}" (its projection and view differ from camera.json's by ${off.toExponential(1)})`);
     if (off > 1e-4) throw new Error(`scene.glb's camera differs from camera.json's by ${off.toExponential(2)} (relative): the buffers would not register`);
   } else {
-    camera = jsonCamera(doc);
+    camera = jsonCamera(doc, mistake === "fromarray-camera" ? columnMajorMistake : rowMajor);
     notes.push(gltf.cameras.length ? "camera: camera.json's matrices (--camera json)" : "camera: camera.json's matrices (scene.glb has no camera)");
   }
 
@@ -353,7 +359,7 @@ export async function renderVisibility(config) {
 
   const frusta = {};
   for (const { entry, light } of lights) {
-    let frustum = exportedFrustum(entry);
+    let frustum = exportedFrustum(entry, mistake === "fromarray-light" ? columnMajorMistake : rowMajor);
     if (frustum) notes.push(`light ${entry.name}: shadow camera from camera.json's frustum`);
     else if (light.isDirectionalLight) {
       frustum = fittedDirectional(lightDirection(light), receivers, bounds);
@@ -400,7 +406,7 @@ export async function renderVisibility(config) {
       renderer.shadowMap.needsUpdate = true;
       Object.values(materials).forEach((m) => (m.needsUpdate = true)); // the sampler type differs between PCF and the others
       const t0 = performance.now();
-      const pixels = readBack(renderer, scene, camera, width, height);
+      const pixels = readBack(renderer, scene, camera, width, height, mistake !== "no-flip");
       const ms = performance.now() - t0;
       const values = new Float32Array(width * height);
       for (let i = 0; i < values.length; i++) values[i] = pixels[i * 4];
