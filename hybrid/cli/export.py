@@ -11,7 +11,7 @@ from .common import SceneArg, app, say
 @app.command()
 def export(
     scene: SceneArg = "pillars",
-    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Folder, replaced whole [default: reports/SCENE/export].")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", "-o", help="Folder, replaced whole [default: reports/SCENE-export, beside analyze's reports/SCENE, which replaces its own folder whole].")] = None,
     resolution: Annotated[Optional[str], typer.Option(help="Image size WIDTHxHEIGHT [default: the scene's].")] = None,
 ):
     """Write scene.glb (a node per mesh, normals, camera, lights), scene.ply, camera.json (matrices, lights, shadow-map frusta, conventions), gbuffer.exr and scene.toml.
@@ -29,7 +29,7 @@ def export(
     loaded = load_scene(scene, resolution)
     for note in loaded.notes:
         say(False, f"note: {note}")
-    out = export_folder(out or Path("reports") / loaded.name / "export")
+    out = export_folder(out or Path("reports") / f"{loaded.name}-export")  # not inside reports/SCENE: analyze replaces that whole
     gbuffer = run_pass(GBufferPass(), Frame(loaded), {})
     for path in export_scene(loaded, out, gbuffer):
         print(path)
