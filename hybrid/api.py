@@ -141,7 +141,6 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
 
     from .pipeline.sweep import SweepStore, configurations, parse_params, run_configuration, run_sweep, sweep_identity, with_default_techniques
     from .report.pareto import coinciding, plot_fronts, remove_other_charts, write_front_files
-    from .scene.variants import apply_scene_settings
 
     note = on_note or (lambda text: None)
     if isinstance(scene, (Scene, Mapping)):
@@ -160,8 +159,8 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
     settings = Settings.for_scene(loaded, seed=seed, truth=truth)
     store = SweepStore(folder, sweep_identity(loaded, source, size, settings))
     todo = configurations(grid)
-    for variant in dict.fromkeys(c.scene for c in todo):
-        apply_scene_settings(loaded, variant)  # a light the scene lacks is an error now, not mid-sweep
+    _check_configurations(loaded, todo, source=source)
+    _check_metrics(metrics)
     with _dask_client(workers, scheduler) as client, store.hold():  # a scheduler that cannot be reached leaves no store behind
         pending = [c for c in todo if not store.done(c)]
         note(f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
@@ -372,7 +371,7 @@ def _run(scene, producers, settings, *, source, repeats, on_step, out, check=Non
     from .report.report_set import hold
     from .scene.preflight import preflight
 
-    map_sizes = [t.atlas_shape() for t in producers.values() if hasattr(t, "atlas_shape")]
+    map_sizes = _map_sizes(producers)
     preflight(scene, map_sizes, source=source)
     folder = writable_folder(out) if out is not None else None
     check_gl_limits(scene, map_sizes, create_context())
@@ -481,11 +480,50 @@ def _check_registration(producer, layers):
 
     for light, (spec, values) in producer.visibility.items():
         compared = layers[names.resource(producer.name, "error_class", light)] != NOT_RECEIVER
-        check_registration(spec, values, layers[names.truth_visibility(light)], compared)
+        check_registration(spec, values, layers[names.truth_visibility(light)], compared, lit_at=0.5)
     if producer.ao is not None:
         spec, values, definition = producer.ao
         compared = (layers[names.COVERAGE] > 0.5) & (layers[names.PRIMARY_AGREEMENT] > 0.5)
         check_registration(spec, values, layers[names.resource(definition.truth, "ao")], compared)
+
+
+def _check_configurations(loaded, todo, *, source):
+    """Build every configuration and hold its maps to the memory and GL limits: a value they refuse is found before the first one runs, with nothing stored."""
+    from .pipeline.sweep import techniques_of
+    from .raster.gl import check_gl_limits, create_context
+    from .scene.preflight import check_camera_outside, check_memory
+    from .scene.variants import apply_scene_settings
+
+    variants = {variant: apply_scene_settings(loaded, variant) for variant in dict.fromkeys(c.scene for c in todo)}  # a light the scene lacks, too
+    check_camera_outside(loaded, source=source)
+    context = create_context()
+    for configuration in todo:
+        try:
+            scene, producers = techniques_of(variants[configuration.scene], configuration)
+            map_sizes = _map_sizes(producers)
+            check_memory(scene, map_sizes, source=source)
+            check_gl_limits(scene, map_sizes, context)
+        except HybridError as err:
+            raise HybridError(f"params {configuration.describe()}: {err}", fields=("params",)) from None
+
+
+def _check_metrics(asked):
+    """Refuse a metric to chart that the catalogue does not know, before the sweep runs (one it knows but no configuration measures is found after)."""
+    from difflib import get_close_matches
+
+    from .core.metrics import CATALOGUE, find
+    from .techniques import load_all
+
+    load_all()  # a packaged technique declares its metrics as it is imported
+    unknown = [metric for metric in asked or () if find(metric) is None]
+    if unknown:
+        close = get_close_matches(unknown[0], CATALOGUE, n=3)
+        raise HybridError(f"metrics {unknown[0]}: no metric of that name" + (f" (did you mean {', '.join(close)}?)" if close else ""), fields=("metrics",))
+
+
+def _map_sizes(producers):
+    """The shadow-map atlas shape of every producer that has maps."""
+    return [t.atlas_shape() for t in producers.values() if hasattr(t, "atlas_shape")]
 
 
 def charted_metrics(records, asked, note):

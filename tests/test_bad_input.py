@@ -115,6 +115,10 @@ CASES = {
     "sweep param no values": ["sweep", "box.toml", "--param", "shadow_map.size"],
     "sweep workers negative": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--workers", "-1"],
     "sweep truth nan": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--truth", "tolerance=nan"],
+    "sweep value refused before the first runs": ["sweep", "box.toml", "--param", "shadow_map.size=64,0"],
+    "sweep map past the memory": ["sweep", "box.toml", "--param", "shadow_map.size=64,100000"],
+    "sweep metric unknown": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--metric", "misclasified"],
+    "sweep past the configuration ceiling": ["sweep", "box.toml", "--param", "shadow_map.size=" + ",".join(str(size) for size in range(1, 1002))],
     # other commands
     "plan unknown technique": ["plan", "pillars", "-t", "raytrace"],
     "plan bad setting": ["plan", "pillars", "--set", "pssm.splits=many"],

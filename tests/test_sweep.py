@@ -37,6 +37,25 @@ def test_grid_is_swept_per_technique_over_the_product_of_its_options():
     assert Configuration("shadow_map", (("filter", "pcf"), ("size", 512))) in found
 
 
+def test_a_grid_past_the_ceiling_is_refused_before_its_configurations_are_made():
+    from hybrid.core.errors import HybridError
+    from hybrid.pipeline.sweep import MAX_CONFIGURATIONS
+
+    values = list(range(1, 1001))
+    with pytest.raises(HybridError, match=r"1000000000 configurations; a sweep runs at most"):
+        configurations({"shadow_map": {"size": values, "constant_bias": values, "slope_bias": values}})  # a billion: counted, never listed
+    assert len(configurations({"shadow_map": {"size": list(range(1, MAX_CONFIGURATIONS + 1))}})) == MAX_CONFIGURATIONS
+
+
+def test_parsing_a_sweep_of_ten_thousand_values_takes_well_under_a_second():
+    import time
+
+    parse_params(["shadow_map.size=64"])  # the techniques load once
+    start = time.perf_counter()
+    grid = parse_params(["shadow_map.size=" + ",".join(str(size) for size in range(1, 10001))])
+    assert len(grid["shadow_map"]["size"]) == 10000 and time.perf_counter() - start < 1.0  # 60 ms a value when each rescanned the entry points
+
+
 def test_unknown_option_in_a_grid_is_named():
     with pytest.raises(ValueError, match="no option 'sizes'"):
         parse_params(["shadow_map.sizes=1"])

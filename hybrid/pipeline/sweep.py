@@ -18,6 +18,7 @@ the effects its techniques serve (:func:`default_metrics`).
 import hashlib
 import itertools
 import json
+import math
 import tomllib
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
@@ -32,6 +33,11 @@ from ..core.results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, HEADLINE_ME
 
 #: The grid's entry for scene parameters (a technique cannot be called this: it is not an identifier).
 SCENE = "light."
+
+#: The most configurations one sweep runs. Each is at least a render and a comparison (0.1 to 1 s on
+#: a small scene, more with large maps or a sampled truth), so past this a sweep runs for hours:
+#: it is refused before anything runs, to be split or thinned.
+MAX_CONFIGURATIONS = 1000
 
 #: What a sweep charts without ``--metric``, per effect (the kind of a technique's results): each effect's headline, then mae.
 DEFAULT_METRICS = {
@@ -137,7 +143,15 @@ def _check_types(path, data):
 
 
 def configurations(grid):
-    """Every configuration of the grid: per technique, the product of its options' values, in every scene variant."""
+    """Every configuration of the grid: per technique, the product of its options' values, in every scene variant.
+
+    A grid of more than :data:`MAX_CONFIGURATIONS` is refused, counted before any is made.
+    """
+    count = math.prod(len(values) for values in grid.get(SCENE, {}).values()) * sum(
+        math.prod(len(values) for values in settings.values()) for technique, settings in grid.items() if technique != SCENE
+    )
+    if count > MAX_CONFIGURATIONS:
+        raise HybridError(f"params: {count} configurations; a sweep runs at most {MAX_CONFIGURATIONS} (sweep fewer values, or split it)", fields=("params",))
     variants = list(_product(grid.get(SCENE, {}))) or [()]
     return [Configuration(technique, options, variant) for variant in variants for technique, settings in grid.items() if technique != SCENE for options in _product(settings)]
 
@@ -219,12 +233,11 @@ _WORKER_STATE = {}  # per process: (scene source, resolution, settings, variant)
 
 def run_configuration(source, resolution, settings, repeats, configuration):
     """Analyse one configuration with analysis ``settings``; the records of its results. Runs in the caller or on a Dask worker."""
-    from .analysis import analyze, select_techniques
+    from .analysis import analyze
 
     scene, frame, reuse = _worker_state(source, resolution, settings, configuration.scene)
-    options = {configuration.technique: dict(configuration.options)}
-    techniques = select_techniques(_only(scene, configuration.technique), options)
-    analysis = analyze(_only(scene, configuration.technique), techniques, settings=settings, repeats=repeats, frame=frame, reuse=reuse)
+    scene, techniques = techniques_of(scene, configuration)
+    analysis = analyze(scene, techniques, settings=settings, repeats=repeats, frame=frame, reuse=reuse)
     results = analysis.document["results"]
     renderer = analysis.document["versions"]["gl_renderer"]
     return [
@@ -235,10 +248,14 @@ def run_configuration(source, resolution, settings, repeats, configuration):
     ]
 
 
-def _only(scene, technique):
+def techniques_of(scene, configuration):
+    """(``scene`` running only the configuration's technique, {its name: its instance}): the options checked as the technique checks them."""
     from dataclasses import replace
 
-    return replace(scene, techniques=(technique,))
+    from .analysis import select_techniques
+
+    scene = replace(scene, techniques=(configuration.technique,))
+    return scene, select_techniques(scene, {configuration.technique: dict(configuration.options)})
 
 
 def _worker_state(source, resolution, settings, variant=()):

@@ -8,6 +8,7 @@ import importlib
 import math
 import pkgutil
 from dataclasses import fields
+from functools import cache
 
 from .technique import TECHNIQUES, Technique, option, register
 
@@ -17,6 +18,7 @@ __all__ = ["TECHNIQUES", "Technique", "option", "register", "load_all", "registe
 ENTRY_POINT_GROUP = "hybrid.techniques"
 
 
+@cache  # once a process: what is installed does not change while it runs, and a scan costs 7 ms (a sweep parses every value)
 def load_all():
     """Import every module of every family, then every packaged technique, so that each registers itself.
 
