@@ -55,7 +55,6 @@ FIXES = {
 # give 0.12 and 0.16. (At examples/threejs/run.py's 320x240 with 512 maps the 1 px x-rolls of all
 # three types pass, 0.27 to 0.56, thresholded or not.)
 TWO = ("rolled 1 px in x", "rows flipped (glReadPixels read bottom-up)")  # also through the installed command
-NOT_REFUSED_YET = {("sun-pcf-1024.png", "rolled 1 px in x, the other way"), ("sun-vsm-1024.png", "rolled 1 px in x, the other way")}
 
 
 def _read(name):
@@ -110,15 +109,13 @@ def test_each_real_render_passes_the_checks_as_it_is(render, truth):
 
 @pytest.mark.parametrize("render", RENDERS)
 @pytest.mark.parametrize("fault, transform, named", FAULTS, ids=[f[0] for f in FAULTS])
-def test_a_misregistered_real_render_is_refused_in_one_line_naming_the_fault(request, render, fault, transform, named, truth):
+def test_a_misregistered_real_render_is_refused_in_one_line_naming_the_fault(render, fault, transform, named, truth):
     from hybrid.core.errors import HybridError
     from hybrid.external.buffers import check_registration, checked_buffer
 
-    if (render, fault) in NOT_REFUSED_YET:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="not refused by the current shift check (SHIFT_GAIN 0.25); measured in NOT_REFUSED_YET"))
     buffer = transform(_read(render))
     with pytest.raises(HybridError) as refused:
-        check_registration(render, checked_buffer(buffer, (HEIGHT, WIDTH), render), *truth)
+        check_registration(render, checked_buffer(buffer, (HEIGHT, WIDTH), render), *truth, lit_at=0.5)
     message = str(refused.value)
     assert named in message and "\n" not in message, (fault, message)
     assert refused.value.fields == ("skip_registration_check",)
@@ -129,13 +126,11 @@ def test_a_misregistered_real_render_is_refused_in_one_line_naming_the_fault(req
 
 
 @pytest.mark.parametrize("fault, transform, named", FAULTS, ids=[f[0] for f in FAULTS])
-def test_compare_refuses_each_misregistration_of_the_pcf_render_leaving_no_report(request, tmp_path, fault, transform, named):
+def test_compare_refuses_each_misregistration_of_the_pcf_render_leaving_no_report(tmp_path, fault, transform, named):
     """The command in this process: its HybridError is what main() prints as one line and exits 2 with (the next test runs main())."""
     from hybrid.cli import cli_message
     from hybrid.core.errors import HybridError
 
-    if ("sun-pcf-1024.png", fault) in NOT_REFUSED_YET:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="not refused by the current shift check (SHIFT_GAIN 0.25); measured in NOT_REFUSED_YET"))
     np.save(tmp_path / "engine.npy", transform(_read("sun-pcf-1024.png")))
     result = CliRunner().invoke(app, ["compare", "pillars", "--resolution", SIZE, "--visibility", f"sun={tmp_path / 'engine.npy'}", "-q", "--out", str(tmp_path / "report")])
     assert isinstance(result.exception, HybridError), (fault, result.output, result.exception)
@@ -165,3 +160,17 @@ def test_basic_is_binary_and_vsm_is_fractional_on_truly_lit_receivers(truth):
     assert np.ptp(vsm[band]) > 0.5  # a spread of fractions, not one value
     pcf = _read("sun-pcf-1024.png")
     assert np.sum(mask & (pcf > 0.05) & (pcf < 0.95)) >= 50
+
+
+def test_vsms_darkening_band_is_its_own_class_and_map_where_the_threshold_sees_none(tmp_path, gl_ctx):
+    import hybrid
+    from hybrid.compare import partial_shadow
+
+    report = hybrid.compare_buffers("pillars", visibility={"sun": str(DATA / "sun-vsm-1024.png")}, resolution=(WIDTH, HEIGHT), name="vsm")
+    result = report.results["vsm:sun"]
+    assert result.metrics["partial_darkening"] > result.metrics["misclassified"]  # the band the 0.5 threshold calls lit
+    assert (result.layer("partial_class") == partial_shadow.PARTIAL_DARKENING).sum() > 0
+    report.write(tmp_path / "report")
+    assert (tmp_path / "report" / "vsm-sun.partial_class.png").is_file() and (tmp_path / "report" / "vsm-sun.abs_error.png").is_file()
+    basic = hybrid.compare_buffers("pillars", visibility={"sun": str(DATA / "sun-basic-512.png")}, resolution=(WIDTH, HEIGHT), name="basic")
+    assert basic.results["basic:sun"].metrics["partial_darkening"] == 0.0  # a binary buffer has none

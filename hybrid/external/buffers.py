@@ -210,12 +210,17 @@ def _choose(channels, channel, spec):
     raise HybridError(f"{spec}: several channels and none is Y or R; name one: {spec}:CHANNEL (channels: {', '.join(channels)})")
 
 
-def check_registration(spec, values, truth, mask):
+def check_registration(spec, values, truth, mask, *, lit_at=None):
     """Refuse a buffer that is constant where ``truth`` is not, or agrees with it far better inverted, mirrored or shifted.
 
     ``values`` and ``truth`` are (H, W); the disagreement is the mean
     absolute difference over ``mask`` (the pixels the comparison uses),
     and every test is relative to the buffer's own (module docstring).
+    With ``lit_at`` (a visibility against a binary truth), shifts are tried
+    on the buffer thresholded there: a soft buffer's fractions in its
+    penumbrae are an error no shift removes, and would hide the one a shift
+    does (three.js's PCF and VSM renders rolled by 1 px gained only 0.29
+    and 0.31 of their disagreement back, thresholded 0.12 and 0.16).
     """
     error = _disagreement(values, truth, mask) if mask.any() else 0.0
     if error == 0.0:
@@ -233,12 +238,14 @@ def check_registration(spec, values, truth, mask):
         raise _refused(spec, f"it matches the truth far better inverted ({inverted:.1%} against {error:.1%} disagreement)",
                        "hybrid's convention is 1 = lit (AO: 1 = open): give 1 - value")  # fmt: skip
     _check_mirrors(spec, values, truth, mask, error)
+    placed = values if lit_at is None else (values >= lit_at).astype(np.float64)
+    unshifted = _disagreement(placed, truth, mask)
     shifts = [(dy, dx) for dy in range(-MAX_SHIFT, MAX_SHIFT + 1) for dx in range(-MAX_SHIFT, MAX_SHIFT + 1) if (dy, dx) != (0, 0)]
-    best = min(shifts, key=lambda s: _disagreement(np.roll(values, s, axis=(0, 1)), truth, mask))
-    shifted = _disagreement(np.roll(values, best, axis=(0, 1)), truth, mask)
-    if shifted < SHIFT_GAIN * error:
+    best = min(shifts, key=lambda s: _disagreement(np.roll(placed, s, axis=(0, 1)), truth, mask))
+    shifted = _disagreement(np.roll(placed, best, axis=(0, 1)), truth, mask)
+    if shifted < SHIFT_GAIN * unshifted:
         raise _refused(spec, f"it matches the truth far better moved by {best[1]:+d} px in x and {best[0]:+d} px in y "
-                       f"({shifted:.1%} against {error:.1%} disagreement)",
+                       f"({shifted:.1%} against {unshifted:.1%} disagreement)",
                        "rendered with another camera, viewport or pixel centre?")  # fmt: skip
 
 
