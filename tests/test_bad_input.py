@@ -37,6 +37,7 @@ CASES = {
     "obj face index 0": ["analyze", "zeroface.toml"],
     "regress bound text": ["regress", "boundtext.toml"],
     "regress bound nan": ["regress", "boundnan.toml"],
+    "regress reports under a file": ["regress", "boundfail.toml", "--out", "a-file/regress"],
     "sweep seed negative": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--seed", "-1"],
     "sweep scheduler not an address": ["sweep", "box.toml", "--param", "shadow_map.size=64", "--scheduler", "notaurl"],
     "rt_soft rays past any budget": ["analyze", "spheres-under-area-light", "--resolution", "32x24", "-t", "rt_soft", "--set", "rt_soft.rays=100000000"],
@@ -193,6 +194,7 @@ SCENE_VARIANTS = {
     "hugemesh.toml": GOOD_SCENE.replace('shape = "box"', 'file = "huge.obj"'),
     "zeroface.toml": GOOD_SCENE.replace('shape = "box"', 'file = "zero.obj"'),
     "boundtext.toml": '[[check]]\nscene = "box.toml"\ntechnique = "shadow_map"\n[check.metrics]\nmisclassified = {max = "0.1"}\n',
+    "boundfail.toml": '[[check]]\nscene = "box.toml"\ntechnique = "shadow_map"\n[check.metrics]\nmisclassified = {max = -1}\n',  # fails, so its report is written
     "boundnan.toml": '[[check]]\nscene = "box.toml"\ntechnique = "shadow_map"\n[check.metrics]\nmisclassified = {max = nan}\n',
     "lasertype.toml": GOOD_SCENE.replace('type = "directional"', 'type = "laser"'),
     "zerodir.toml": GOOD_SCENE.replace("direction = [0, -1, 0]", "direction = [0, 0, 0]"),

@@ -25,18 +25,23 @@ def regress(
     import sys
 
     from .. import api
+    from ..report.atomic import atomic_write_text
+    from ..report.out_folder import writable_folder
 
+    out = out or Path("reports") / "regress"
+    if not update:
+        writable_folder(out)  # where a failing check's report goes: checked before the checks run
     say = (lambda label: None) if quiet else (lambda label: print(f"check {label}", file=sys.stderr, flush=True))
     regression = api.regress(baseline, on_check=say)
     if update:
         before, after = baseline.read_text(), regression.updated()
-        baseline.write_text(after)
+        atomic_write_text(baseline, after)  # a kill mid-write keeps the old baseline, never half of one
         diff = difflib.unified_diff(before.splitlines(), after.splitlines(), str(baseline), f"{baseline} (updated)", lineterm="")
         print("\n".join(diff) or f"{baseline}: no stored value changed")
         return
     _table(regression.outcomes)
     if not regression.held:
-        written = regression.write_reports(out or Path("reports") / "regress")
+        written = regression.write_reports(out)
         print(f"{len(regression.failed)} of {len(regression.runs)} checks regressed; their reports: {', '.join(map(str, written))}")
         raise typer.Exit(1)
     print(f"all {len(regression.outcomes)} bounds of {len(regression.runs)} checks held")
