@@ -46,14 +46,11 @@ FIXES = {
     "inverted convention (1 = shadowed)": "give 1 - value",
     "constant, all lit (matrices read as columns draw nothing)": "Matrix4.fromArray reads column-major",
 }
-# Faults the current checks let through, measured (hybrid.external.buffers.check_registration: mean
-# |value - truth| over the compared pixels, refused when a shift lowers it below SHIFT_GAIN = 0.25 of
-# the buffer's own). Rolled by -1 px in x, the PCF render disagrees on 1.189%, moved back on 0.346%
-# (its own: 0.29 of it); the VSM render 0.812% against 0.248% (0.31): both accepted. Rolled +1 px they
-# give 0.23 and 0.19 and are refused; the Basic render gives 0.17 and 0.22. The fractions PCF and VSM
-# write at edges count in that mean: thresholded at 0.5 (as the error classes are), the same rolls
-# give 0.12 and 0.16. (At examples/threejs/run.py's 320x240 with 512 maps the 1 px x-rolls of all
-# three types pass, 0.27 to 0.56, thresholded or not.)
+# The 1 px x-rolls were the hard case (check_registration: mean |value - truth| over the compared
+# pixels against the best whole-pixel shift's). Rolled by -1 px, the PCF render's shift gained back
+# 0.29 of its disagreement and the VSM render's 0.31, which the old SHIFT_GAIN of 0.25 let through:
+# their fractions at edges count in that mean. Now shifts are tried on the buffer thresholded at 0.5
+# (0.12 and 0.16) and SHIFT_GAIN is 0.7 (no registered buffer gains from a shift at all, ratio >= 1.0).
 TWO = ("rolled 1 px in x", "rows flipped (glReadPixels read bottom-up)")  # also through the installed command
 
 

@@ -33,11 +33,14 @@ from ..core.errors import HybridError
 PNG_CHANNELS = "RGBA"
 # A buffer is called inverted, mirrored (shifted) when that transform lowers
 # its disagreement with the truth below FLIP_GAIN (SHIFT_GAIN) of the
-# untransformed one. A shift is held to more: a shadow displaced by its
-# bias (peter-panning) also improves when moved, though less than a view
-# rendered off by whole pixels.
+# untransformed one. Measured: no registered buffer gains from a whole-pixel
+# shift (best ratio >= 1.0 over hybrid's shadow maps on pillars and
+# long-field at 320x240, normal offsets up to 12 texels, depth biases to 60,
+# VSM; >= 1.04 over three.js's, heavily over-biased ones included), while
+# three.js's renders rolled by 1 px gain down to 0.27-0.56 (thresholded at
+# 0.5: 0.12-0.22). A bias moves a shadow in the world, not the view.
 FLIP_GAIN = 0.5
-SHIFT_GAIN = 0.25
+SHIFT_GAIN = 0.7
 MAX_SHIFT = 8
 #: How far past [0, 1] a value may lie and still be a fraction (float16 and 8-bit rounding).
 RANGE_SLACK = 1e-3
