@@ -32,6 +32,24 @@ def test_the_truths_penumbra_is_the_similar_triangles_width_within_10_percent_at
     assert np.all(np.abs(ratios - 1.0) <= 0.10), ratios
 
 
+def test_the_truths_penumbra_width_is_the_same_in_a_scene_scaled_by_1e_minus_4_or_1e4(gl_ctx):
+    from dataclasses import replace
+
+    from hybrid.core import names
+    from hybrid.pipeline.analysis import Settings, analyze
+
+    scene = replace(builtin_scene("spheres-under-area-light").with_resolution(160, 120), techniques=("truth",))
+
+    def widths_at(scale):
+        scaled = scene.transformed(scale=scale)
+        return np.array(analyze(scaled, {}, settings=Settings(), repeats=0).document["results"][names.result_key("truth", "disk")]["metrics"]["penumbra_width"], float) / scale
+
+    unscaled = widths_at(1.0)
+    assert np.isfinite(unscaled).all()
+    for scale in (1e-4, 1e4):  # fixed world-unit bands found no profile at either
+        np.testing.assert_allclose(widths_at(scale), unscaled, rtol=1e-3)
+
+
 def test_a_disk_lights_10_to_90_percent_ramp_is_0_687_of_its_full_penumbra():
     # The circular segment's area reaches 10% and 90% of the disk at depths 0.3130 and 1.6870 radii.
     assert disk_ramp_share() == pytest.approx((1.6870488 - 0.3129512) / 2.0, abs=1e-6)

@@ -14,6 +14,15 @@ prediction of the 10-90% width is their product.
 :class:`PenumbraPass` measures it for every :class:`~hybrid.scene.model.PenumbraProbe`
 of a scene, for the truth and for each soft-shadow technique; the report
 plots the widths against the prediction.
+
+The lengths the measurement takes (the strip along the centre line, the
+bins, how far out it looks, how near the plane a pixel must lie) are
+shares of the probe's own length, the light's height H above the plane,
+so that a scene scaled by any factor gives the same widths in its units:
+fixed in world units (0.05, 0.01, 1.5, 1e-3) they found no profile once
+a scene was scaled by 1e-4 or 1e4. The shares are those world lengths
+on the scene they were chosen for (spheres-under-area-light, H = 8), so
+its widths are unchanged.
 """
 
 import math
@@ -25,6 +34,12 @@ from ..core.graph import METRICS, Accounting, Pass
 
 LOW, HIGH = 0.1, 0.9
 
+# The measurement's lengths, as shares of the light's height above the probe's plane (module docstring).
+BAND = 0.05 / 8.0  # half the strip's width about the line through the shadow's centre
+BIN = 0.01 / 8.0  # the profile's step in r
+REACH = 1.5 / 8.0  # how far from the centre the profile reaches (short of the next shadow)
+ON_PLANE = 1e-3 / 8.0  # how near the plane a receiver lies
+
 
 def shadow_centre(light_position, blocker_centre, plane_height=0.0):
     """Where the line from the light's centre through the blocker's meets the plane y = plane_height."""
@@ -33,13 +48,15 @@ def shadow_centre(light_position, blocker_centre, plane_height=0.0):
     return light + t * (blocker - light)
 
 
-def penumbra_width(visibility, positions, mask, centre, *, band=0.05, bin_size=0.01, reach=1.5):
+def penumbra_width(visibility, positions, mask, centre, scale):
     """10%-90% width of the profile of ``visibility`` (H, W) around ``centre`` on the plane through it.
 
-    Pixels of ``mask`` within ``band`` of the x line through ``centre`` and
-    ``reach`` of it are binned by their distance r; returns None if the
+    Pixels of ``mask`` within :data:`BAND` ``scale`` of the x line through
+    ``centre`` and :data:`REACH` ``scale`` of it are binned by their
+    distance r, in steps of :data:`BIN` ``scale``; returns None if the
     profile never crosses both levels.
     """
+    band, bin_size, reach = BAND * scale, BIN * scale, REACH * scale
     points = positions[mask].astype(np.float64)
     values = visibility[mask].astype(np.float64)
     near_line = np.abs(points[:, 2] - centre[2]) < band
@@ -117,9 +134,10 @@ class PenumbraPass(Pass):
         visibility, positions, coverage = (inputs[name] for name in self.inputs)
         widths, predicted, heights = [], [], []
         for probe in self.probes:
-            on_plane = coverage & (np.abs(positions[..., 1] - probe.plane) < 1e-3)
+            scale = self.light.position[1] - probe.plane  # the probe's length: the light's height above its plane
+            on_plane = coverage & (np.abs(positions[..., 1] - probe.plane) < ON_PLANE * scale)
             centre = shadow_centre(self.light.position, probe.blocker, probe.plane)
-            widths.append(penumbra_width(visibility, positions, on_plane, centre))
+            widths.append(penumbra_width(visibility, positions, on_plane, centre, scale))
             predicted.append(predicted_width(self.light, probe))
             heights.append(float(probe.blocker[1] - probe.plane))
         metrics = {"penumbra_width": widths, "penumbra_predicted": predicted, "penumbra_blocker_height": heights}
