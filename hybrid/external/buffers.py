@@ -152,6 +152,8 @@ def read_shadow_map(spec, origin=(0.0, 0.0, 0.0)):
         raise HybridError(f"{spec}: expected JSON with view (4x4), projection (4x4) and size: {err}") from None
     if view.shape != (4, 4) or projection.shape != (4, 4) or size < 1:
         raise HybridError(f"{spec}: view and projection must be 4x4 and size positive")
+    if not (np.isfinite(view).all() and np.isfinite(projection).all()) or np.linalg.det(projection @ view) == 0:
+        raise HybridError(f"{spec}: view and projection must be finite and invertible")
     to_world = np.eye(4)
     to_world[:3, 3] = origin
     return LightFrustum(view @ to_world, projection, size)
@@ -166,14 +168,13 @@ def _split(spec):
 
 
 def _read_exr(path, channel, spec):
-    import OpenEXR
+    from ..report.exr import exr_channels  # reads with OpenEXR's own printing captured: one line, not two
 
     try:
-        with OpenEXR.File(str(path), separate_channels=True) as exr:
-            channels = {name: np.asarray(c.pixels, dtype=np.float64) for name, c in exr.channels().items()}
-    except Exception as err:  # OpenEXR raises plain exceptions for unreadable files
+        channels, _ = exr_channels(path)
+    except ValueError as err:
         raise HybridError(f"{spec}: cannot read as EXR: {err}") from None
-    return _choose(channels, channel, spec)
+    return _choose({name: np.asarray(c.pixels, dtype=np.float64) for name, c in channels.items()}, channel, spec)
 
 
 def _read_png(path, channel, spec):
