@@ -4,6 +4,7 @@ Each case is a command line run as a user runs it (the installed ``hybrid``
 script), in a fresh folder that holds the files the case needs.
 """
 
+import json
 import os
 import subprocess
 import sys
@@ -135,6 +136,9 @@ CASES = {
     "compare texels without map": ["compare", "box.toml", "--visibility", "sun=fit.npy", "--texels", "sun=texels.npy"],
     "compare nan buffer": ["compare", "box.toml", "--visibility", "sun=nan.npy"],
     "compare ao of 200": ["compare", "box.toml", "--ao", "ao200.npy"],
+    "compare nan shadow-map matrix": ["compare", "box.toml", "--visibility", "sun=fit.npy", "--texels", "sun=texels.npy", "--shadow-map", "sun=nanmap.json"],
+    "compare singular shadow-map matrix": ["compare", "box.toml", "--visibility", "sun=fit.npy", "--texels", "sun=texels.npy", "--shadow-map", "sun=zeromap.json"],
+    "compare exr cut short": ["compare", "box.toml", "--visibility", "sun=cut.exr"],
     "regress missing file": ["regress", "nobaseline.toml"],
     "regress not toml": ["regress", "broken.toml"],
     "analyze pssm splits 0": ["analyze", "box.toml", "-t", "pssm", "--set", "pssm.splits=0"],
@@ -298,6 +302,13 @@ def _folder(tmp_path):
     np.save(tmp_path / "texels.npy", np.ones((24, 32, 2)))
     np.save(tmp_path / "nan.npy", np.full((24, 32), np.nan))
     np.save(tmp_path / "ao200.npy", np.full((24, 32), 200.0))  # an 8-bit AO not divided by 255
+    identity = np.eye(4).tolist()
+    (tmp_path / "nanmap.json").write_text(json.dumps({"view": [[float("nan")] * 4] + identity[1:], "projection": identity, "size": 64}))
+    (tmp_path / "zeromap.json").write_text(json.dumps({"view": identity, "projection": np.zeros((4, 4)).tolist(), "size": 64}))
+    from hybrid.report.exr import write_exr
+
+    write_exr(tmp_path / "whole.exr", {"visibility": np.ones((24, 32), dtype=np.float32)}, {})
+    (tmp_path / "cut.exr").write_bytes((tmp_path / "whole.exr").read_bytes()[:400])  # a download or copy cut short
     return tmp_path
 
 
