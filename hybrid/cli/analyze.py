@@ -23,7 +23,7 @@ class Progress:
     def __init__(self, quiet, verbose=False):
         from rich.console import Console
 
-        self.console = Console(stderr=True)
+        self.console = Console(stderr=True, emoji=False)  # "shadow_map:sun:" is a result key, not the emoji code :sun:
         self.quiet, self.verbose = quiet, verbose
         self.live = self.console.is_terminal and not quiet and not verbose
         self.start = time.perf_counter()
@@ -103,7 +103,7 @@ def print_summary(report):
     from rich.table import Table
 
     document = report.document
-    console = Console()  # results on stdout; progress and messages on stderr
+    console = Console(emoji=False)  # results on stdout (result keys such as "pcss:sun:" are no emoji codes); progress and messages on stderr
     if not console.is_terminal:
         console.width = max(console.width, 110)  # a log or pipe does not wrap: keep the tables whole
     console.print(f"[bold]{document['scene']} at {document['resolution'][0]}x{document['resolution'][1]}[/bold]")

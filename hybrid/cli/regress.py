@@ -59,7 +59,7 @@ def _table(outcomes):
         value = f"{o.value:.6g}" if isinstance(o.value, float) else str(o.value)
         status = ("held" if o.held else "REGRESSED") + (f": {o.note}" if o.note else "")
         table.add_row(o.check, o.metric, value, o.bound, status)
-    console = Console()
+    console = Console(emoji=False)
     if not console.is_terminal:
         console.width = max(console.width, 140)
     console.print(table)

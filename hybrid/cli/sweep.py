@@ -59,7 +59,7 @@ class _SweepProgress:
     def __init__(self, quiet):
         from rich.console import Console
 
-        self.console, self.quiet, self.bar = Console(stderr=True), quiet, None
+        self.console, self.quiet, self.bar = Console(stderr=True, emoji=False), quiet, None
 
     def __enter__(self):
         return self

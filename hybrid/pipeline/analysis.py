@@ -21,6 +21,7 @@ from ..compare import comparison_for, request_truths
 from ..compare.error_classes import DEFAULT_EDGE_WIDTH
 from ..core.errors import HybridError
 from ..raster.gbuffer import GBufferPass
+from ..scene.empty_view import why_no_receivers
 from ..core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from ..techniques import TECHNIQUES, registered
 from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
@@ -252,13 +253,27 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
         "seed": settings.seed,
         "origin": [float(v) for v in scene.origin],  # positions (gbuffer.position) are relative to it: world = position + origin
         "camera": camera_matrices(scene),
-        "lights": [{"name": light.name, "kind": light.kind} for light in scene.lights],  # so a report can say which a technique leaves unshadowed
+        "size": float(np.linalg.norm(np.subtract(*reversed(scene.bounds())))),  # the bounding box's diagonal: what lengths are judged against
+        "lights": [_light_entry(scene, light, run.resources) for light in scene.lights],
         "versions": _versions(frame),
         "results": _results(the_plan, run, techniques, graph),
         "compile_ms": 1e3 * sum(compiled),
     }
     layers = {name: np.asarray(run.resources[name]).astype(np.float32) for name in graph.requested}
     return Analysis(document=document, layers=layers)
+
+
+def _light_entry(scene, light, resources):
+    """A light as metrics.json lists it: its name and kind (so a report can say which a technique leaves unshadowed), and
+    where the run found its receivers, their count, with the reason in words where there is none."""
+    entry = {"name": light.name, "kind": light.kind}
+    mask = resources.get(names.receivers(light.name))
+    if mask is not None:
+        entry["receivers"] = int(np.count_nonzero(mask))
+        if entry["receivers"] == 0:
+            gbuffer = (resources[name] for name in (names.POSITION, names.COVERAGE, names.NORMAL))
+            entry["why_no_receivers"] = why_no_receivers(scene, light, *gbuffer)
+    return entry
 
 
 def camera_matrices(scene):

@@ -37,6 +37,7 @@ from pathlib import Path
 
 from ..core import names
 from ..core.errors import HybridError
+from ..report.ranking import more_samples_advice
 
 ALPHA = 0.05
 
@@ -165,8 +166,7 @@ def _interval(metrics, metric, z):
 
 
 def _more(metrics, metric):
-    more = metrics.get(f"{metric}_more_samples")
-    return f" (about {more:.1f}x the truth's rays would decide it)" if more else ""
+    return more_samples_advice(metrics.get(f"{metric}_more_samples"))
 
 
 def update(document, runs):

@@ -9,7 +9,9 @@ flicker. :func:`rank` sorts the technique results of each effect by it, with
 its 95% interval where the truth is sampled, and says in one sentence which
 is best, which is the cheapest within :data:`CHEAPEST_FACTOR` of the best's
 error, and which could not be ranked and why (an interval that reaches zero,
-an empty region). Results are told apart by the ``role`` and ``effect``
+with how many more truth rays would resolve it up to
+:data:`MORE_SAMPLES_CEILING`; an empty region, in the run's words: the
+reason a light has no receivers, an AO radius against the scene's size). Results are told apart by the ``role`` and ``effect``
 metrics.json gives each; the scene's and the truths' results are not ranked
 but listed as :func:`costs`, with the first-use compilation of the truth's
 kernels. The CLI's table and the HTML page both show what this module
@@ -22,10 +24,12 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from hybrid.core import names
 from hybrid.report.units import is_d, is_fraction
 from hybrid.core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
 UNRESOLVED = "unresolved"  # hybrid.compare.noisy_truth's word: an interval that reaches zero
+NO_RECEIVERS = "no receivers"  # hybrid.compare.error_classes' word: a share over no receiver
 FLICKER = "flicker"  # not a result kind: the camera path's measure of hard shadows
 
 #: effect -> (headline metric, what the table is titled); the order is the page's.
@@ -44,14 +48,16 @@ DETAILS = {
     TRANSLUCENT_SHADOWS: ("large_error",),
     FLICKER: ("flicker_max",),
 }
-#: Why a headline may have no value: the region it is taken over was empty.
+#: Why a headline may have no value: the region it is taken over was empty (where the run did not say more: :func:`_why_empty`).
 EMPTY_REGION = {
     "misclassified": "no receivers (the light reaches no pixel the camera sees)",
-    "rmse_penumbra": "no penumbra: every receiver is fully lit or fully shadowed by the truth",
-    "rmse_occluded": "no occluded pixel: the truth's AO is above 0.95 everywhere (an AO radius below every gap?)",
+    "rmse_penumbra": "no penumbra: every receiver is fully lit or fully shadowed by the truth (a light small against its casters' heights, or no caster between it and the receivers)",
+    "rmse_occluded": "no occluded pixel: the truth's AO is above 0.95 everywhere",
     "mae": "no receivers",
     "flicker_total": "no camera path",
 }
+#: A more-samples figure past this is no advice: the error is below what the truth can resolve at any budget worth running.
+MORE_SAMPLES_CEILING = 100.0
 #: "Cheapest" is the fastest result whose error is within this factor of the best's.
 CHEAPEST_FACTOR = 2.0
 TECHNIQUE, TRUTH, SCENE = "technique", "truth", "scene"
@@ -121,7 +127,7 @@ def rank(document: Mapping) -> list[EffectTable]:
     for effect, (metric, title) in HEADLINES.items():
         members = {key: result for key, result in techniques.items() if _belongs(result, effect)}
         if members:
-            rows = _ranked_rows(members, metric, DETAILS[effect])
+            rows = _ranked_rows(members, metric, DETAILS[effect], document)
             tables.append(EffectTable(effect, title, metric, DETAILS[effect], rows, verdict(rows, metric)))
     return tables
 
@@ -132,30 +138,53 @@ def _belongs(result: Mapping, effect: str) -> bool:
     return result.get("effect") == effect
 
 
-def _ranked_rows(members: Mapping, metric: str, details: tuple[str, ...]) -> list[Ranked]:
-    rows = [_row(key, result, metric, details) for key, result in members.items()]
+def _ranked_rows(members: Mapping, metric: str, details: tuple[str, ...], document: Mapping) -> list[Ranked]:
+    rows = [_row(key, result, metric, details, document) for key, result in members.items()]
     ranked = sorted((row for row in rows if row.value is not None), key=lambda row: (row.value, row.wall_ms))
     return ranked + [row for row in rows if row.value is None]
 
 
-def _row(key: str, result: Mapping, metric: str, details: tuple[str, ...]) -> Ranked:
+def _row(key: str, result: Mapping, metric: str, details: tuple[str, ...], document: Mapping) -> Ranked:
     metrics, time = result["metrics"], result["time_ms"]
     value, interval = metrics.get(metric), metrics.get(f"{metric}_interval")
     interval = tuple(interval) if interval is not None else None
     number = value if isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) else None
     shown = {name: metrics[name] for name in details if name in metrics}
-    return Ranked(key, number, interval, shown, float(time.get("wall", 0.0)), time.get("setup"), None if number is not None else _why_not(metric, value, metrics))
+    why = None if number is not None else _why_not(key, result, metric, value, document)
+    return Ranked(key, number, interval, shown, float(time.get("wall", 0.0)), time.get("setup"), why)
 
 
-def _why_not(metric: str, value, metrics: Mapping) -> str:
+def _why_not(key: str, result: Mapping, metric: str, value, document: Mapping) -> str:
+    metrics = result["metrics"]
     if value == UNRESOLVED:
-        more = metrics.get(f"{metric}_more_samples")
         low, high = metrics.get(f"{metric}_interval", (0.0, float("nan")))
-        hint = f"; about {more:.3g}x the truth's rays would resolve it" if isinstance(more, int | float) and math.isfinite(more) else ""
-        return f"error below what the truth resolves: its 95% interval [{format_value(metric, low)}, {format_value(metric, high)}] reaches 0 (it may be the best){hint}"
-    if value is None:
-        return EMPTY_REGION.get(metric, "its region is empty")
+        return f"error below what the truth resolves: its 95% interval [{format_value(metric, low)}, {format_value(metric, high)}] reaches 0 (it may be the best){more_samples_advice(metrics.get(f'{metric}_more_samples'))}"
+    if value is None or value == NO_RECEIVERS:
+        return _why_empty(key, result, metric, document)
     return f"{metric} is {value!r}, not a number"
+
+
+def more_samples_advice(more) -> str:
+    """The clause that says how many more truth rays would resolve a metric; past :data:`MORE_SAMPLES_CEILING`, why none is given."""
+    if not isinstance(more, int | float) or isinstance(more, bool) or not math.isfinite(more):
+        return ""
+    if more > MORE_SAMPLES_CEILING:
+        return f"; no truth budget worth running resolves it (it would take over {MORE_SAMPLES_CEILING:g}x the rays): call it as good as the truth can tell"
+    return f"; about {more:.3g}x the truth's rays would resolve it"
+
+
+def _why_empty(key: str, result: Mapping, metric: str, document: Mapping) -> str:
+    """Why the region of ``metric`` was empty for result ``key``, in the run's own terms where the document says them."""
+    light = names.parse(key).light
+    entry = next((each for each in document.get("lights", ()) if each["name"] == light), {})
+    if "why_no_receivers" in entry:
+        return f"no receivers: {entry['why_no_receivers']}"
+    radius = result.get("options", {}).get("radius")
+    size = document.get("size")
+    if metric == "rmse_occluded" and isinstance(radius, int | float) and size:
+        return (f"{EMPTY_REGION[metric]}: its AO radius {radius:g} is {radius / size:.2g} of the scene's size ({size:.3g}), "
+                "below every gap that would occlude; a larger radius (the technique's radius option, or --ao-definition's) finds occluders")  # fmt: skip
+    return EMPTY_REGION.get(metric, "its region is empty")
 
 
 def verdict(rows: list[Ranked], metric: str) -> str:
