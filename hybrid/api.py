@@ -140,7 +140,6 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
     from functools import partial
 
     from .pipeline.sweep import SweepStore, configurations, parse_params, run_configuration, run_sweep, sweep_identity, with_default_techniques
-    from .report.pareto import coinciding, plot_fronts, remove_other_charts, write_front_files
 
     note = on_note or (lambda text: None)
     if isinstance(scene, (Scene, Mapping)):
@@ -161,6 +160,7 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
     todo = configurations(grid)
     _check_configurations(loaded, todo, source=source)
     _check_metrics(metrics)
+    # The store is held until the charts are written: what a killed run left beside them, the next one removes (SweepStore.hold).
     with _dask_client(workers, scheduler) as client, store.hold():  # a scheduler that cannot be reached leaves no store behind
         pending = [c for c in todo if not store.done(c)]
         note(f"sweep of {loaded.name}: {len(todo)} configurations, {len(todo) - len(pending)} already stored")
@@ -168,16 +168,22 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
         progress = (lambda configuration: on_progress(next(done), len(pending), configuration)) if on_progress else None
         with writing(folder, "the sweep's records (a rerun keeps those stored)"):
             run_sweep(store, pending, partial(run_configuration, source, tuple(size), settings, repeats), client=client, on_done=progress)
-    records = store.records()
-    charted = charted_metrics(records, metrics, note)
+        records = store.records()
+        charted = charted_metrics(records, metrics, note)
+        return Sweep(folder, records, charted, _write_fronts(folder, records, charted, f"({loaded.name}, {size[0]}x{size[1]})"))
+
+
+def _write_fronts(folder, records, charted, title):
+    """pareto.csv, pareto.json and a chart per charted metric into ``folder``, and its index.html again; the charts' stems."""
+    from .report.pareto import coinciding, plot_fronts, remove_other_charts, write_front_files
+
     renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
-    title = f"({loaded.name}, {size[0]}x{size[1]})"
     with writing(folder, "the sweep's fronts and charts"):
         write_front_files(folder, records, charted)
         charts = [plot_fronts(folder, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, charted).items()]
         remove_other_charts(folder, charts)
         _refresh_html(folder)
-    return Sweep(folder, records, charted, charts)
+    return charts
 
 
 @dataclass(frozen=True)

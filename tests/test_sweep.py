@@ -124,6 +124,26 @@ def test_a_second_sweep_into_a_store_a_live_sweep_holds_is_refused(tmp_path):
         pass
 
 
+def test_holding_a_store_removes_what_writes_killed_mid_way_left_in_it_and_in_its_folder(tmp_path):
+    """A record, the fronts, a chart and index.html each leave a temp file where a kill lands mid-write; the next sweep removes them all."""
+    from hybrid.pipeline.sweep import SweepStore
+    from hybrid.report.atomic import atomic_path
+
+    store = SweepStore(tmp_path, {"scene": "x"})
+    left = []
+    for target in (store.root / "shadow_map" / "0123456789abcdef.json", tmp_path / "pareto.csv", tmp_path / "pareto_mae.png", tmp_path / "index.html"):
+        with pytest.raises(KeyboardInterrupt), atomic_path(target) as temp:
+            left.append(temp)
+            os.link(temp, temp.with_name(temp.name + ".kept"))  # atomic_path removes its temp on a Ctrl-C; a SIGKILL would not
+            raise KeyboardInterrupt
+    for temp in left:
+        os.rename(temp.with_name(temp.name + ".kept"), temp)
+    (tmp_path / ".notes.tmp.txt").write_text("the user's")
+    with store.hold():
+        assert not [temp for temp in left if temp.exists()]
+    assert (tmp_path / ".notes.tmp.txt").exists()
+
+
 @pytest.mark.parametrize("content", [b"[1, 2]", b'{"identity": 3}', b"\xff\xfe", b'{"identity": {"scene": "x"}', b'{"identity": {"scene": "x"}, "records": 5}'])
 def test_a_foreign_or_damaged_file_in_a_store_is_no_record_and_its_configuration_is_computed_again(tmp_path, content):
     from hybrid.pipeline.sweep import SweepStore

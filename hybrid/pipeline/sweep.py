@@ -27,7 +27,7 @@ from pathlib import Path
 from .. import __version__
 from ..core import names
 from ..core.errors import HybridError
-from ..report.atomic import atomic_write_text
+from ..report.atomic import atomic_write_text, remove_temps
 from ..core.results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
 
@@ -174,11 +174,14 @@ class SweepStore:
 
     @contextmanager
     def hold(self):
-        """Hold the store for one sweep: a second sweep into it is refused; a killed run's temp files are removed.
+        """Hold the store and its folder for one sweep: a second sweep into it is refused; a killed run's temp files are removed.
 
         The lock is an advisory ``flock`` on ``sweep/.lock``, released by
         the kernel when the process ends however it ends, so a killed sweep
-        never leaves the store locked.
+        never leaves the store locked. The temp files go from the records'
+        folders and from the folder the fronts, charts and index.html are
+        written into (``sweep/``'s parent): a sweep writes those while it
+        holds the store.
         """
         import fcntl
 
@@ -188,8 +191,8 @@ class SweepStore:
                 fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
                 raise HybridError(f"{self.root}: another hybrid sweep is writing here; wait for it or sweep into another folder", fields=("out",)) from None
-            for stale in self.root.glob("*/.*.tmp.json"):  # written by a run killed mid-write
-                stale.unlink(missing_ok=True)
+            for folder in (self.root.parent, *filter(Path.is_dir, self.root.iterdir())):
+                remove_temps(folder)
             yield self
 
     def done(self, configuration):

@@ -15,6 +15,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+TOKEN_HEX = 16  # hex digits of a temp file's random token
+
 
 @contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
@@ -53,9 +55,20 @@ def atomic_write_text(path: str | os.PathLike, text: str, encoding: str = "utf-8
     atomic_write_bytes(path, text.encode(encoding))
 
 
+def remove_temps(folder: str | os.PathLike) -> None:
+    """Remove the temp files atomic writes left in ``folder``: a writer killed mid-write cannot.
+
+    Only a writer that holds ``folder`` (so that no other is writing there)
+    may call it; a temp file is named only as :func:`_reserve_temp` names
+    one, so no other file goes.
+    """
+    for temp in Path(folder).glob(f".*.{'[0-9a-f]' * TOKEN_HEX}.tmp*"):
+        temp.unlink(missing_ok=True)
+
+
 def _reserve_temp(target: Path) -> Path:
     """Create an empty, uniquely named hidden file next to ``target``."""
-    temp = target.with_name(f".{target.stem}.{secrets.token_hex(8)}.tmp{target.suffix}")
+    temp = target.with_name(f".{target.stem}.{secrets.token_hex(TOKEN_HEX // 2)}.tmp{target.suffix}")
     # O_EXCL: never adopt someone else's file; mode 0o666 lets the umask
     # decide permissions, as for any ordinarily created file.
     fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
