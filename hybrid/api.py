@@ -174,15 +174,31 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
 
 
 def _write_fronts(folder, records, charted, title):
-    """pareto.csv, pareto.json and a chart per charted metric into ``folder``, and its index.html again; the charts' stems."""
+    """pareto.csv, pareto.json, a chart per charted metric and index.html again into ``folder``, as one set; the charts' stems.
+
+    Each is written into a folder staged beside them and they are renamed
+    in once all are written, so a disk that fills on the way leaves the
+    previous set whole (a rename takes no space; SweepStore.hold removes
+    what a killed run staged).
+    """
+    import shutil
+    import tempfile
+
+    from .pipeline.sweep import FRONTS_STAGED
     from .report.pareto import coinciding, plot_fronts, remove_other_charts, write_front_files
 
     renderer = next((r["renderer"] for r in records if r.get("renderer")), "unknown renderer")
     with writing(folder, "the sweep's fronts and charts"):
-        write_front_files(folder, records, charted)
-        charts = [plot_fronts(folder, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, charted).items()]
-        remove_other_charts(folder, charts)
-        _refresh_html(folder)
+        staged = Path(tempfile.mkdtemp(prefix=FRONTS_STAGED, dir=folder))
+        try:
+            write_front_files(staged, records, charted)
+            charts = [plot_fronts(staged, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, charted).items()]
+            remove_other_charts(folder, charts)
+            _refresh_html(folder, staged)
+            for path in staged.iterdir():
+                path.replace(folder / path.name)
+        finally:
+            shutil.rmtree(staged, ignore_errors=True)
     return charts
 
 
@@ -560,15 +576,16 @@ def _not_measured(records, metric):
     return "no configuration measured it" + (f" ({count} of {len(records)} results have it unresolved: a finer truth resolves it)" if count else "")
 
 
-def _refresh_html(folder):
-    """Re-write index.html of an analysed report folder, so it shows the sweep's charts too."""
+def _refresh_html(folder, staged):
+    """index.html of an analysed report ``folder`` again, into ``staged``, showing the charts staged there too."""
     import json
 
     from .report.html import write_html_report
 
     metrics = folder / "metrics.json"
     if metrics.is_file():
-        write_html_report(folder, json.loads(metrics.read_text()), sorted(folder.glob("*.png")))
+        images = sorted({path.name for path in (*folder.glob("*.png"), *staged.glob("*.png"))})
+        write_html_report(staged, json.loads(metrics.read_text()), [folder / name for name in images])
 
 
 class _dask_client:

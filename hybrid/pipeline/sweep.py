@@ -19,6 +19,7 @@ import hashlib
 import itertools
 import json
 import math
+import shutil
 import tomllib
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
@@ -33,6 +34,9 @@ from ..core.results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, HEADLINE_ME
 
 #: The grid's entry for scene parameters (a technique cannot be called this: it is not an identifier).
 SCENE = "light."
+
+#: The prefix of the folder a sweep's fronts and charts are staged in (a hidden one in the report folder).
+FRONTS_STAGED = ".fronts.new-"
 
 #: The most configurations one sweep runs. Each is at least a render and a comparison (0.1 to 1 s on
 #: a small scene, more with large maps or a sampled truth), so past this a sweep runs for hours:
@@ -179,9 +183,9 @@ class SweepStore:
         The lock is an advisory ``flock`` on ``sweep/.lock``, released by
         the kernel when the process ends however it ends, so a killed sweep
         never leaves the store locked. The temp files go from the records'
-        folders and from the folder the fronts, charts and index.html are
-        written into (``sweep/``'s parent): a sweep writes those while it
-        holds the store.
+        folders, and the staged fronts, charts and index.html from the folder
+        they are written into (``sweep/``'s parent): a sweep writes those
+        while it holds the store.
         """
         import fcntl
 
@@ -193,6 +197,8 @@ class SweepStore:
                 raise HybridError(f"{self.root}: another hybrid sweep is writing here; wait for it or sweep into another folder", fields=("out",)) from None
             for folder in (self.root.parent, *filter(Path.is_dir, self.root.iterdir())):
                 remove_temps(folder)
+            for staged in self.root.parent.glob(FRONTS_STAGED + "*"):
+                shutil.rmtree(staged, ignore_errors=True)
             yield self
 
     def done(self, configuration):
