@@ -631,6 +631,9 @@ def _replicate_summary(t, weights, count, code, radius, totals, fractions, summa
     replicates, n_points = totals.shape
     weighting, falloff = code[0], code[1]
     per_radius = 1.0 / radius  # 0 for an unbounded radius, which has no falloff
+    # The cut-off in the float32 that t is measured in: a miss returns tfar, float32(largest r), itself,
+    # and where float32 rounds r down (1e-4, 0.7) a float64 r counted every miss as a hit (AO 0 everywhere).
+    cutoff = np.float64(np.float32(radius))
     totals[:, :] = 0.0
     for j in range(replicates):  # a replicate's totals (one row) stay in L1 over its samples; all of them would not
         for k in range(count):
@@ -641,7 +644,7 @@ def _replicate_summary(t, weights, count, code, radius, totals, fractions, summa
                 weight = w if weighting == 0 else 2.0 - w
                 q = hit * per_radius
                 shape = 1.0 if falloff == 0 else 1.0 - q if falloff == 1 else 1.0 - q * q
-                totals[j, i] += weight * shape if hit < radius else 0.0
+                totals[j, i] += weight * shape if hit < cutoff else 0.0
     per_count = 1.0 / count  # a multiplication per replicate, not a division (exact for a power-of-two count)
     for i in range(n_points):
         for j in range(replicates):

@@ -82,6 +82,15 @@ def test_open_plane_is_fully_open(weighting):
     np.testing.assert_allclose(estimate.stderr, np.sqrt(p * (1 - p) / 1024))
 
 
+@pytest.mark.parametrize("radius", [1e-4, 0.7, 1.0, 1e4])
+@pytest.mark.parametrize("weighting", WEIGHTINGS)
+def test_an_open_plane_is_fully_open_at_any_radius_even_one_float32_rounds_down(weighting, radius):
+    """A miss comes back at tfar, float32(r): where float32 rounds r down (1e-4, 0.7), a cut-off at the float64 r took every miss for a hit (AO within 0.013 of 0, at 1e-4 and 0.7 alike, before)."""
+    points = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, -7.0], [-20.0, 0.0, 15.0]])
+    estimate = ambient_occlusion(_scene(_floor()), points, _up(3), samples=256, radius=radius, weighting=weighting)
+    np.testing.assert_array_equal(estimate.ao, 1.0)
+
+
 @pytest.mark.parametrize("weighting", WEIGHTINGS)
 def test_foot_of_a_tall_wall_is_half_open(weighting):
     wall = _box([0.0, -1.0, -HUGE], [1.0, HUGE, HUGE])  # its face x = 0 stands on the floor
