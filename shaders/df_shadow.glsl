@@ -26,6 +26,11 @@ uniform float cone;           // directional: tan of the light's angular radius
 uniform float max_distance;
 out float visibility;
 
+// The narrowest penumbra, in cells: where the cone is a ray (a point light, sun_angle 0) a clearance
+// below it counts as touching. In cells, not world units, so that it scales with the scene (a fixed
+// 1e-4 was a tenth of pillars scaled by 1e-4 and blurred every shadow edge: MAE 0.019 -> 0.201).
+const float NARROWEST = 1e-3;
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     vec4 position = texelFetch(positions, pixel, 0);
@@ -48,7 +53,7 @@ void main() {
     float t = 0.5 * cell_size;
     for (int i = 0; i < STEPS && t < end; ++i) {
         float h = scene_distance(p + l * t);
-        least = min(least, h / max(t * tangent, 1e-4));
+        least = min(least, h / max(t * tangent, NARROWEST * cell_size));
         if (least < -1.0) break;
         t += clamp(abs(h), 0.25 * cell_size, 8.0 * cell_size);
     }
