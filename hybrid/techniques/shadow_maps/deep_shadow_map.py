@@ -142,9 +142,11 @@ class TranslucentLayersPass(Pass):
         kept = frame.gl_object(self, ("transmittance", size), lambda: _framebuffer(ctx, (size, size), 1))
         peel = [load_program(ctx, PEEL_SHADER, {"MODE": mode}) for mode in (0, 1)]
         pack = load_program(ctx, PACK_SHADER, {})
+        low, high = frame.scene.bounds()
         for program in peel:
             program["light_view"].write(gl_matrix(frustum.view))
             program["light_projection"].write(gl_matrix(frustum.projection))
+            program["scene_size"].value = float(np.linalg.norm(high - low))
         target.use()
         target.clear(EMPTY_DEPTH, 1.0, 0.0, 0.0)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
