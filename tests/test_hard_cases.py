@@ -1,15 +1,20 @@
 """The hard-case scenes (hybrid.scene.hard_cases): every technique runs on each, nothing turns into NaN, and each case is as hard as it says."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from hybrid.core import names
+from hybrid.core import metrics, names
+from hybrid.core.results import DEFAULT_AO_RADIUS
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
 from hybrid.scene import hard_cases
 from hybrid.scene.builtin import builtin_scene
 from hybrid.scene.scene_file import scene_from_dict
+from hybrid.techniques import TECHNIQUES, registered
+from hybrid.techniques.screen_space_ao.family import AOTechnique
+from hybrid.truth.ambient_occlusion import TruthSampling
 
 pytestmark = pytest.mark.gl
 
@@ -110,3 +115,123 @@ def test_small_changes_of_a_grazing_light_change_the_truth_and_the_errors_a_litt
     assert np.abs(np.diff(lit)).max() <= 0.01, lit
     steps = np.abs(np.diff(np.array(errors), axis=0))
     assert steps[:, 0].max() <= 0.02 and steps[:, 1].max() <= 1e-3, errors
+
+
+# -- scale and place ---------------------------------------------------------------
+
+#: The hard cases of scale and place (issue 29): each scene scaled about the origin by 1e-4 and 1e4, its
+#: AO radius with it, and moved by 1e6 (made camera-relative), against the untransformed scene; with the scale its lengths take.
+#: translucent-panes is there for the deep shadow map's layers, which the other scenes' opaque casters leave empty.
+TRANSFORMS = {"scaled-1e-4": ({"scale": 1e-4}, 1e-4), "scaled-1e4": ({"scale": 1e4}, 1e4), "moved-1e6": ({"offset": (1e6, -1e6, 1e6)}, 1.0)}
+SCALED_SCENES = ("pillars", "spheres-under-area-light", "corner-room", "translucent-panes")
+#: How near a transformed figure must be to the untransformed one (the issue's bound).
+SAME_FIGURE = 1e-3
+#: Small, and none of them a length, so the property is the same: a grid of 96 cells cost 5-18 s of libigl a scene.
+SCALED_RESOLUTION, SCALED_GRID, SCALED_TRUTH = (64, 48), 24, TruthSampling(samples=64)
+#: The units of counts and costs, which a one-pixel flip or a tie moves by a whole unit: the shares they make are held instead.
+COUNTS = {metrics.PIXELS, metrics.RAYS, metrics.PER_PIXEL, metrics.MESHES, "meshes", "edges", "triangles", "frames", "cells per axis", "bytes", "rays per second"}
+
+
+def _applicable(scene):
+    """Every technique that supports one of the scene's lights (AO supports every scene), whatever the scene's effects."""
+    return tuple(cls.name for cls in registered() if any(cls.supports(light) for light in scene.lights))
+
+
+def _analyse_at_scale(scene, scale):
+    """Every applicable technique on ``scene`` with its length option, the AO radius, ``scale`` times the default; and {truth subject: the untransformed run's}."""
+    options = {}
+    for name in _applicable(scene):
+        fields = {f.name for f in dataclasses.fields(TECHNIQUES[name].Options)}
+        options[name] = {**({"radius": DEFAULT_AO_RADIUS * scale} if "radius" in fields else {}), **({"grid": SCALED_GRID} if "grid" in fields else {})}
+    scene = dataclasses.replace(scene, techniques=tuple(options))
+    techniques = select_techniques(scene, options)
+    # An AO truth's subject names its radius (truth.ao.cosine-r0.0001): the same truth as truth.ao.cosine unscaled.
+    definitions = [d for t in techniques.values() if isinstance(t, AOTechnique) for d in (t.definition(), t.definition().classic())]
+    subjects = {d.truth: dataclasses.replace(d, radius=d.radius / scale).truth for d in definitions}
+    return analyze(scene, techniques, settings=Settings(ao_truth=SCALED_TRUTH), repeats=0), subjects
+
+
+def _figures(scene, scale):
+    """{(result, metric, index): value} of every metric but counts and the more-samples advice (a ratio of the truth's noise to an error near 0), lengths in the untransformed scene's units."""
+    analysis, subjects = _analyse_at_scale(scene, scale)
+    out = {}
+    for key, result in analysis.document["results"].items():
+        for name, value in result.get("metrics", {}).items():
+            metric = metrics.find(name)
+            if metric is None or metric.unit in COUNTS or name.endswith(metrics.MORE_SAMPLES):
+                continue
+            name = next((base + name[len(s) :] for s, base in subjects.items() if name.startswith(s + ".")), name)
+            for i, v in enumerate(value if isinstance(value, list) else [value]):
+                number = isinstance(v, float | int) and not isinstance(v, bool)
+                out[key, name, i] = v / scale if number and metric.unit == metrics.WORLD else v
+    return out
+
+
+def _is_mae_low_end(figure):
+    """The low end of a technique's MAE interval: it steps where a value moves off exactly 0 or 1 (see the xfail below)."""
+    _, name, index = figure
+    return index == 0 and name.endswith(metrics.INTERVAL) and metrics.find(name).root == "mae"
+
+
+@pytest.fixture(scope="module")
+def scaled_figures(gl_ctx):
+    """``figures(name, change)``: each scene's figures untransformed (change None) or under one of TRANSFORMS, each computed once."""
+    cache = {}
+
+    def figures(name, change=None):
+        if (name, change) not in cache:
+            transform, scale = TRANSFORMS[change] if change else ({}, 1.0)
+            cache[name, change] = _figures(builtin_scene(name).with_resolution(*SCALED_RESOLUTION).transformed(**transform), scale)
+        return cache[name, change]
+
+    return figures
+
+
+def _differences(before, after):
+    """{figure: (before, after)} of the figures that differ: numbers by more than SAME_FIGURE, anything else (a null width, "no receivers") at all."""
+    out = {}
+    for key, was in before.items():
+        now = after.get(key, "missing")
+        numbers = all(isinstance(v, float | int) and not isinstance(v, bool) for v in (was, now))
+        if (not abs(now - was) <= SAME_FIGURE) if numbers else now != was:
+            out[key] = (was, now)
+    return out
+
+
+@pytest.mark.parametrize("change", TRANSFORMS)
+@pytest.mark.parametrize("name", SCALED_SCENES)
+def test_a_scene_scaled_or_moved_with_its_lengths_gives_every_figure_of_every_technique_within_1e_3(scaled_figures, name, change):
+    """Every figure of every applicable technique and truth (474 to 537 a scene) within 1e-3 of the untransformed scene's, but the MAE intervals' low ends (the xfail below).
+
+    Measured at 64x48, the largest differences: 8.4e-5 scaled (voxel_ao's
+    rmse_occluded, corner-room at 1e-4), 7.4e-4 moved (rt_soft's flip_umbra
+    on spheres-under-area-light), all float32 rounding. Before, at 1e-4:
+    the AO truth took every miss for a hit (its float64 cut-off lay above
+    the float32 distance a miss returns), so every AO technique's MAE went
+    to about 0.9 (df_ao's 0.035 -> 0.93 on pillars at 96x72); df_shadow's
+    penumbra floor of 1e-4 world units blurred every shadow edge (MAE
+    0.019 -> 0.201); and the deep shadow map's depth-peeling floor of 1e-5
+    world units merged both faces of each pane of translucent-panes
+    (mae_translucent 0.0039 -> 0.0026). The shadow volume's counts, not
+    held, differ by one: a sphere face the sun grazes (n.l ~ 1e-16) turns
+    by float rounding, and under a scale that is not a power of two one
+    pixel on a shadow edge of pillars flips (2.5e-4 of its receivers at 96x72).
+    """
+    before, after = scaled_figures(name), scaled_figures(name, change)
+    assert len(before) > 400 and after.keys() == before.keys(), sorted(set(before) ^ set(after))[:10]
+    differences = {figure: pair for figure, pair in _differences(before, after).items() if not _is_mae_low_end(figure)}
+    assert not differences, sorted(differences.items())[:10]
+
+
+@pytest.mark.xfail(strict=True, reason="the MAE interval's low end steps where float32 rounding moves df_ao's open ground off exactly 1 (hybrid.compare.noisy_truth's hidden side)")
+def test_the_low_end_of_an_mae_interval_does_not_step_when_rounding_moves_a_value_off_exactly_1(scaled_figures):
+    """spheres-under-area-light at 1e-4: df_ao reads its open ground as exactly 1 on 1956 of 3072 pixels unscaled and 44 scaled (1914 a hair below: 1 - 6e-8 mostly, at most 1 - 7.5e-6).
+
+    The truth is 1 there (every ray escaped): a value below it, by any
+    amount, lies on the side a part the rays missed could hide, so the
+    low end gives up that part's bound, 2 / (e n) a pixel at n rays. At 64
+    rays df_ao's mae_interval low end falls 7.5e-3 (mae_interior 7.8e-3;
+    corner-room 2.6e-3 at 1e-4 and 1e4, pillars 1.2e-3 moved); its MAE moves 7e-8.
+    """
+    before, after = scaled_figures("spheres-under-area-light"), scaled_figures("spheres-under-area-light", "scaled-1e-4")
+    assert not {figure: pair for figure, pair in _differences(before, after).items() if _is_mae_low_end(figure)}
