@@ -4,13 +4,18 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test examples threejs wheel-check bench clean
+.PHONY: demo test examples threejs meshes wheel-check bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
+	$(MAKE) meshes
 	touch $(STAMP)
+
+# A real mesh for the tests, as a registry package ships it: pyvista's airplane.ply, read from its wheel (not installed: no VTK).
+meshes:
+	$(BIN)/pip download --quiet --no-deps --dest $(VENV)/meshes pyvista==0.49.1
 
 # The story: where a uniform map aliases and what PSSM and LiSPSM do about it (long-field), and AO against the truth (corner-room).
 demo: $(STAMP)

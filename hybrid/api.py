@@ -80,7 +80,7 @@ def analyze(scene, techniques=None, *, options=None, shadow_map_size=None, resol
     return _run(scene, producers, settings, source=source, repeats=repeats, on_step=on_step, out=out)
 
 
-def compare_buffers(scene, *, visibility=None, ao=None, ao_definition="uniform,none,1", texels=None, shadow_maps=None, name="external",
+def compare_buffers(scene, *, visibility=None, ao=None, ao_definition="uniform,none", texels=None, shadow_maps=None, name="external",
                     techniques=(), options=None, resolution=None, skip_registration_check=False, truth=None, seed=0, on_step=None,
                     out=None, source=None):  # fmt: skip
     """Measure buffers rendered outside hybrid against the truth, like a built-in technique; the :class:`Report`.
@@ -108,7 +108,7 @@ def compare_buffers(scene, *, visibility=None, ao=None, ao_definition="uniform,n
     shape = (scene.camera.height, scene.camera.width)
     fractions = not skip_registration_check  # values outside [0, 1] are refused before any metric, unless the check is skipped
     buffers = {light: _buffer(values, shape, f"visibility {light}", fractions) for light, values in _per_light(visibility, "visibility", scene).items()}
-    ao_buffer = (*_buffer(ao, shape, "ao", fractions), _definition(ao_definition)) if ao is not None else None
+    ao_buffer = (*_buffer(ao, shape, "ao", fractions), _definition(ao_definition, scene.ao_radius)) if ao is not None else None
     # Shadows and AO are two producers (<name> and <name>_ao): each kind's preview is its producer's one image.
     external = [ExternalProducer(name, buffers, None, _texels(texels, shadow_maps, buffers, scene))] if buffers else []
     external += [ExternalProducer(f"{name}_ao" if buffers else name, None, ao_buffer)] if ao_buffer else []
@@ -484,13 +484,14 @@ def _texels(texels, shadow_maps, visibility, scene):
     return out
 
 
-def _definition(text):
+def _definition(text, radius):
+    """``text`` as a :class:`~hybrid.core.results.Definition`, its radius the scene's (``radius``) where it names none."""
     from .core.results import Definition
 
     if isinstance(text, Definition):
         return text
     try:
-        return Definition.parse(text)
+        return Definition.parse(text, radius)
     except ValueError as err:
         raise HybridError(f"ao_definition {err}", fields=("ao_definition",)) from None
 

@@ -68,7 +68,7 @@ def test_a_light_called_ao_keeps_its_own_truth_beside_the_ao_truth():
     from hybrid.pipeline.analysis import select_techniques
 
     data = {"camera": {"eye": [0, 2, 5], "target": [0, 0, 0], "resolution": [16, 12]}, "mesh": [{"shape": "box"}],
-            "light": [{"name": "ao", "type": "directional", "direction": [0, -1, 0]}], "effects": ["hard_shadows", "ambient_occlusion"]}  # fmt: skip
+            "light": [{"name": "ao", "type": "directional", "direction": [0, -1, 0]}], "effects": ["hard_shadows", "ambient_occlusion"], "ao_radius": 1.0}  # fmt: skip
     from hybrid.scene.scene_file import scene_from_dict
 
     scene = replace(scene_from_dict(data, source="test"), techniques=("ssao", "shadow_map"))

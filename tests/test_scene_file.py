@@ -185,7 +185,7 @@ def test_unknown_key_error_names_its_key_path(tmp_path, crate_obj):
         (lambda d: d["light"][0].update(direction=[0, 0, 0]), r"light\[0\]\.direction: must be a non-zero vector"),
         (lambda d: d["light"][0].update(direction=[float("nan"), -1, 0]), r"light\[0\]\.direction"),
         (lambda d: d["light"][0].update(direction="down"), r"light\[0\]\.direction"),
-        (lambda d: d["camera"].update(far=0.05), r"camera\.far: must be greater than camera\.near"),
+        (lambda d: d["camera"].update(near=0.1, far=0.05), r"camera\.far: must be greater than camera\.near"),
         (lambda d: d["camera"].update(far=-1), r"camera\.far"),
         (lambda d: d["camera"].update(far=float("inf")), r"camera\.far"),
         (lambda d: d["camera"].update(resolution=[16385, 100]), r"camera\.resolution\[0\]"),
@@ -204,7 +204,6 @@ def test_unknown_key_error_names_its_key_path(tmp_path, crate_obj):
         (lambda d: d["light"][0].update(name="a/b"), r"light\[0\]\.name"),
         (lambda d: d["light"][0].pop("name"), r"light\[0\]\.name"),
         (lambda d: d.update(mesh=[]), r"s\.toml: mesh: "),
-        (lambda d: d.pop("camera"), r"s\.toml: camera: "),
     ],
 )
 def test_invalid_value_error_names_the_source_and_the_key_path(change, key):

@@ -76,13 +76,18 @@ def analyze(
     from .. import api
 
     loaded = api.load_scene(scene, resolution)
-    for note in loaded.notes:
-        say(quiet or json, f"note: {note}")
     out = out or Path("reports") / loaded.name
     with Progress(quiet or json, verbose) as progress:
         report = api.analyze(loaded, technique, options=overrides(setting or [], None), shadow_map_size=shadow_map_size, edge_width=edge_width,
                              truth=truth_values(truth), seed=seed, repeats=repeats, on_step=progress, out=out, source=scene)  # fmt: skip
+    say_notes(loaded, quiet or json)
     show(report, out, json=json, quiet=quiet)
+
+
+def say_notes(loaded, quiet):
+    """The defaults the scene took, on stderr, once the run is through (a refused input stays one line)."""
+    for note in loaded.notes:
+        say(quiet, f"note: {note}")
 
 
 def show(report, out, *, json, quiet):

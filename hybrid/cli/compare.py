@@ -16,7 +16,7 @@ def compare(
     texels: Annotated[Optional[list[str]], typer.Option("--texels", help="LIGHT=FILE: your shadow map's texel coordinates (u, v) per pixel, .npy (H, W, 2) or .exr (channels u, v), for d; needs --shadow-map.")] = None,
     shadow_map: Annotated[Optional[list[str]], typer.Option("--shadow-map", help="LIGHT=FILE.json: your shadow map's view, projection (4x4, camera.json's conventions) and size in texels.")] = None,
     ao: Annotated[Optional[str], typer.Option("--ao", help="FILE[:CHANNEL]: your ambient occlusion (1 open, 0 occluded).")] = None,
-    ao_definition: Annotated[str, typer.Option(help="What your AO estimates: WEIGHTING[,FALLOFF[,RADIUS]], weighting uniform|cosine, falloff none|linear|quadratic.")] = "uniform,none,1",
+    ao_definition: Annotated[str, typer.Option(help="What your AO estimates: WEIGHTING[,FALLOFF[,RADIUS]], weighting uniform|cosine, falloff none|linear|quadratic; RADIUS defaults to the scene's AO radius (1 for the built-in scenes).")] = "uniform,none",
     name: Annotated[str, typer.Option(help="Your renderer's name in the report (letters, digits, _ and -).")] = "external",
     technique: Annotated[Optional[list[str]], typer.Option("--technique", "-t", help="Built-in techniques to measure beside yours (repeatable) [default: none].")] = None,
     setting: Annotated[Optional[list[str]], typer.Option("--set", help="A built-in technique's option, TECHNIQUE.OPTION=VALUE.")] = None,

@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .common import SceneArg, app, say
+from .common import SceneArg, app
 
 
 @app.command()
@@ -22,14 +22,15 @@ def export(
     """
     from ..core.graph import run_pass
     from ..external.export import export_folder, export_scene
+    from .analyze import say_notes
     from ..pipeline.frame import Frame
     from ..raster.gbuffer import GBufferPass
     from ..scene.source import load_scene
 
     loaded = load_scene(scene, resolution)
-    for note in loaded.notes:
-        say(False, f"note: {note}")
     out = export_folder(out or Path("reports") / f"{loaded.name}-export")  # not inside reports/SCENE: analyze replaces that whole
     gbuffer = run_pass(GBufferPass(), Frame(loaded), {})
-    for path in export_scene(loaded, out, gbuffer):
+    written = export_scene(loaded, out, gbuffer)
+    say_notes(loaded, False)
+    for path in written:
         print(path)

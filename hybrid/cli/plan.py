@@ -23,6 +23,8 @@ def plan_command(
     the_plan = plan(list(graph.passes.values()), [*graph.requested, *graph.measured])
     skipped = [name for name in graph.passes if name not in {s.pass_.name for s in the_plan.steps}]
     print(f"plan for {loaded.name} (effects: {', '.join(loaded.effects)}): {len(the_plan.steps)} passes")
+    for note in loaded.notes:  # the defaults the scene took, and where they came from
+        print(f"default: {note}")
     print(the_plan.describe(graph.effects))
     if skipped:
         print(f"not needed, not run: {', '.join(skipped)}")

@@ -63,13 +63,13 @@ class Definition:
     radius: float = DEFAULT_AO_RADIUS
 
     @classmethod
-    def parse(cls, text):
-        """``"cosine"``, ``"uniform,quadratic"``, ``"cosine,none,2"`` -> a Definition; ValueError naming what is wrong."""
+    def parse(cls, text, radius=DEFAULT_AO_RADIUS):
+        """``"cosine"``, ``"uniform,quadratic"``, ``"cosine,none,2"`` -> a Definition (``radius`` where the text has none); ValueError naming what is wrong."""
         parts = [part.strip() for part in text.split(",")]
         if not 1 <= len(parts) <= 3 or parts[0] not in WEIGHTINGS or (len(parts) > 1 and parts[1] not in FALLOFFS):
             raise ValueError(f"{text}: expected WEIGHTING[,FALLOFF[,RADIUS]] with weighting {' | '.join(WEIGHTINGS)}, falloff {' | '.join(FALLOFFS)}")
         try:
-            radius = float(parts[2]) if len(parts) == 3 else DEFAULT_AO_RADIUS
+            radius = float(parts[2]) if len(parts) == 3 else radius
         except ValueError:
             raise ValueError(f"{text}: radius '{parts[2]}' is not a number") from None
         if not radius > 0:

@@ -5,7 +5,7 @@
 right-handed:
 
 - ``scenes[0]``, named as the scene, its ``extras.hybrid`` the scene's
-  ``effects`` and ``ambient`` term;
+  ``effects``, ``ambient`` term and ``ao_radius``;
 - one node per scene mesh, in the scene's order, node and mesh named as
   the scene's mesh. Its ``POSITION`` is float32 relative to the node's
   ``translation``, the scene's ``origin`` (zero unless hybrid works relative
@@ -60,7 +60,7 @@ def scene_glb(scene):
         "asset": {"version": "2.0", "generator": "hybrid export"},
         "extensionsUsed": ["KHR_lights_punctual"],
         "scene": 0,
-        "scenes": [{"name": scene.name, "nodes": [], "extras": {EXTRAS: {"effects": list(scene.effects), "ambient": scene.ambient}}}],
+        "scenes": [{"name": scene.name, "nodes": [], "extras": {EXTRAS: {"effects": list(scene.effects), "ambient": scene.ambient, "ao_radius": scene.ao_radius}}}],
         **{key: [] for key in ("nodes", "meshes", "materials", "cameras", "accessors", "bufferViews")},
         "extensions": {"KHR_lights_punctual": {"lights": []}},
     }

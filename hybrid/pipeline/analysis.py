@@ -22,7 +22,7 @@ from ..compare.error_classes import DEFAULT_EDGE_WIDTH
 from ..core.errors import HybridError
 from ..raster.gbuffer import GBufferPass
 from ..scene.empty_view import why_no_receivers
-from ..core.results import AMBIENT_OCCLUSION, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+from ..core.results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from ..techniques import TECHNIQUES, registered
 from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
 from ..truth.hard_shadow import HardShadowTruthPass
@@ -93,10 +93,12 @@ def select_techniques(scene, overrides=None):
     technique of an effect the scene calls for (``scene.effects``) that
     supports one of its lights. ``techniques = ("truth",)`` selects none: a
     truth-only run. Options are the scene file's (``scene.options``), each
-    replaced where ``overrides`` (``--set``) gives it too.
+    replaced where ``overrides`` (``--set``) gives it too; an AO technique's
+    radius is the scene's ``ao_radius`` where neither names one.
     """
     given = overrides or {}
     overrides = {name: {**scene.options.get(name, {}), **given.get(name, {})} for name in {*scene.options, *given}}
+    ao_radius = {"radius": scene.ao_radius} if scene.ao_radius != DEFAULT_AO_RADIUS else {}  # the scene's, where no option names one
     if scene.techniques == (TRUTH_ONLY,):
         return {}
     registry = {cls.name: cls for cls in registered()}
@@ -112,8 +114,9 @@ def select_techniques(scene, overrides=None):
                 kinds = ", ".join(cls.light_kinds)
                 raise HybridError(f"{scene.name}: technique '{name}' supports {kinds} lights and the scene has none")
             continue
+        scaled = ao_radius if cls.effect == AMBIENT_OCCLUSION and "radius" in cls.option_names() else {}
         try:
-            chosen[name] = cls.with_options(**overrides.get(name, {}))
+            chosen[name] = cls.with_options(**{**scaled, **overrides.get(name, {})})
         except (KeyError, TypeError, ValueError) as err:
             raise HybridError(f"{name}: {err}") from None
     return chosen
@@ -253,6 +256,7 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
         "seed": settings.seed,
         "origin": [float(v) for v in scene.origin],  # positions (gbuffer.position) are relative to it: world = position + origin
         "camera": camera_matrices(scene),
+        "notes": list(scene.notes),  # the defaults the scene took where its file said nothing (hybrid.scene.defaults)
         "size": float(np.linalg.norm(np.subtract(*reversed(scene.bounds())))),  # the bounding box's diagonal: what lengths are judged against
         "lights": [_light_entry(scene, light, run.resources) for light in scene.lights],
         "versions": _versions(frame),

@@ -217,7 +217,7 @@ def _external(spec, scene, base_dir):
     ao = None
     if "ao" in spec:
         try:
-            definition = Definition.parse(str(spec.get("ao_definition", "uniform,none,1")))
+            definition = Definition.parse(str(spec.get("ao_definition", "uniform,none")), scene.ao_radius)
         except ValueError as err:
             raise HybridError(f"external.ao_definition {err}") from None
         ao = (*buffer(spec["ao"]), definition)

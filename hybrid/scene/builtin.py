@@ -12,6 +12,7 @@ hard cases are in :mod:`hybrid.scene.hard_cases`.
 
 from dataclasses import replace
 
+from ..core.results import DEFAULT_AO_RADIUS
 from .hard_cases import HARD_CASES
 from .model import Scene
 from .primitives import box, ground, sphere
@@ -271,4 +272,6 @@ def builtin_scene(name):
         known = ", ".join(BUILTIN_SCENES)
         raise SceneError(f"unknown built-in scene '{name}' (known: {known}; or give a .toml file)")
     made = BUILTIN_SCENES[name][1]()
-    return made if isinstance(made, Scene) else scene_from_dict(made, source=f"builtin:{name}")
+    if isinstance(made, Scene):
+        return made
+    return scene_from_dict({"ao_radius": DEFAULT_AO_RADIUS, **made}, source=f"builtin:{name}")  # authored at the AO radius of 1

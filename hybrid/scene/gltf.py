@@ -24,10 +24,10 @@ child.
 What a file does not say gets a documented default, and the scene carries a
 note saying so (``Scene.notes``, printed by the CLI):
 
-- no camera: one on the +Z side of the scene's bounding box, looking at its
-  centre from 1.5 box diagonals away, 45 degrees vertical field of view;
-- no punctual light: a sun travelling along (0.55, -1, 0.45), as pillars';
-- no ``zfar`` (an infinite projection): far = centre distance + 2 diagonals;
+- no camera, no ``zfar`` (an infinite projection), no light, no AO radius:
+  the defaults a scene file gets (:mod:`hybrid.scene.defaults`: a camera
+  framing the meshes, far past the scene's farthest corner, a sun from the
+  camera's right, an AO radius of a share of the meshes' size);
 - no image size (glTF has none; ``extras.hybrid.resolution`` gives one):
   640 pixels wide, the height from the camera's ``aspectRatio`` (4:3
   without one); ``--resolution`` overrides it;
@@ -51,13 +51,14 @@ import struct
 import urllib.parse
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
+from . import defaults
 from .scene_file import LIGHT_NAME_PATTERN, SceneError, scene_from_dict
 
 SUFFIXES = (".gltf", ".glb")
-DEFAULT_SUN = [0.55, -1.0, 0.45]
 DEFAULT_WIDTH = 640
 GLB_MAGIC = 0x46546C67  # "glTF"
 GLB_JSON = 0x4E4F534A  # "JSON"
@@ -89,10 +90,11 @@ def load_gltf(path):
         _check_extensions(document, path)
         worlds = _world_matrices(document, path)
         meshes = _meshes(document, _buffers(document, binary, path), worlds, path)
-        vertices = np.concatenate([vertices for _, _, vertices, _ in meshes])
-        camera = _camera(document, worlds, vertices.min(axis=0), vertices.max(axis=0), notes, path)
-        lights = _lights(document, worlds, notes, path)
+        bodies = [SimpleNamespace(vertices=vertices) for _, _, vertices, _ in meshes]  # what the defaults frame
+        camera = _camera(document, worlds, bodies, notes, path)
+        lights = _lights(document, worlds, camera, notes, path)
         settings = _scene_settings(document)
+        settings.setdefault("ao_radius", defaults.default_ao_radius(bodies))  # of the real meshes, not the stand-ins below
     except (KeyError, IndexError, TypeError, ValueError, AttributeError) as err:
         raise SceneError(f"{path}: malformed glTF: {type(err).__name__} {err}") from None
     # Validated as a scene file with a stand-in per mesh (its name and opacity), then given the nodes' triangles.
@@ -100,7 +102,7 @@ def load_gltf(path):
     data = {"name": _name(path.stem, "scene"), "camera": camera, "mesh": stand_ins, "light": lights, **settings}
     scene = scene_from_dict(data, source=str(path)).in_world()
     placed = tuple(replace(stand_in, vertices=vertices, faces=faces) for stand_in, (_, _, vertices, faces) in zip(scene.meshes, meshes))
-    return replace(scene, meshes=placed, notes=tuple(notes)).camera_relative()
+    return replace(scene, meshes=placed, notes=scene.notes + tuple(notes)).camera_relative()
 
 
 def _document(path):
@@ -189,7 +191,7 @@ def _scene_settings(document):
     """The scene file's ``effects`` and ``ambient`` where the glTF scene's extras.hybrid gives them."""
     scenes = document.get("scenes", [])
     extra = scenes[document.get("scene", 0)].get("extras", {}).get(EXTRAS, {}) if scenes else {}
-    return {key: extra[key] for key in ("effects", "ambient") if key in extra}
+    return {key: extra[key] for key in ("effects", "ambient", "ao_radius") if key in extra}
 
 
 def _buffers(document, binary, path):
@@ -292,9 +294,10 @@ def _meshes(document, buffers, worlds, path):
     return made
 
 
-def _camera(document, worlds, lo, hi, notes, path):
-    """The scene-file camera of the first node with a perspective camera, else the default (noted)."""
-    centre, diagonal = (lo + hi) / 2.0, float(np.linalg.norm(hi - lo)) or 1.0
+def _camera(document, worlds, bodies, notes, path):
+    """The scene-file camera of the first node with a perspective camera, else the default (noted); planes it lacks from the scene's extent."""
+    lo = np.min([b.vertices.min(axis=0) for b in bodies], axis=0)
+    hi = np.max([b.vertices.max(axis=0) for b in bodies], axis=0)
     cameras = document.get("cameras", [])
     for index, world in sorted(worlds.items()):
         node = document["nodes"][index]
@@ -305,21 +308,22 @@ def _camera(document, worlds, lo, hi, notes, path):
         eye = world[:3, 3]
         forward = world[:3, :3] @ [0.0, 0.0, -1.0]
         up = world[:3, :3] @ [0.0, 1.0, 0.0]
-        near = float(lens.get("znear", 0.01 * diagonal))
+        near = float(lens["znear"])
         far = lens.get("zfar")
         if far is None:
-            far = float(np.linalg.norm(centre - eye)) + 2.0 * diagonal
-            notes.append(f"{path.name}: its camera's projection is infinite; far = {far:.4g} (the scene's centre + 2 diagonals)")
+            far = defaults.default_planes(eye, eye + forward, lo, hi)[1]
+            notes.append(f"{path.name}: its camera's projection is infinite; far = {far:.4g} (past the scene's farthest corner)")
         aspect = float(lens.get("aspectRatio", 4.0 / 3.0))
         resolution = camera.get("extras", {}).get(EXTRAS, {}).get("resolution") or [DEFAULT_WIDTH, max(1, round(DEFAULT_WIDTH / aspect))]
         return {"eye": list(eye), "target": list(eye + forward), "up": list(up), "fov": math.degrees(float(lens["yfov"])),
                 "near": near, "far": float(far), "resolution": resolution}  # fmt: skip
-    eye = centre + np.array([0.0, 0.35, 1.5]) * diagonal
-    notes.append(f"{path.name}: no perspective camera; one looks at the scene's centre from +Z, 1.5 diagonals away, 45 degree field of view")
-    return {"eye": list(eye), "target": list(centre), "fov": 45.0, "near": 0.01 * diagonal, "far": 4.0 * diagonal, "resolution": [DEFAULT_WIDTH, 480]}
+    chosen, note = defaults.default_camera(bodies, [DEFAULT_WIDTH, 480])
+    near, far = defaults.default_planes(np.asarray(chosen["eye"]), chosen["target"], lo, hi)
+    notes.append(f"{path.name}: no perspective camera: {note}")
+    return {**chosen, "near": near, "far": far}
 
 
-def _lights(document, worlds, notes, path):
+def _lights(document, worlds, camera, notes, path):
     """The scene-file lights of the nodes with a KHR_lights_punctual light (an area light from its extras), else the default sun (noted)."""
     lights = document.get("extensions", {}).get("KHR_lights_punctual", {}).get("lights", [])
     made, used = [], set()
@@ -346,8 +350,9 @@ def _lights(document, worlds, notes, path):
         else:
             raise SceneError(f"{path}: light {reference['light']} has type {kind!r}; KHR_lights_punctual has directional, point, spot")
     if not made:
-        notes.append(f"{path.name}: no KHR_lights_punctual light; a sun travels along ({', '.join(f'{v:g}' for v in DEFAULT_SUN)})")
-        made.append({"name": "sun", "type": "directional", "direction": DEFAULT_SUN})
+        sun = defaults.default_sun(np.asarray(camera["eye"], dtype=np.float64), camera["target"], camera.get("up", (0.0, 1.0, 0.0)))
+        notes.append(f"{path.name}: no KHR_lights_punctual light; a sun 45 degrees up from the camera's right travels along ({', '.join(f'{v:.3g}' for v in sun)})")
+        made.append({"name": "sun", "type": "directional", "direction": sun})
     return made
 
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..core.results import DEFAULT_AO_RADIUS
 from .transforms import look_at, normalize, perspective
 
 
@@ -254,8 +255,10 @@ class Scene:
     camera_path: CameraPath | None = None
     # Where the scene's coordinates start in the world of its file: world = local + origin.
     origin: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    # What the loader assumed where the file said nothing (a glTF without a camera or light): shown to the user.
+    # What the loader assumed where the file said nothing (a camera, a light, the AO radius): shown to the user.
     notes: tuple = ()
+    # The AO radius every AO technique takes where no option names its own (hybrid.scene.defaults: a share of the scene's size).
+    ao_radius: float = DEFAULT_AO_RADIUS
 
     def triangles(self):
         """All meshes concatenated: vertices (V, 3) float64, faces (F, 3) int64."""
@@ -327,7 +330,7 @@ class Scene:
         lights = tuple(_scaled_light(light, placed, scale) for light in world.lights)
         probes = tuple(replace(p, blocker=placed(p.blocker), plane=float(p.plane * scale + offset[1])) for p in world.penumbra_probes)
         path = world.camera_path and world.camera_path.moved(placed)
-        return replace(world, meshes=meshes, camera=camera, lights=lights, penumbra_probes=probes, camera_path=path).camera_relative()
+        return replace(world, meshes=meshes, camera=camera, lights=lights, penumbra_probes=probes, camera_path=path, ao_radius=world.ao_radius * scale).camera_relative()
 
     def in_world(self):
         """The same scene in the coordinates of its file (``origin`` 0): for files other tools read."""

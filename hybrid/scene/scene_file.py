@@ -7,17 +7,18 @@ Example::
     options = { shadow_map = { size = 1024, filter = "pcf" } }   # optional: technique options (--set wins)
     effects = ["hard_shadows", "ambient_occlusion"]   # optional: default hard shadows, plus AO if `ambient` is set, translucent shadows if a mesh has opacity < 1
     ambient = 0.15                       # the ambient term of the previews' shading; setting it calls for AO
+    ao_radius = 1.0                      # optional: every AO technique's and truth's radius (default: 0.05 of the meshes' size)
 
     [truth]                              # optional: how the AO truth samples (see hybrid.truth.ambient_occlusion)
     tolerance = 0.01
     max_samples = 2048
 
-    [camera]
+    [camera]                             # optional: default a camera framing the meshes (hybrid.scene.defaults)
     eye = [0, 4, 10]
     target = [0, 0, 0]
     fov = 45                             # vertical, degrees
     resolution = [640, 480]
-    near = 0.1
+    near = 0.1                           # optional, as far: default from the scene's extent
     far = 100
 
     [[mesh]]
@@ -30,7 +31,7 @@ Example::
     # matrix = [[1, 0, 0, 0], [0, 1, 0, 2], [0, 0, 1, 0], [0, 0, 0, 1]]   # or one 4x4 affine matrix instead
     opacity = 0.5                        # optional: each surface stops half the light (default 1, opaque)
 
-    [[light]]
+    [[light]]                            # optional: default a sun 45 degrees up from the camera's right
     name = "sun"
     type = "directional"                 # directional | spot | point | area
     direction = [-0.3, -1, -0.2]         # the way the light travels
@@ -46,6 +47,8 @@ Example::
     blocker = [0, 1.2, 0]                # the blocker's centre
     plane = 0.0                          # the receiving plane y = plane
 
+Only the meshes are required; each default taken is said in a note
+(``Scene.notes``, printed on stderr by the CLI and kept in metrics.json).
 Every problem is reported as one line naming the file and the key, e.g.
 ``scene.toml: light[0].direction: must be a non-zero vector``.
 """
@@ -60,6 +63,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from ..core.errors import HybridError
 from ..core.results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
+from . import defaults
 from .model import AreaLight, Camera, CameraPath, DirectionalLight, Mesh, PenumbraProbe, PointLight, Scene, SpotLight
 
 Vec3 = tuple[float, float, float]
@@ -108,8 +112,8 @@ class CameraSpec(_Strict):
         640,
         480,
     )
-    near: float = Field(0.1, gt=0.0)
-    far: float = Field(100.0, gt=0.0)
+    near: float | None = Field(None, gt=0.0)  # None: a share of far (hybrid.scene.defaults)
+    far: float | None = Field(None, gt=0.0)  # None: past the scene's farthest corner
 
     _check_finite = field_validator("eye", "target", "up")(_finite)
     _check_up = field_validator("up")(_nonzero)
@@ -210,9 +214,10 @@ class SceneSpec(_Strict):
     effects: tuple[Literal[EFFECTS], ...] | None = None
     ambient: float | None = Field(None, ge=0.0)
     truth: TruthSpec = TruthSpec()
-    camera: CameraSpec
+    camera: CameraSpec | None = None  # None: one framing the meshes (hybrid.scene.defaults)
     mesh: tuple[MeshSpec, ...] = Field(min_length=1)
-    light: tuple[LightSpec, ...] = Field(min_length=1)
+    light: tuple[LightSpec, ...] = ()  # none: a sun from the camera's side
+    ao_radius: float | None = Field(None, gt=0.0)  # None: a share of the meshes' size
     penumbra_probe: tuple[ProbeSpec, ...] = ()
     camera_path: CameraPathSpec | None = None
 
@@ -238,10 +243,12 @@ def scene_from_dict(data, *, source, base_dir=None):
         first = err.errors()[0]
         raise SceneError(f"{source}: {_key_path(first['loc'])}: {_message(first)}") from None
     meshes = tuple(_build_mesh(m, i, source, base_dir) for i, m in enumerate(spec.mesh))
+    spec, notes = _with_defaults(spec, meshes)
     lights = tuple(_build_light(spec_light, i, source) for i, spec_light in enumerate(spec.light))
     _check_unique_light_names(lights, source)
     camera = _build_camera(spec.camera, source)
     extra = {"ambient": spec.ambient} if spec.ambient is not None else {}
+    extra.update(ao_radius=spec.ao_radius, notes=notes)
     if spec.camera_path is not None:
         keys = tuple((np.array(k.eye, dtype=np.float64), np.array(k.target, dtype=np.float64)) for k in spec.camera_path.keyframes)
         extra["camera_path"] = CameraPath(keys, spec.camera_path.frames)
@@ -285,6 +292,33 @@ def _key_path(loc):
     for item in loc:
         parts.append(f"[{item}]" if isinstance(item, int) else ("." if parts else "") + str(item))
     return "".join(parts) or "(top level)"
+
+
+def _with_defaults(spec, meshes):
+    """``spec`` with a camera, its planes, a light and the AO radius where the file gives none (hybrid.scene.defaults), and a note for each."""
+    notes = []
+    camera = spec.camera
+    if camera is None:
+        chosen, note = defaults.default_camera(meshes, CameraSpec.model_fields["resolution"].default)
+        camera = CameraSpec.model_validate(chosen)
+        notes.append(f"no camera: {note}")
+    if camera.near is None or camera.far is None:
+        lo, hi = np.min([m.vertices.min(axis=0) for m in meshes], axis=0), np.max([m.vertices.max(axis=0) for m in meshes], axis=0)
+        near, far = defaults.default_planes(np.asarray(camera.eye, dtype=np.float64), camera.target, lo, hi)
+        near, far = camera.near or min(near, 0.5 * (camera.far or far)), camera.far or far
+        notes.append(f"camera near {near:.3g}, far {far:.3g}: from the scene's extent (set camera.near, camera.far to choose)")
+        camera = camera.model_copy(update={"near": near, "far": far})
+    light = spec.light
+    if not light:
+        direction = defaults.default_sun(np.asarray(camera.eye, dtype=np.float64), camera.target, camera.up)
+        light = (LightSpec.model_validate({"name": "sun", "type": "directional", "direction": direction}),)
+        notes.append(f"no light: a sun 45 degrees up from the camera's right, travelling along ({', '.join(f'{x:.3g}' for x in direction)})")
+    ao_radius = spec.ao_radius
+    if ao_radius is None:
+        ao_radius = defaults.default_ao_radius(meshes)
+        if AMBIENT_OCCLUSION in _effects(spec):  # said where it is used
+            notes.append(f"AO radius {ao_radius:.3g}: {defaults.AO_RADIUS_SHARE:g} of the meshes' size (set ao_radius to choose)")
+    return spec.model_copy(update={"camera": camera, "light": light, "ao_radius": ao_radius}), tuple(notes)
 
 
 def _build_camera(spec, source):
