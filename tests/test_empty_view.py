@@ -76,3 +76,14 @@ def test_the_cli_prints_the_reason_under_its_table_with_the_result_key_as_typed(
     assert done.exit_code == 0, done.output
     assert "shadow_map:sun: no receivers: the camera sees no surface" in done.output  # not rich's emoji for ":sun:"
     assert "raise the camera's far" in done.output
+
+
+def test_an_area_light_with_nothing_between_it_and_the_receivers_has_no_penumbra_and_says_so(gl_ctx):
+    scene = {
+        "name": "bare-floor",
+        "camera": {"eye": [0.0, 3.0, 5.0], "target": [0.0, 0.0, 0.0], "resolution": [32, 24]},
+        "mesh": [{"shape": "box", "size": [8.0, 0.1, 8.0]}],
+        "light": [{"name": "disk", "type": "area", "shape": "disk", "radius": 0.5, "position": [0.0, 3.0, 0.0], "normal": [0.0, -1.0, 0.0]}],
+    }
+    why, light = _why(scene, technique="pcss")
+    assert light["receivers"] > 0 and why.startswith("no penumbra") and "no caster between it and the receivers" in why
