@@ -28,7 +28,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.stats import qmc
 
 from .ray_offset import vector_lengths
 
@@ -194,8 +193,10 @@ def point_set(sequence: str, count: int, seed: np.random.SeedSequence, dimension
     """(count, dimensions) float64 points in [0, 1)^d: a scrambled Sobol' prefix (a net where ``count`` is a power of two), or a stratified set."""
     rng = np.random.default_rng(seed)
     if sequence == "sobol":
+        from scipy.stats import qmc  # on use: scipy.stats costs most of a second to import, and a hard-shadow run never samples
+
         m = max(0, math.ceil(math.log2(count)))
-        sobol = qmc.Sobol(dimensions, scramble=True, **_rng_keyword(rng))
+        sobol = qmc.Sobol(dimensions, scramble=True, **_rng_keyword(qmc, rng))
         return sobol.random_base2(m)[:count]
     # A stratified set of another size is another set: seeded by its size too.
     rng = np.random.default_rng(np.random.SeedSequence(seed.entropy, spawn_key=(*seed.spawn_key, count)))
@@ -218,7 +219,7 @@ def _nearest_divisor(size: int) -> int:
     return next(d for d in range(math.isqrt(size), 0, -1) if size % d == 0)
 
 
-def _rng_keyword(rng: np.random.Generator) -> dict:
+def _rng_keyword(qmc, rng: np.random.Generator) -> dict:
     """scipy >= 1.15 takes ``rng``; older versions ``seed``."""
     import inspect
 
