@@ -164,10 +164,12 @@ class TraceScene:
         self._pools: dict[tuple[int, int], ThreadPoolExecutor] = {}
         self._pools_lock = threading.Lock()
         self._scene = rtcore_scene.EmbreeScene(robust=robust)
-        # Embree keeps its own copy; the triangle soup keeps primID == face index.
-        self._triangles = np.ascontiguousarray(v[f], dtype=np.float32).reshape(-1, 3, 3)
+        # An indexed mesh (primID == face index) builds 1.6x faster than the triangle soup of the same
+        # float32 corners (benchmarks/embree_build.py); the arrays are kept alive beside the scene.
+        self._vertices32 = np.ascontiguousarray(v, dtype=np.float32)
+        self._indices32 = np.ascontiguousarray(f, dtype=np.int32)
         if len(f):
-            mesh_construction.TriangleMesh(self._scene, self._triangles)
+            mesh_construction.TriangleMesh(self._scene, self._vertices32, self._indices32)
         # Commit now, single-threaded: embreex commits lazily inside run().
         self._scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32), query="OCCLUDED")
 
