@@ -11,7 +11,8 @@ does), timed side by side, interleaved, after a warm-up, median of repeats:
   ``reference.TraceScene`` now builds it.
 
 Both give Embree the same float32 triangles (primID = face index), so every
-hit is the same; tests/test_truth.py and the truth's tests hold that.
+hit is the same: the script checks it on 10,000 random rays through the
+sphere (primID and distance equal) and exits non-zero where they differ.
 
 Run: ``.venv/bin/python benchmarks/embree_build.py [--subdivisions 8] [--repeats 5]``
 """
@@ -52,10 +53,18 @@ def main():
             start = time.perf_counter()
             way()
             times[name].append(time.perf_counter() - start)
+    rng = np.random.default_rng(0)
+    origins = (rng.normal(size=(10_000, 3)) * 3.0).astype(np.float32)
+    directions = (-origins + rng.normal(size=origins.shape) * 0.3).astype(np.float32)
+    hits = [scene.run(origins, directions, output=1) for scene in (ways["soup"](), ways["indexed"]())]
+    same = all(np.array_equal(hits[0][key], hits[1][key]) for key in ("primID", "tfar"))
     base = statistics.median(times["soup"])
     print(f"{len(faces)} triangles, {len(vertices)} vertices, median of {args.repeats}")
     for name, samples in times.items():
         print(f"  {name:8s} {statistics.median(samples) * 1e3:8.1f} ms   {base / statistics.median(samples):5.2f}x the soup's speed")
+    print(f"same hits on 10000 rays: {same}")
+    if not same:
+        raise SystemExit(1)
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ RUNS = {
     "sweep_cost.py": ["--resolution", "96x72", "--sizes", "256", "512", "--rounds", "1", "--repeats", "1"],
     "ao_truth_calibration.py": ["--resolution", "48x48", "--seeds", "1", "--tolerances", "0.05", "--fixed", "32"],
     "light_bleeding_seams.py": ["--resolution", "64x48", "--size", "128"],
+    "embree_build.py": ["--subdivisions", "3", "--repeats", "1"],
 }
 
 
