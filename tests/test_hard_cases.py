@@ -168,7 +168,7 @@ def _figures(scene, scale):
 
 
 def _is_mae_low_end(figure):
-    """The low end of a technique's MAE interval: it steps where a value moves off exactly 0 or 1 (see the xfail below)."""
+    """The low end of a technique's MAE interval: it stepped where a value moved off exactly 0 or 1 (the test below)."""
     _, name, index = figure
     return index == 0 and name.endswith(metrics.INTERVAL) and metrics.find(name).root == "mae"
 
@@ -201,7 +201,7 @@ def _differences(before, after):
 @pytest.mark.parametrize("change", TRANSFORMS)
 @pytest.mark.parametrize("name", SCALED_SCENES)
 def test_a_scene_scaled_or_moved_with_its_lengths_gives_every_figure_of_every_technique_within_1e_3(scaled_figures, name, change):
-    """Every figure of every applicable technique and truth (474 to 537 a scene) within 1e-3 of the untransformed scene's, but the MAE intervals' low ends (the xfail below).
+    """Every figure of every applicable technique and truth (474 to 537 a scene) within 1e-3 of the untransformed scene's, the MAE intervals' low ends too (the test below).
 
     Measured at 64x48, the largest differences: 8.4e-5 scaled (voxel_ao's
     rmse_occluded, corner-room at 1e-4), 7.4e-4 moved (rt_soft's flip_umbra
@@ -219,19 +219,19 @@ def test_a_scene_scaled_or_moved_with_its_lengths_gives_every_figure_of_every_te
     """
     before, after = scaled_figures(name), scaled_figures(name, change)
     assert len(before) > 400 and after.keys() == before.keys(), sorted(set(before) ^ set(after))[:10]
-    differences = {figure: pair for figure, pair in _differences(before, after).items() if not _is_mae_low_end(figure)}
+    differences = _differences(before, after)
     assert not differences, sorted(differences.items())[:10]
 
 
-@pytest.mark.xfail(strict=True, reason="the MAE interval's low end steps where float32 rounding moves df_ao's open ground off exactly 1 (hybrid.compare.noisy_truth's hidden side)")
 def test_the_low_end_of_an_mae_interval_does_not_step_when_rounding_moves_a_value_off_exactly_1(scaled_figures):
     """spheres-under-area-light at 1e-4: df_ao reads its open ground as exactly 1 on 1956 of 3072 pixels unscaled and 44 scaled (1914 a hair below: 1 - 6e-8 mostly, at most 1 - 7.5e-6).
 
     The truth is 1 there (every ray escaped): a value below it, by any
-    amount, lies on the side a part the rays missed could hide, so the
-    low end gives up that part's bound, 2 / (e n) a pixel at n rays. At 64
-    rays df_ao's mae_interval low end falls 7.5e-3 (mae_interior 7.8e-3;
-    corner-room 2.6e-3 at 1e-4 and 1e4, pillars 1.2e-3 moved); its MAE moves 7e-8.
+    amount, lies on the side a part the rays missed could hide. The low end
+    gave up that part's whole bound, 2 / (e n) a pixel at n rays: at 64
+    rays df_ao's mae_interval low end fell 7.5e-3 (mae_interior 7.8e-3;
+    corner-room 2.6e-3 at 1e-4 and 1e4, pillars 1.2e-3 moved) while its MAE
+    moved 7e-8. Now a pixel gives up at most its own |d| (noisy_truth: |e| >= 0).
     """
     before, after = scaled_figures("spheres-under-area-light"), scaled_figures("spheres-under-area-light", "scaled-1e-4")
     assert not {figure: pair for figure, pair in _differences(before, after).items() if _is_mae_low_end(figure)}

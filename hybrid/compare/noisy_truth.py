@@ -30,7 +30,11 @@ e = x - t into the observed d = x - y = e + eps. Over the n pixels of a region:
     the stratum's sum of h is at most the sum of the first plus z times the
     root of the sum of the second (:func:`hidden_bounds`). |e| <= |d| + h
     everywhere; |e| >= |d| - h only where x lies on the hidden side of y
-    (x < y = 1, x > y = 0), and |e| >= |d| elsewhere. A technique that
+    (x < y = 1, x > y = 0), and |e| >= |d| elsewhere. Since |e| >= 0 too,
+    |e| >= |d| - min(h, |d|), and E min(h, |d|) <= min(E h, |d|) (Jensen),
+    so the hidden part taken off a pixel never exceeds its own |d|: a value
+    a rounding below 1 (1 - 6e-8 over open ground) costs the lower end no
+    more than that rounding. A technique that
     agrees with the truth where nothing happens therefore costs the lower
     end nothing, and there is no standard error to subtract.
 
@@ -136,6 +140,8 @@ class _Pixels:
         self.agreed = truth.agreed[union]
         self.hidden_side = self.agreed & (((y == 1.0) & (x < 1.0)) | ((y == 0.0) & (x > 0.0)))
         self.hidden, self.hidden_var = truth.hidden[union], truth.hidden_var[union]
+        # What the lower end may take off a pixel on the hidden side: never more than its |d| (module docstring).
+        self.hidden_below, self.hidden_below_var = np.minimum(self.hidden, np.abs(self.d)), np.minimum(self.hidden_var, self.d**2)
         self.e2 = np.maximum(self.d**2 - self.v, 0.0)
 
     def cells(self, masks):
@@ -155,7 +161,7 @@ class _Cells:
         agreed = total(pixels.agreed.astype(np.float64)) > 0  # a stratum is all agreed or all mixed
         mixed_noise = Z * np.sqrt(total(np.where(pixels.agreed, 0.0, pixels.s**2)))
         jensen = FOLDED * total(np.where(pixels.agreed, 0.0, pixels.s))
-        hidden_below = total(np.where(pixels.hidden_side, pixels.hidden, 0.0)) + Z * np.sqrt(total(np.where(pixels.hidden_side, pixels.hidden_var, 0.0)))
+        hidden_below = total(np.where(pixels.hidden_side, pixels.hidden_below, 0.0)) + Z * np.sqrt(total(np.where(pixels.hidden_side, pixels.hidden_below_var, 0.0)))
         hidden_above = total(np.where(pixels.agreed, pixels.hidden, 0.0)) + Z * np.sqrt(total(np.where(pixels.agreed, pixels.hidden_var, 0.0)))
         self.agreed = agreed
         self.abs_d = total(np.abs(pixels.d))
