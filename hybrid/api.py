@@ -139,7 +139,7 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
     """
     from functools import partial
 
-    from .pipeline.sweep import SweepStore, configurations, parse_params, run_configuration, run_sweep, sweep_identity, with_default_techniques
+    from .pipeline.sweep import SweepStore, check_workers, configurations, parse_params, run_configuration, run_sweep, sweep_identity, with_default_techniques
 
     note = on_note or (lambda text: None)
     if isinstance(scene, (Scene, Mapping)):
@@ -160,6 +160,7 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
     todo = configurations(grid)
     _check_configurations(loaded, todo, source=source)
     _check_metrics(metrics)
+    check_workers(workers)
     # The store is held until the charts are written: what a killed run left beside them, the next one removes (SweepStore.hold).
     with _dask_client(workers, scheduler) as client, store.hold():  # a scheduler that cannot be reached leaves no store behind
         pending = [c for c in todo if not store.done(c)]
@@ -235,7 +236,7 @@ def regress(baseline, *, on_check=None):
 
     baseline = Path(baseline)
     document = load_baseline(baseline)
-    runs = run_checks(document, baseline.parent, on_check=on_check)
+    runs = run_checks(document, baseline.parent, on_check=on_check, baseline=baseline)
     return Regression(baseline, document, runs, evaluate(runs))
 
 

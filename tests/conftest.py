@@ -1,4 +1,7 @@
-"""Shared fixtures: the GL context, skipped with the reason where there is none."""
+"""Shared fixtures: the GL context, skipped with the reason where there is none; a small disk to fill."""
+
+import os
+import subprocess
 
 import pytest
 
@@ -69,3 +72,40 @@ def traced_ao_definitions(graph):
     from hybrid.truth.ambient_occlusion import AOTruthPass
 
     return {d.truth for p in graph.passes.values() if isinstance(p, AOTruthPass) for d in p.definitions}
+
+
+class SmallDisk:
+    """A small tmpfs mounted on ``folder``, filled on demand: where a writer meets a full disk."""
+
+    SIZE = "8m"  # room for one small result of each writer (an export, the largest, takes 2.3 MB), then filled
+
+    def __init__(self, folder):
+        self.folder, self.filler = folder, folder / ".filler"
+
+    def fill(self, leave=0):
+        """Fill the disk but for ``leave`` bytes."""
+        stats = os.statvfs(self.folder)
+        with open(self.filler, "ab") as filler:
+            filler.write(bytes(max(stats.f_bavail * stats.f_frsize - leave, 0)))
+
+    def empty(self):
+        """Give the filled space back."""
+        self.filler.unlink(missing_ok=True)
+
+
+@pytest.fixture
+def small_disk():
+    """``mount(folder)``: a :class:`SmallDisk` on ``folder`` (made), unmounted after the test; skips where a tmpfs cannot be mounted (not root)."""
+    mounted = []
+
+    def mount(folder):
+        folder.mkdir(parents=True, exist_ok=True)
+        done = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={SmallDisk.SIZE}", "tmpfs", str(folder)], capture_output=True, text=True)
+        if done.returncode:
+            pytest.skip(f"cannot mount a tmpfs for a full disk: {done.stderr.strip() or done.returncode}")
+        mounted.append(folder)
+        return SmallDisk(folder)
+
+    yield mount
+    for folder in mounted:
+        subprocess.run(["umount", "--lazy", str(folder)], check=True)

@@ -197,7 +197,7 @@ def test_a_rerun_leaves_no_temporary_or_staged_file_of_a_killed_export(gl_ctx, t
     (staged / ".camera.0123456789abcdef.tmp.json").write_text("{")
     export_scene(scene, out, gbuffer)
     assert sorted(os.listdir(out)) == sorted([*FILES, MANIFEST])
-    assert sorted(os.listdir(tmp_path)) == [".export.lock", "export"]
+    assert sorted(os.listdir(tmp_path)) == ["export"]  # and no lock: a run removes its own
 
 
 def test_an_export_never_replaces_a_folder_holding_files_of_its_own(gl_ctx, tmp_path):

@@ -101,3 +101,34 @@ def test_a_report_that_fails_half_written_leaves_the_previous_one_and_no_staged_
 def _touch(path):
     path.write_bytes(b"")
     return path
+
+
+def test_a_run_leaves_no_lock_and_one_that_fails_before_its_report_leaves_no_folder_it_made(tmp_path):
+    from hybrid.report.report_set import publish
+
+    with hold(tmp_path / "a" / "b" / "r") as out:
+        publish(out, lambda staged: [_touch(staged / "report.exr")])
+    assert sorted(os.listdir(tmp_path / "a" / "b")) == ["r"]
+    with pytest.raises(KeyboardInterrupt), hold(tmp_path / "c" / "d" / "r"):
+        raise KeyboardInterrupt  # a shader that does not compile, a Ctrl-C: anything before the report is written
+    assert sorted(os.listdir(tmp_path)) == ["a"]
+
+
+def test_a_lock_file_removed_by_the_run_that_held_it_is_opened_again_not_shared(tmp_path):
+    """A run that opened the lock file just before its holder removed it must not hold the removed file while a third holds the new one."""
+    import fcntl
+
+    from hybrid.core.errors import HybridError
+    from hybrid.report.report_set import exclusive
+
+    path = tmp_path / ".r.lock"
+    opened = open(path, "a")  # the second run's handle on the first run's file, opened before it was removed
+    path.unlink()
+    with exclusive(path, HybridError("busy")):
+        fcntl.flock(opened, fcntl.LOCK_EX | fcntl.LOCK_NB)  # the removed file is free: a run that took it ...
+        assert not os.path.samestat(os.stat(path), os.fstat(opened.fileno()))  # ... holds another file than the lock, and exclusive tries again
+        with pytest.raises(HybridError, match="busy"):
+            with exclusive(path, HybridError("busy")):
+                pass
+    opened.close()
+    assert not path.exists()

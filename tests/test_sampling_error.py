@@ -71,6 +71,16 @@ def test_grazing_or_back_light_gives_infinite_masked_d_never_nan(gl_ctx, directi
         assert metrics["receivers"] == 0 and metrics["misclassified"] == "no receivers"  # not a perfect 0.0
 
 
+def test_d_statistics_over_texels_seen_edge_on_are_infinite_never_nan():
+    """A user's frustum for another light sees the receivers edge-on: d is infinite there, and its percentiles with it (numpy made inf - inf NaN)."""
+    from hybrid.compare.sampling_error import _agreement, _d_statistics
+
+    statistics = _d_statistics("d", np.array([0.5, np.inf, np.inf, np.inf]))
+    assert statistics["d_p95"] == np.inf and statistics["d_median"] == np.inf and statistics["d_above_1"] == 0.75
+    d, measured = np.array([np.inf, np.inf, 2.0]), np.array([np.inf, 1.0, 2.0])
+    assert _agreement(d, measured, np.ones(3, bool)) == {"d_measured_rel_error_p95": 0.95}  # 1 - 1/inf, and 0: the finite pixels only
+
+
 def test_analytic_d_factors_multiply_and_mask_grazing_points():
     points = np.zeros((3, 3))
     normals = np.tile([0.0, 1.0, 0.0], (3, 1))

@@ -83,6 +83,7 @@ OPTIONS = {
     "params": "--param",
     "metrics": "--metric",
     "scheduler": "--scheduler",
+    "workers": "--workers",
     "seed": "--seed",
     "name": "--name",
     "visibility": "--visibility",

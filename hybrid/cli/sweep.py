@@ -45,26 +45,31 @@ def sweep(
         resolution = resolution or (tuple(data["resolution"]) if "resolution" in data else None)
     if not params:
         raise HybridError("sweep: give at least one --param TECHNIQUE.OPTION=V1,V2 (or --file)")
-    if workers > 1 and not scheduler:
-        say(False, shared_cores_warning(workers))
-    with _SweepProgress(quiet) as progress:
+    warning = shared_cores_warning(workers) if workers > 1 and not scheduler else None
+    with _SweepProgress(quiet, warning) as progress:
         done = api.sweep(scene, params, out=out, resolution=resolution, metrics=metric, truth=truth, seed=seed, repeats=repeats,
                          workers=workers, scheduler=scheduler, on_progress=progress, on_note=lambda text: say(quiet, text))  # fmt: skip
     say(quiet, f"wrote {done.folder}/pareto.csv, pareto.json" + "".join(f", {c}.png/.svg" for c in done.charts))
 
 
 class _SweepProgress:
-    """A bar with ETA on a terminal, one line per configuration otherwise."""
+    """A bar with ETA on a terminal, one line per configuration otherwise; ``warning`` said, quiet or not, once configurations run.
 
-    def __init__(self, quiet):
+    Not before: a sweep refused by its checks is one line.
+    """
+
+    def __init__(self, quiet, warning=None):
         from rich.console import Console
 
-        self.console, self.quiet, self.bar = Console(stderr=True, emoji=False), quiet, None
+        self.console, self.quiet, self.bar, self.warning = Console(stderr=True, emoji=False), quiet, None, warning
 
     def __enter__(self):
         return self
 
     def __call__(self, done, total, configuration):
+        if self.warning:
+            say(False, self.warning)
+            self.warning = None
         if self.console.is_terminal and not self.quiet and self.bar is None:
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 

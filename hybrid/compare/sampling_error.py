@@ -30,6 +30,7 @@ checks the map's real projection, fitting and texel size against the
 analytic d without assuming them.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -240,9 +241,21 @@ def _d_statistics(prefix, values):
         return {f"{prefix}_median": float("inf"), f"{prefix}_p95": float("inf"), f"{prefix}_above_1": 0.0}
     return {
         f"{prefix}_median": float(np.median(values)),
-        f"{prefix}_p95": float(np.percentile(values, 95)),
+        f"{prefix}_p95": _percentile(values, 95),
         f"{prefix}_above_1": float((values > 1).mean()),
     }
+
+
+def _percentile(values, q):
+    """The ``q``-th percentile of ``values`` (no NaN among them), +inf where it lies between two infinite ones.
+
+    An infinite d is a texel seen edge-on (a map whose plane holds the
+    light's rays, as a user's frustum for another light does); numpy
+    interpolates inf - inf there, which is NaN.
+    """
+    with np.errstate(invalid="ignore"):
+        value = float(np.percentile(values, q))
+    return math.inf if math.isnan(value) else value
 
 
 def _agreement(d, measured, valid):
@@ -251,8 +264,10 @@ def _agreement(d, measured, valid):
     both = valid & np.isfinite(measured)
     if not both.any():
         return {"d_measured_rel_error_p95": None}
-    relative = np.abs(measured[both] / d[both] - 1.0)
-    return {"d_measured_rel_error_p95": float(np.percentile(relative, 95))}
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = np.abs(measured[both] / d[both] - 1.0)
+    relative = relative[~np.isnan(relative)]  # inf / inf: neither says how far the other is
+    return {"d_measured_rel_error_p95": _percentile(relative, 95) if relative.size else None}
 
 
 #: Receivers whose texel lies within this many texels of their map's edge are "near the edge".

@@ -19,3 +19,14 @@ class HybridError(Exception):
     def __init__(self, message, *, fields=()):
         super().__init__(message)
         self.fields = tuple(fields)
+
+
+def one_line(text):
+    """What a library said over several lines (a driver's log, a reader's advice), joined into one; blank and underline lines dropped."""
+    lines = (line.strip() for line in str(text).splitlines())
+    return "; ".join(line for line in lines if line and set(line) != {"="})
+
+
+def unreadable(path, err):
+    """The words for a file of the user's that exists but cannot be read (``err``, an OSError: a folder, no permission, EIO)."""
+    return f"{path}: cannot read it ({err.strerror or err})"

@@ -29,6 +29,7 @@ Each kind belongs to one *effect* of a scene (:data:`EFFECTS`): the analysis
 of a scene runs the producers of the effects it calls for.
 """
 
+import math
 from dataclasses import dataclass
 
 from . import names
@@ -74,7 +75,10 @@ class Definition:
             raise ValueError(f"{text}: radius '{parts[2]}' is not a number") from None
         if not radius > 0:
             raise ValueError(f"{text}: the radius must be positive")
-        return cls(parts[0], parts[1] if len(parts) > 1 else "none", radius)
+        falloff = parts[1] if len(parts) > 1 else "none"
+        if falloff != "none" and not math.isfinite(radius):  # a falloff is a share of the radius
+            raise ValueError(f"{text}: falloff {falloff} needs a finite radius")
+        return cls(parts[0], falloff, radius)
 
     def classic(self):
         """The classic definition at the same radius: uniform weighting, no falloff."""

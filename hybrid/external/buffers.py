@@ -28,9 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.errors import HybridError
+from ..core.errors import HybridError, one_line, unreadable
 
 PNG_CHANNELS = "RGBA"
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"  # the eight bytes every PNG file starts with
 # A buffer is called inverted, mirrored (shifted) when that transform lowers
 # its disagreement with the truth below FLIP_GAIN (SHIFT_GAIN) of the
 # untransformed one. Measured: no registered buffer gains from a whole-pixel
@@ -70,20 +71,31 @@ def checked_buffer(values, shape, spec, *, fractions=True):
     With ``fractions`` (unless the registration check is skipped) values
     must also lie in [0, 1], the convention of visibility and AO.
     """
-    values = np.asarray(values)
-    if np.iscomplexobj(values) or not (np.issubdtype(values.dtype, np.number) or values.dtype == bool):
-        raise HybridError(f"{spec}: holds {values.dtype} values; a buffer holds real numbers in [0, 1]")
-    values = values.astype(np.float64)
+    values = _real(values, spec, "a buffer holds real numbers in [0, 1]")
     if values.ndim != 2:
         raise HybridError(f"{spec}: a buffer must be (H, W), got shape {values.shape}")
     if values.shape != tuple(shape):
         h, w = values.shape
         raise HybridError(f"{spec}: the buffer is {w}x{h}, the scene renders {shape[1]}x{shape[0]} (analyze the scene at resolution {w}x{h}, or render the buffer at the scene's size)", fields=("resolution",))
-    if not np.isfinite(values).all():
-        raise HybridError(f"{spec}: {int((~np.isfinite(values)).sum())} pixels are NaN or infinite")
+    _check_finite(values, spec)
     if fractions:
         _check_range(values, spec)
     return values
+
+
+def _real(values, spec, holds):
+    """``values`` as float64, refused in one line unless real numbers (or booleans): never strings numpy would parse, nor complex ones it would cut."""
+    values = np.asarray(values)
+    if np.iscomplexobj(values) or not (np.issubdtype(values.dtype, np.number) or values.dtype == bool):
+        raise HybridError(f"{spec}: holds {values.dtype} values; {holds}")
+    return values.astype(np.float64)
+
+
+def _check_finite(values, spec):
+    """Refuse NaN or infinite values of an (H, W) or (H, W, C) array, counting the pixels that hold one."""
+    bad = ~np.isfinite(values)
+    if bad.any():
+        raise HybridError(f"{spec}: {int(bad.reshape(*values.shape[:2], -1).any(axis=-1).sum())} pixels are NaN or infinite")
 
 
 def _check_range(values, spec):
@@ -105,7 +117,7 @@ def read_texels(spec, shape):
     if path.suffix.lower() == ".npy":
         if not path.is_file():
             raise HybridError(f"{spec}: no such file")
-        return checked_texels(np.load(path, allow_pickle=False), shape, spec)
+        return checked_texels(_load_npy(path, spec), shape, spec)
     elif path.suffix.lower() == ".exr":
         for u, v in (("u", "v"), ("X", "Y")):
             try:
@@ -121,12 +133,13 @@ def read_texels(spec, shape):
 
 
 def checked_texels(texels, shape, spec):
-    """``texels`` (a file's or an array handed in) as (H, W, 2) float64, refused in one line unless at the scene's (H, W) ``shape``."""
-    texels = np.asarray(texels, dtype=np.float64)
+    """``texels`` (a file's or an array handed in) as (H, W, 2) float64, refused in one line unless real, finite and at the scene's (H, W) ``shape``."""
+    texels = _real(texels, spec, "texel coordinates are real numbers")
     if texels.ndim != 3 or texels.shape[2] != 2:
         raise HybridError(f"{spec}: texel coordinates must be (H, W, 2), got {texels.shape}")
     if texels.shape[:2] != tuple(shape):
         raise HybridError(f"{spec}: the texels are {texels.shape[1]}x{texels.shape[0]}, the scene renders {shape[1]}x{shape[0]}")
+    _check_finite(texels, spec)  # a NaN coordinate would make d NaN where it lies
     return texels
 
 
@@ -148,6 +161,8 @@ def read_shadow_map(spec, origin=(0.0, 0.0, 0.0)):
         size = int(document["size"])
     except FileNotFoundError:
         raise HybridError(f"{spec}: no such file") from None
+    except OSError as err:
+        raise HybridError(unreadable(spec, err)) from None
     except (json.JSONDecodeError, KeyError, TypeError, ValueError) as err:
         raise HybridError(f"{spec}: expected JSON with view (4x4), projection (4x4) and size: {err}") from None
     if view.shape != (4, 4) or projection.shape != (4, 4) or size < 1:
@@ -181,9 +196,16 @@ def _read_png(path, channel, spec):
     from skimage import io
 
     try:
+        with open(path, "rb") as file:
+            signature = file.read(len(PNG_SIGNATURE))
+    except OSError as err:
+        raise HybridError(unreadable(spec, err)) from None
+    if signature != PNG_SIGNATURE:  # else imageio answers with every plugin that might read it
+        raise HybridError(f"{spec}: not a PNG file (it does not start with PNG's signature)")
+    try:
         image = io.imread(path)
-    except Exception as err:  # imageio raises many types for unreadable files
-        raise HybridError(f"{spec}: cannot read as PNG: {err}") from None
+    except Exception as err:  # imageio raises many types for unreadable files, some with lines of advice
+        raise HybridError(f"{spec}: cannot read as PNG: {one_line(err)}") from None
     scale = {np.dtype(np.uint8): 255.0, np.dtype(np.uint16): 65535.0}.get(image.dtype)
     if scale is None:
         raise HybridError(f"{spec}: PNG of {image.dtype} pixels; give an 8- or 16-bit PNG")
@@ -192,15 +214,19 @@ def _read_png(path, channel, spec):
 
 
 def _read_npy(path, channel, spec):
-    try:
-        array = np.load(path, allow_pickle=False)
-    except (ValueError, OSError) as err:
-        raise HybridError(f"{spec}: cannot read as .npy: {err}") from None
+    array = _real(_load_npy(path, spec), spec, "a buffer holds real numbers in [0, 1]")  # before any cast: "1" would parse, 0.5+0.5j lose half
     if array.ndim == 2:
-        return array.astype(np.float64)
+        return _choose({"0": array}, channel, spec)
     if array.ndim == 3:
-        return _choose({str(i): array[..., i].astype(np.float64) for i in range(array.shape[2])}, channel, spec)
+        return _choose({str(i): array[..., i] for i in range(array.shape[2])}, channel, spec)
     raise HybridError(f"{spec}: a .npy buffer must be (H, W) or (H, W, C), got {array.shape}")
+
+
+def _load_npy(path, spec):
+    try:
+        return np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as err:  # cut short, not a .npy, pickled objects, unreadable
+        raise HybridError(f"{spec}: cannot read as .npy: {err}") from None
 
 
 def _choose(channels, channel, spec):

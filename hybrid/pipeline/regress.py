@@ -36,7 +36,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..core import names
-from ..core.errors import HybridError
+from ..core.errors import HybridError, unreadable
 from ..report.ranking import more_samples_advice
 
 ALPHA = 0.05
@@ -76,6 +76,8 @@ def load_baseline(path):
         document = tomlkit.parse(path.read_text())
     except (tomlkit.exceptions.ParseError, UnicodeDecodeError) as err:
         raise HybridError(f"{path}: not valid TOML: {err}") from None
+    except OSError as err:
+        raise HybridError(unreadable(path, err)) from None
     checks = document.get("check")
     if not checks:
         raise HybridError(f"{path}: no [[check]] tables")
@@ -97,31 +99,44 @@ def load_baseline(path):
     return document
 
 
-def run_checks(document, base_dir, *, on_check=None):
-    """Analyse every check (checks of one scene share its G-buffer and truth); a :class:`CheckRun` each."""
+def run_checks(document, base_dir, *, on_check=None, baseline="baseline"):
+    """Analyse every check (checks of one scene share its G-buffer and truth); a :class:`CheckRun` each.
+
+    A check that cannot run is one line naming ``baseline`` and the check:
+    its settings are keys of the baseline, so the line names no option of
+    a command (a check's resolution is no ``--resolution``: regress has none).
+    """
+    shared = {}
+    runs = []
+    for index, check in enumerate(document["check"]):
+        try:
+            runs.append(_run_check(index, check, base_dir, shared, on_check))
+        except HybridError as err:
+            raise HybridError(f"{baseline}: check[{index}]: {err}") from None
+    return runs
+
+
+def _run_check(index, check, base_dir, shared, on_check):
+    """The :class:`CheckRun` of ``check``, the ``index``-th; ``shared`` holds the frames and reuse caches of the scenes checked so far."""
     from ..scene.source import load_scene
     from .analysis import analyze
     from .frame import Frame
 
-    shared = {}
-    runs = []
-    for index, check in enumerate(document["check"]):
-        source = _scene_source(check["scene"], base_dir)
-        resolution = tuple(check["resolution"]) if "resolution" in check else None  # (W, H), checked where the scene is sized
-        scene = load_scene(source, resolution)
-        settings = _settings(check, scene)
-        key = (source, resolution, settings)
-        if key not in shared:
-            shared[key] = (Frame(scene, seed=settings.seed), {})
-        frame, reuse = shared[key]
-        producers = _producers(check, scene, base_dir)
-        label = f"{index}:{check['scene']}/{next(iter(producers))}"
-        if on_check is not None:
-            on_check(label)
-        analysis = analyze(replace(scene, techniques=tuple(producers)), producers, settings=settings, repeats=0, frame=frame, reuse=reuse)
-        result = _result_key(check, producers, analysis.document["results"], label)
-        runs.append(CheckRun(label, result, analysis.document["results"][result]["metrics"], analysis, dict(check)))
-    return runs
+    source = _scene_source(check["scene"], base_dir)
+    resolution = tuple(check["resolution"]) if "resolution" in check else None  # (W, H), checked where the scene is sized
+    scene = load_scene(source, resolution)
+    settings = _settings(check, scene)
+    key = (source, resolution, settings)
+    if key not in shared:
+        shared[key] = (Frame(scene, seed=settings.seed), {})
+    frame, reuse = shared[key]
+    producers = _producers(check, scene, base_dir)
+    label = f"{index}:{check['scene']}/{next(iter(producers))}"
+    if on_check is not None:
+        on_check(label)
+    analysis = analyze(replace(scene, techniques=tuple(producers)), producers, settings=settings, repeats=0, frame=frame, reuse=reuse)
+    result = _result_key(check, producers, analysis.document["results"], label)
+    return CheckRun(label, result, analysis.document["results"][result]["metrics"], analysis, dict(check))
 
 
 def evaluate(runs):

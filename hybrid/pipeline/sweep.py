@@ -27,7 +27,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..core import names
-from ..core.errors import HybridError
+from ..core.errors import HybridError, unreadable
 from ..report.atomic import atomic_write_text, remove_temps
 from ..core.results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, HEADLINE_METRICS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 
@@ -42,6 +42,10 @@ FRONTS_STAGED = ".fronts.new-"
 #: a small scene, more with large maps or a sampled truth), so past this a sweep runs for hours:
 #: it is refused before anything runs, to be split or thinned.
 MAX_CONFIGURATIONS = 1000
+
+#: The memory one local sweep worker holds: a process of its own with hybrid, its EGL context, Embree's
+#: scene and a configuration's buffers (measured: 0.36 GiB at its peak on sphere-over-plane at 64x48).
+WORKER_MEMORY = 2**29
 
 #: What a sweep charts without ``--metric``, per effect (the kind of a technique's results): each effect's headline, then mae.
 DEFAULT_METRICS = {
@@ -122,6 +126,8 @@ def load_sweep_file(path):
         raise HybridError(f"{path}: not valid TOML: {err}") from None
     except UnicodeDecodeError:
         raise HybridError(f"{path}: not UTF-8 text (TOML files are UTF-8)") from None
+    except OSError as err:
+        raise HybridError(unreadable(path, err)) from None
     unknown = set(data) - {"param", "scene", "resolution", "truth"}
     if unknown:
         raise HybridError(f"{path}: unknown key '{sorted(unknown)[0]}' (known: param, scene, resolution, truth)")
@@ -144,6 +150,16 @@ def _check_types(path, data):
     resolution = data.get("resolution", [1, 1])
     if not (isinstance(resolution, list) and len(resolution) == 2 and all(isinstance(v, int) and v > 0 for v in resolution)):
         raise HybridError(f"{path}: resolution: must be [width, height], two positive integers")
+
+
+def check_workers(workers, available=None):
+    """Refuse, before any starts, more local workers than the machine's memory holds, naming what they would need."""
+    from ..scene.preflight import available_memory
+
+    have = available_memory() if available is None else available
+    if workers * WORKER_MEMORY > have:
+        raise HybridError(f"workers {workers}: {workers} worker processes need about {workers * WORKER_MEMORY / 2**30:.1f} GiB of memory "
+                          f"({WORKER_MEMORY / 2**30:.1f} GiB each) but {have / 2**30:.1f} GiB is available; run fewer", fields=("workers",))  # fmt: skip
 
 
 def configurations(grid):
@@ -180,26 +196,29 @@ class SweepStore:
     def hold(self):
         """Hold the store and its folder for one sweep: a second sweep into it is refused; a killed run's temp files are removed.
 
-        The lock is an advisory ``flock`` on ``sweep/.lock``, released by
-        the kernel when the process ends however it ends, so a killed sweep
-        never leaves the store locked. The temp files go from the records'
-        folders, and the staged fronts, charts and index.html from the folder
-        they are written into (``sweep/``'s parent): a sweep writes those
-        while it holds the store.
+        The lock is an advisory ``flock`` on ``sweep/.lock``
+        (:func:`~hybrid.report.report_set.exclusive`): released by the kernel
+        when the process ends however it ends, so a killed sweep never leaves
+        the store locked, and removed when the sweep ends with the folders it
+        made where they are still empty. The temp files go
+        from the records' folders, and the staged fronts, charts and
+        index.html from the folder they are written into (``sweep/``'s
+        parent): a sweep writes those while it holds the store.
         """
-        import fcntl
+        from ..report.report_set import exclusive, made
 
-        self.root.mkdir(parents=True, exist_ok=True)
-        with open(self.root / ".lock", "w") as lock:
-            try:
-                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise HybridError(f"{self.root}: another hybrid sweep is writing here; wait for it or sweep into another folder", fields=("out",)) from None
+        busy = HybridError(f"{self.root}: another hybrid sweep is writing here; wait for it or sweep into another folder", fields=("out",))
+        with made(self.root), exclusive(self.root / ".lock", busy):
             for folder in (self.root.parent, *filter(Path.is_dir, self.root.iterdir())):
                 remove_temps(folder)
             for staged in self.root.parent.glob(FRONTS_STAGED + "*"):
                 shutil.rmtree(staged, ignore_errors=True)
-            yield self
+            try:
+                yield self
+            finally:  # a sweep whose first record found the disk full leaves no folder it made
+                for folder in filter(Path.is_dir, self.root.iterdir()):
+                    if not any(folder.iterdir()):
+                        folder.rmdir()
 
     def done(self, configuration):
         return self._read(self.path(configuration)) is not None

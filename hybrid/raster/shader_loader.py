@@ -53,7 +53,7 @@ from pathlib import Path
 
 from typing import TYPE_CHECKING
 
-from hybrid.core.errors import HybridError
+from hybrid.core.errors import HybridError, one_line
 
 if TYPE_CHECKING:
     import moderngl
@@ -373,10 +373,4 @@ def _build(
     try:
         return ctx.program(**sources, varyings=tuple(varyings or ()))
     except moderngl.Error as exc:
-        raise ShaderError(f"{source.blamed}: {_one_line(map_log(str(exc), source.files))}") from exc
-
-
-def _one_line(log: str) -> str:
-    """Join a multi-line driver log into one line, dropping blank and underline lines."""
-    lines = (line.strip() for line in log.splitlines())
-    return "; ".join(line for line in lines if line and set(line) != {"="})
+        raise ShaderError(f"{source.blamed}: {one_line(map_log(str(exc), source.files))}") from exc

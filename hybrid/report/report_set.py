@@ -2,9 +2,10 @@
 
 :func:`hold` takes an advisory lock beside the folder for the whole run (a
 second run into it is refused with one line; the kernel drops the lock when a
-process ends, however it ends) and repairs what a killed run may have left:
-a staged folder is removed, a swapped-out report whose new one never landed
-is put back. :func:`publish` writes a report into a fresh staged folder,
+process ends, however it ends; :func:`exclusive`) and repairs what a killed
+run may have left: a staged folder is removed, a swapped-out report whose new
+one never landed is put back. A run leaves no lock file, and one that fails
+before its report is written leaves no folder it made either: nothing. :func:`publish` writes a report into a fresh staged folder,
 carries over what belongs to the folder but not to a run (a sweep's records
 and charts, hard-linked), records the report's files in ``manifest.json``,
 and swaps the staged folder in: two renames, with the repair above covering
@@ -33,17 +34,64 @@ def _sibling(out, kind, token="*"):
 @contextmanager
 def hold(out):
     """Hold the report folder ``out`` for one run (see the module docstring)."""
+    out = Path(out)
+    busy = HybridError(f"out {out}: another hybrid run is writing this report; wait for it or write to another folder", fields=("out",))
+    with made(out.parent), exclusive(out.parent / f".{out.name}.lock", busy):
+        _repair(out)
+        yield out
+
+
+@contextmanager
+def made(folder):
+    """``folder`` made, with the folders above it that are missing; those it made are removed after the block where they are still empty."""
+    folder = Path(folder)
+    missing = [path for path in (folder, *folder.parents) if not path.exists()]
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        yield folder
+    finally:
+        for path in missing:  # deepest first; one a report (or another run) went into stays
+            try:
+                path.rmdir()
+            except OSError:
+                break
+
+
+@contextmanager
+def exclusive(path, busy):
+    """An advisory lock on the file ``path`` for the block, ``busy`` (a HybridError) raised where another process holds it.
+
+    The kernel drops a ``flock`` when its process ends, however it ends, so a
+    killed run never leaves the lock held; the file is removed at the end of
+    the block, while still locked, so a run leaves none. A run that opened the
+    file before it was removed takes the lock on a file no longer there: it
+    finds ``path`` naming another file (or none) and opens ``path`` again.
+    """
     import fcntl
 
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with open(out.parent / f".{out.name}.lock", "w") as lock:
+    while True:
+        lock = open(path, "a")
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise HybridError(f"out {out}: another hybrid run is writing this report; wait for it or write to another folder", fields=("out",)) from None
-        _repair(out)
-        yield out
+            lock.close()
+            raise busy from None
+        if _names(path, lock):
+            break
+        lock.close()
+    try:
+        yield
+    finally:
+        Path(path).unlink(missing_ok=True)
+        lock.close()
+
+
+def _names(path, handle):
+    """Whether ``path`` still names the file open as ``handle``."""
+    try:
+        return os.path.samestat(os.stat(path), os.fstat(handle.fileno()))
+    except FileNotFoundError:
+        return False
 
 
 def _repair(out):

@@ -56,6 +56,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from . import defaults
+from ..core.errors import unreadable
 from .scene_file import LIGHT_NAME_PATTERN, SceneError, scene_from_dict
 
 SUFFIXES = (".gltf", ".glb")
@@ -107,7 +108,7 @@ def load_gltf(path):
 
 def _document(path):
     """(the glTF JSON, a GLB's binary chunk or None): the file itself, or a GLB's chunks."""
-    raw = path.read_bytes()
+    raw = _read(path, path)
     try:
         binary = None
         if path.suffix.lower() == ".glb":
@@ -209,11 +210,19 @@ def _buffers(document, binary, path):
             file = path.parent / urllib.parse.unquote(uri)
             if not file.is_file():
                 raise SceneError(f"{path}: buffer {index}: no such file '{file}'")
-            data = file.read_bytes()
+            data = _read(file, f"{path}: buffer {index}: {file}")
         if len(data) < buffer["byteLength"]:
             raise SceneError(f"{path}: buffer {index} holds {len(data)} bytes, fewer than its byteLength {buffer['byteLength']}")
         loaded.append(data)
     return loaded
+
+
+def _read(file, shown):
+    """The bytes of ``file``; one line naming it as ``shown`` where the system cannot read it."""
+    try:
+        return file.read_bytes()
+    except OSError as err:
+        raise SceneError(unreadable(shown, err)) from None
 
 
 def _accessor(document, buffers, index, where, path):

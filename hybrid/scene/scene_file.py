@@ -61,7 +61,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from ..core.errors import HybridError
+from ..core.errors import HybridError, unreadable
 from ..core.results import AMBIENT_OCCLUSION, EFFECTS, HARD_SHADOWS, SOFT_SHADOWS, TRANSLUCENT_SHADOWS
 from . import defaults
 from .model import AreaLight, Camera, CameraPath, DirectionalLight, Mesh, PenumbraProbe, PointLight, Scene, SpotLight
@@ -231,6 +231,8 @@ def load_scene_file(path):
         data = tomllib.loads(path.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise SceneError(f"{path}: not valid TOML: {err}") from None
+    except OSError as err:
+        raise SceneError(unreadable(path, err)) from None
     data.setdefault("name", path.stem)
     return scene_from_dict(data, source=str(path), base_dir=path.parent)
 
@@ -243,7 +245,7 @@ def scene_from_dict(data, *, source, base_dir=None):
         first = err.errors()[0]
         raise SceneError(f"{source}: {_key_path(first['loc'])}: {_message(first)}") from None
     meshes = tuple(_build_mesh(m, i, source, base_dir) for i, m in enumerate(spec.mesh))
-    spec, notes = _with_defaults(spec, meshes)
+    spec, notes = _with_defaults(spec, meshes, source)
     lights = tuple(_build_light(spec_light, i, source) for i, spec_light in enumerate(spec.light))
     _check_unique_light_names(lights, source)
     camera = _build_camera(spec.camera, source)
@@ -252,10 +254,22 @@ def scene_from_dict(data, *, source, base_dir=None):
     if spec.camera_path is not None:
         keys = tuple((np.array(k.eye, dtype=np.float64), np.array(k.target, dtype=np.float64)) for k in spec.camera_path.keyframes)
         extra["camera_path"] = CameraPath(keys, spec.camera_path.frames)
-    truth = spec.truth.model_dump(exclude_none=True)
+    truth = _checked_truth(spec.truth.model_dump(exclude_none=True), source)
     probes = tuple(_build_probe(probe, i, lights, source) for i, probe in enumerate(spec.penumbra_probe))
     scene = Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, options=spec.options, effects=_effects(spec), truth=truth, penumbra_probes=probes, **extra)
     return scene.camera_relative()
+
+
+def _checked_truth(truth, source):
+    """The ``[truth]`` table, its limits checked where they are kept (TruthSampling), so that a refusal names this file."""
+    if truth:  # else nothing to check, and the truth's module (numba's) need not load
+        from ..truth.ambient_occlusion import TruthSampling
+
+        try:
+            TruthSampling.from_values(truth)
+        except ValueError as err:
+            raise SceneError(f"{source}: [truth] {err}") from None
+    return truth
 
 
 def _build_probe(spec, index, lights, source):
@@ -294,7 +308,7 @@ def _key_path(loc):
     return "".join(parts) or "(top level)"
 
 
-def _with_defaults(spec, meshes):
+def _with_defaults(spec, meshes, source):
     """``spec`` with a camera, its planes, a light and the AO radius where the file gives none (hybrid.scene.defaults), and a note for each."""
     notes = []
     camera = spec.camera
@@ -302,6 +316,7 @@ def _with_defaults(spec, meshes):
         chosen, note = defaults.default_camera(meshes, CameraSpec.model_fields["resolution"].default)
         camera = CameraSpec.model_validate(chosen)
         notes.append(f"no camera: {note}")
+    _check_view(camera, source)  # the planes and the sun are taken along the view
     if camera.near is None or camera.far is None:
         lo, hi = np.min([m.vertices.min(axis=0) for m in meshes], axis=0), np.max([m.vertices.max(axis=0) for m in meshes], axis=0)
         near, far = defaults.default_planes(np.asarray(camera.eye, dtype=np.float64), camera.target, lo, hi)
@@ -321,17 +336,22 @@ def _with_defaults(spec, meshes):
     return spec.model_copy(update={"camera": camera, "light": light, "ao_radius": ao_radius}), tuple(notes)
 
 
-def _build_camera(spec, source):
-    if spec.far <= spec.near:
-        raise SceneError(f"{source}: camera.far: must be greater than camera.near ({spec.near})")
+def _check_view(spec, source):
+    """Refuse a camera that looks nowhere: its target at its eye, or its up along the view."""
     eye, target, up = (np.array(v, dtype=np.float64) for v in (spec.eye, spec.target, spec.up))
     forward = target - eye
     if not forward.any():
         raise SceneError(f"{source}: camera.target: must differ from camera.eye")
     if np.linalg.norm(np.cross(forward, up)) < 1e-9 * np.linalg.norm(forward) * np.linalg.norm(up):
         raise SceneError(f"{source}: camera.up: must not be parallel to the viewing direction")
+
+
+def _build_camera(spec, source):
+    """The :class:`Camera` of a camera table whose view :func:`_with_defaults` checked."""
+    if spec.far <= spec.near:
+        raise SceneError(f"{source}: camera.far: must be greater than camera.near ({spec.near})")
     width, height = spec.resolution
-    return Camera(eye, target, up, spec.fov, width, height, spec.near, spec.far)
+    return Camera(*(np.array(v, dtype=np.float64) for v in (spec.eye, spec.target, spec.up)), spec.fov, width, height, spec.near, spec.far)
 
 
 def _build_mesh(spec, index, source, base_dir):
@@ -392,17 +412,20 @@ def _load_mesh_file(file, key, source, base_dir):
 
 def _check_obj_indices(path, where):
     """Refuse an OBJ face whose vertex index is 0 or past the vertices read so far: OBJ counts from 1 (negative: back from the last)."""
+    try:
+        text = path.read_text(errors="replace")
+    except OSError as err:
+        raise SceneError(f"{where}: {unreadable(path, err)}") from None
     vertices = 0
-    with open(path, errors="replace") as lines:
-        for number, line in enumerate(lines, 1):
-            words = line.split()
-            if words[:1] == ["v"]:
-                vertices += 1
-            elif words[:1] == ["f"]:
-                for word in words[1:]:
-                    index = word.split("/")[0]
-                    if not index.lstrip("-").isdigit() or int(index) == 0 or abs(int(index)) > vertices:
-                        raise SceneError(f"{where}: '{path}' line {number}: face index {index!r} is not a vertex (OBJ counts vertices from 1, {vertices} so far)")
+    for number, line in enumerate(text.splitlines(), 1):
+        words = line.split()
+        if words[:1] == ["v"]:
+            vertices += 1
+        elif words[:1] == ["f"]:
+            for word in words[1:]:
+                index = word.split("/")[0]
+                if not index.lstrip("-").isdigit() or int(index) == 0 or abs(int(index)) > vertices:
+                    raise SceneError(f"{where}: '{path}' line {number}: face index {index!r} is not a vertex (OBJ counts vertices from 1, {vertices} so far)")
 
 
 def _build_light(spec, index, source):

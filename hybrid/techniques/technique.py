@@ -10,6 +10,7 @@ attaches the comparison of each result's kind (:mod:`hybrid.compare`), so
 nothing central changes when a technique is added.
 """
 
+import math
 from dataclasses import asdict, field, fields, replace
 
 TECHNIQUES = {}
@@ -64,6 +65,9 @@ class Technique:
         unknown = set(values) - set(cls.option_names())
         if unknown:
             raise KeyError(f"{cls.name} has no option {sorted(unknown)}; options: {cls.option_names()}")
+        for key, value in sorted(values.items()):  # a NaN compares false with every limit, so no range check would catch it
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ValueError(f"{key} must be a finite number, got {value}")
         return cls(replace(cls.Options(), **values))
 
     def options_dict(self):

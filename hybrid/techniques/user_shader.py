@@ -35,11 +35,12 @@ instead registers a Python class through the ``hybrid.techniques`` entry
 point group (see :func:`hybrid.techniques.load_all`).
 """
 
+import os
 import re
 from dataclasses import make_dataclass
 from pathlib import Path
 
-from ..core.errors import HybridError
+from ..core.errors import HybridError, unreadable
 from ..raster.shader_loader import load_program
 from ..core.results import Definition
 from .screen_space_ao.family import AOOptions, AOTechnique, ScreenSpaceAOPass
@@ -61,7 +62,7 @@ _QUALIFIERS = {"in", "const", "highp", "mediump", "lowp"}
 
 def register_user_shader(path):
     """Register the technique of the GLSL file ``path``; returns its name (the file is read now)."""
-    path = Path(path).resolve()
+    path = Path(os.path.abspath(path))  # absolute, but as the user named it: a link's target is not what they typed
     text = _text(path)
     header = _header(path, text)
     name = header.get("name", path.stem)
@@ -84,6 +85,8 @@ def _text(path):
         return path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
         raise HybridError(f"{path}: not a text file (a GLSL shader is UTF-8 text)") from None
+    except OSError as err:
+        raise HybridError(unreadable(path, err)) from None
 
 
 def _header(path, text):

@@ -19,6 +19,13 @@ from ..core.graph import METRICS, Accounting, Pass
 from .pooled_error import pooled_stderr
 
 
+#: The most rays a pixel of the AO truth takes. The rays of a pixel are built and traced as one batch
+#: (reference.ambient_occlusion), some 40 bytes each, so this bounds the batch at 40 MiB; a standard
+#: error of 0.001 needs at most 250,000. Past it the sampling is refused before any ray is traced.
+MAX_SAMPLES = 1 << 20
+BYTES_PER_RAY = 40
+
+
 @dataclass(frozen=True)
 class TruthSampling:
     """How the AO truth samples (:mod:`reference.ambient_occlusion`).
@@ -47,6 +54,10 @@ class TruthSampling:
             raise ValueError(f"need {REPLICATES} <= min_samples ({self.min_samples}) <= max_samples ({self.max_samples})")
         if self.samples < 0 or self.samples % REPLICATES:
             raise ValueError(f"samples must be 0 (adaptive) or a multiple of {REPLICATES}, got {self.samples}")
+        for key in ("max_samples", "samples"):
+            if getattr(self, key) > MAX_SAMPLES:
+                raise ValueError(f"{key} must be at most {MAX_SAMPLES} rays a pixel (a pixel's rays are traced together: {getattr(self, key)} take "
+                                 f"{getattr(self, key) * BYTES_PER_RAY / 2**30:.0f} GiB), got {getattr(self, key)}")
         if self.sequence not in ("sobol", "stratified"):
             raise ValueError(f"sequence must be sobol or stratified, got '{self.sequence}'")
         if self.seed < -1:
