@@ -183,7 +183,7 @@ def _why_empty(key: str, result: Mapping, metric: str, document: Mapping) -> str
     size = document.get("size")
     if metric == "rmse_occluded" and isinstance(radius, int | float) and size:
         return (f"{EMPTY_REGION[metric]}: its AO radius {radius:g} is {radius / size:.2g} of the scene's size ({size:.3g}), "
-                "below every gap that would occlude; a larger radius (the technique's radius option, or --ao-definition's) finds occluders")  # fmt: skip
+                "below every gap that would occlude; a larger radius (the technique's, or the AO definition's) finds occluders")  # fmt: skip
     return EMPTY_REGION.get(metric, "its region is empty")
 
 

@@ -61,8 +61,10 @@ def default_camera(meshes, resolution):
 def default_planes(eye, target, scene_lo, scene_hi):
     """(near, far) for a camera at ``eye`` looking at ``target``: far past the scene box's farthest corner, near half the way to the box."""
     corners = np.array([[x, y, z] for x in (scene_lo[0], scene_hi[0]) for y in (scene_lo[1], scene_hi[1]) for z in (scene_lo[2], scene_hi[2])])
-    forward = (np.asarray(target, dtype=np.float64) - eye) / np.linalg.norm(np.asarray(target, dtype=np.float64) - eye)
-    reach = max(float(((corners - eye) @ forward).max()), float(np.linalg.norm(scene_hi - scene_lo)) * 1e-3)
+    view = np.asarray(target, dtype=np.float64) - eye
+    # Depth along the view; a camera with no view (its target at its eye, which the scene check refuses next) by distance.
+    depths = (corners - eye) @ (view / np.linalg.norm(view)) if view.any() else np.linalg.norm(corners - eye, axis=1)
+    reach = max(float(depths.max()), float(np.linalg.norm(scene_hi - scene_lo)) * 1e-3)
     far = FAR_MARGIN * reach
     to_box = float(np.linalg.norm(eye - np.clip(eye, scene_lo, scene_hi)))  # 0 with the eye inside the box
     return max(0.5 * to_box, NEAR_SHARE * far), far
