@@ -1,4 +1,4 @@
-"""hybrid regress: an unchanged technique holds, a worsened one fails by name, the truth's noise raises no false alarm."""
+"""hybrid regress: an unchanged technique holds, a worsened one fails by name, the truth's noise raises no false alarm (a regress killed at any moment: tests/test_faults.py)."""
 
 from pathlib import Path
 
@@ -143,44 +143,3 @@ def test_a_bad_baseline_is_one_line_naming_the_problem(tmp_path, text, named):
 
     done = subprocess.run([str(Path(sys.executable).with_name("hybrid")), "regress", str(baseline)], capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and named in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
-
-
-@pytest.mark.gl
-@pytest.mark.slow
-def test_a_regress_killed_at_any_moment_leaves_a_failing_checks_previous_report_or_its_new_one_never_a_mix(tmp_path):
-    import json
-    import os
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    from hybrid.compare.error_classes import MISCLASSIFIED
-    from hybrid.report.exr import read_exr
-
-    baseline, out = tmp_path / "baseline.toml", tmp_path / "reports"
-    command = [str(Path(sys.executable).with_name("hybrid")), "regress", str(baseline), "-q", "--out", str(out)]
-
-    def consistent(folder):
-        """Every file the manifest lists is there, and metrics.json counts the misclassified pixels report.exr holds."""
-        assert all((folder / name).is_file() for name in json.loads((folder / "manifest.json").read_text())["files"])
-        layers, _ = read_exr(folder / "report.exr")
-        counted = json.loads((folder / "metrics.json").read_text())["results"]["shadow_map:sun"]["metrics"]["misclassified_pixels"]
-        assert counted == int(np.isin(layers["shadow_map:sun.error_class"], MISCLASSIFIED).sum())
-
-    baseline.write_text(SHADOW_CHECK.format(options="size = 64"))
-    assert subprocess.run(command, capture_output=True, timeout=300).returncode == 1
-    for step, delay in enumerate((0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0)):
-        baseline.write_text(SHADOW_CHECK.format(options="size = 64" + (", constant_bias = 0.0, slope_bias = 0.0" if step % 2 else "")))  # each run's report differs from the last
-        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(delay)
-        os.kill(process.pid, signal.SIGKILL)
-        process.wait()
-        for folder in out.iterdir():
-            if folder.is_dir() and not folder.name.startswith("."):
-                consistent(folder)
-    baseline.write_text(SHADOW_CHECK.format(options="size = 64"))
-    assert subprocess.run(command, capture_output=True, timeout=300).returncode == 1  # repairs what a kill left, then replaces whole
-    (folder,) = [path for path in out.iterdir() if not path.name.startswith(".")]
-    consistent(folder)
-    assert not [path for path in out.rglob("*") if ".new-" in path.name or ".old-" in path.name or ".tmp." in path.name]
