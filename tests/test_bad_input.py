@@ -591,5 +591,5 @@ def _assert_refused(folder, arguments, named):
 
 
 def _state(folder):
-    """Every path under ``folder`` with its size and modification time (a folder's own change with what it holds)."""
+    """Every path under ``folder``: a file with its size and modification time, a folder by its name alone (a write probe made and removed in it changes its time, not what it holds)."""
     return {str(path.relative_to(folder)): None if path.is_dir() and not path.is_symlink() else (path.lstat().st_size, path.lstat().st_mtime_ns) for path in folder.rglob("*")}
