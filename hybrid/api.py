@@ -54,9 +54,22 @@ def load_scene(source, resolution=None):
         check_scene(scene, source=named)
     else:
         scene = load_source(str(source))  # checks it
+    _check_truth(scene, source)
     if resolution is None:
         return scene
     return scene.with_resolution(*(parse_resolution(resolution) if isinstance(resolution, str) else checked_resolution(*resolution)))
+
+
+def _check_truth(scene, source):
+    """A scene file's ``[truth]`` table, its limits checked where they are kept (TruthSampling), so that a refusal names the file."""
+    if scene.truth:  # else nothing to check, and the truth's module (numba's) need not load
+        from .truth.ambient_occlusion import TruthSampling
+
+        try:
+            TruthSampling.from_values(scene.truth)
+        except ValueError as err:
+            named = source.get("name", "scene") if isinstance(source, Mapping) else getattr(source, "name", source)
+            raise HybridError(f"{named}: [truth] {err}") from None
 
 
 def analyze(scene, techniques=None, *, options=None, shadow_map_size=None, resolution=None, edge_width=DEFAULT_EDGE_WIDTH,

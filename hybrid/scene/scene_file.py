@@ -254,22 +254,10 @@ def scene_from_dict(data, *, source, base_dir=None):
     if spec.camera_path is not None:
         keys = tuple((np.array(k.eye, dtype=np.float64), np.array(k.target, dtype=np.float64)) for k in spec.camera_path.keyframes)
         extra["camera_path"] = CameraPath(keys, spec.camera_path.frames)
-    truth = _checked_truth(spec.truth.model_dump(exclude_none=True), source)
+    truth = spec.truth.model_dump(exclude_none=True)  # its limits are checked on load, above this layer (hybrid.api.load_scene)
     probes = tuple(_build_probe(probe, i, lights, source) for i, probe in enumerate(spec.penumbra_probe))
     scene = Scene(name=spec.name, meshes=meshes, camera=camera, lights=lights, techniques=spec.techniques, options=spec.options, effects=_effects(spec), truth=truth, penumbra_probes=probes, **extra)
     return scene.camera_relative()
-
-
-def _checked_truth(truth, source):
-    """The ``[truth]`` table, its limits checked where they are kept (TruthSampling), so that a refusal names this file."""
-    if truth:  # else nothing to check, and the truth's module (numba's) need not load
-        from ..truth.ambient_occlusion import TruthSampling
-
-        try:
-            TruthSampling.from_values(truth)
-        except ValueError as err:
-            raise SceneError(f"{source}: [truth] {err}") from None
-    return truth
 
 
 def _build_probe(spec, index, lights, source):
