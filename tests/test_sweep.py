@@ -47,13 +47,15 @@ def test_a_grid_past_the_ceiling_is_refused_before_its_configurations_are_made()
     assert len(configurations({"shadow_map": {"size": list(range(1, MAX_CONFIGURATIONS + 1))}})) == MAX_CONFIGURATIONS
 
 
-def test_parsing_a_sweep_of_ten_thousand_values_takes_well_under_a_second():
-    import time
+def test_parsing_a_sweep_of_ten_thousand_values_scans_the_installed_techniques_at_most_once(monkeypatch):
+    """Each value rescanned the entry points once (60 ms a value); the scan is cached per process."""
+    import importlib.metadata
 
-    parse_params(["shadow_map.size=64"])  # the techniques load once
-    start = time.perf_counter()
+    scans = []
+    real = importlib.metadata.entry_points
+    monkeypatch.setattr(importlib.metadata, "entry_points", lambda *a, **k: scans.append(1) or real(*a, **k))
     grid = parse_params(["shadow_map.size=" + ",".join(str(size) for size in range(1, 10001))])
-    assert len(grid["shadow_map"]["size"]) == 10000 and time.perf_counter() - start < 1.0  # 60 ms a value when each rescanned the entry points
+    assert len(grid["shadow_map"]["size"]) == 10000 and len(scans) <= 1
 
 
 def test_unknown_option_in_a_grid_is_named():
