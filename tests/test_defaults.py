@@ -1,5 +1,6 @@
 """Your own scene gives a sensible answer on the first try: a camera, planes, a sun and an AO radius that follow its scale."""
 
+import re
 import zipfile
 from pathlib import Path
 
@@ -103,3 +104,42 @@ def test_the_same_mesh_in_millimetres_or_kilometres_gives_the_same_figures(analy
         for metric in ("misclassified", "mae", "rmse", "rmse_occluded"):
             if isinstance(result.metrics.get(metric), float):
                 assert scaled[key].metrics[metric] == pytest.approx(result.metrics[metric], abs=1e-3), (key, metric)
+
+
+def _derived(scene, techniques, options=None):
+    """The settings ``hybrid plan`` says the passes derive for ``scene``, without running them."""
+    from hybrid.api import select_producers
+    from hybrid.core.graph import plan
+    from hybrid.pipeline.analysis import build_graph
+
+    loaded, producers = select_producers(scene, techniques, options)
+    graph = build_graph(loaded, producers)
+    return plan(list(graph.passes.values()), [*graph.requested, *graph.measured]).derived()
+
+
+def _lengths(sentence):
+    """The lengths a derived setting states: its numbers but a count of cells."""
+    return [float(v) for v in re.findall(r"-?\d+(?:\.\d+)?(?:e[+-]?\d+)?(?! cells)\b", sentence.split(": ", 1)[1])]
+
+
+@pytest.mark.parametrize("scale", [1e-4, 1e4])
+def test_every_derived_length_scales_with_the_scene_and_each_setting_is_listed_once(scale):
+    scene = builtin_scene("spheres-under-area-light")
+    techniques = ["pcss", "pcf_soft", "df_ao"]
+    before, after = _derived(scene, techniques), _derived(scene.transformed(scale=scale), techniques)
+    assert len(before) == 3  # the frusta (both techniques fit alike), the volume's cell, the penumbra profile (every producer's alike)
+    frusta, penumbra = (next(line for line in before if what in line) for what in ("frusta", "profile lengths"))
+    assert frusta.startswith("pcf_soft:disk.fit, pcss:disk.fit: ") or frusta.startswith("pcss:disk.fit, pcf_soft:disk.fit: ")
+    assert all(f"{p}:disk.penumbra" in penumbra for p in ("pcss", "pcf_soft", "truth"))
+    for was, now in zip(before, after):
+        assert was.split(": ", 1)[0] == now.split(": ", 1)[0]
+        if "cell size" in was or "profile lengths" in was:
+            assert _lengths(now) == pytest.approx([v * scale for v in _lengths(was)], rel=5e-3), (was, now)
+
+
+def test_the_derived_cell_size_is_the_one_the_volume_was_built_with(gl_ctx):
+    scene = builtin_scene("corner-room").with_resolution(32, 24)
+    report = hybrid.analyze(scene, ["df_shadow"], options={"df_shadow": {"grid": 16}}, repeats=0)
+    (line,) = [line for line in report.document["derived"] if "cell size" in line]
+    assert line.startswith("volume.r16.grid: ")
+    assert _lengths(line)[0] == pytest.approx(report.document["results"]["volume.r16"]["metrics"]["cell_size"], rel=5e-3)

@@ -514,3 +514,12 @@ def test_the_summary_ranks_each_effect_by_its_headline_with_the_sentence_and_lis
     assert ranked == [("1", "rt_soft:disk", "0.0500"), ("2", "pcss:disk", "0.0800"), ("3", "pcf_soft:disk", "0.2200")]
     assert '<p class="verdict">Best: rt_soft:disk (rmse_penumbra 0.0500, 95% interval [0.0490, 0.0510]); cheapest within 2x of its error: pcss:disk' in summary
     assert "<td>truth:disk</td><td>ray-traced truth</td><td class=\"num\">6,584 ms</td>" in summary
+
+
+def test_the_settings_the_run_chose_are_listed_as_defaults_and_derived_and_no_section_without_any(tmp_path):
+    notes = ["no light: a sun 45 degrees up <from the right>"]
+    derived = ["volume.r16.grid: cell size 0.125: the scene box's longest side (2) over the grid option's 16 cells"]
+    page = render_page(tmp_path, _document({"shadow_map:sun": _result({"mae": 0.1})}) | {"notes": notes, "derived": derived}, [])
+    section = page.split("<h2>Settings the run chose</h2>")[1].split("<h2>")[0]
+    assert re.findall(r"<dt>(\w+)</dt><dd>([^<]*)</dd>", section) == [("default", str(escape(notes[0]))), ("derived", str(escape(derived[0])))]
+    assert "Settings the run chose" not in render_page(tmp_path, _document({"shadow_map:sun": _result({"mae": 0.1})}), [])

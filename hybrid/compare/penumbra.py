@@ -127,6 +127,7 @@ class PenumbraPass(Pass):
         self.result = result_key
         self.accounting = Accounting.SCENE if names.is_truth(result_key) else Accounting.ANALYSIS
         self.description = f"10-90% penumbra widths of {len(probes)} round blockers under '{light.name}'"
+        self.derived = tuple(sorted({_bands(light.position[1] - probe.plane) for probe in probes}))
         self.inputs = (visibility, names.POSITION, names.COVERAGE)
         self.outputs = (self.name,)  # the widths, planned for the metrics (GraphBuilder.measure)
 
@@ -142,6 +143,12 @@ class PenumbraPass(Pass):
             heights.append(float(probe.blocker[1] - probe.plane))
         metrics = {"penumbra_width": widths, "penumbra_predicted": predicted, "penumbra_blocker_height": heights}
         return {self.name: widths, METRICS: metrics}
+
+
+def _bands(height):
+    """The measurement's lengths for a light ``height`` above the probe's plane, in words (PenumbraPass.derived)."""
+    lengths = ", ".join(f"{what} {share * height:.3g}" for what, share in (("strip half-width", BAND), ("bin", BIN), ("reach", REACH), ("on-plane tolerance", ON_PLANE)))
+    return f"profile lengths {lengths}: shares of the light's height {height:.3g} above the probe's plane"
 
 
 def request_penumbrae(result_key, visibility, light_name, graph):

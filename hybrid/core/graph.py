@@ -114,6 +114,9 @@ class Pass:
     # True for a pass that depends on the scene and its own name alone (a scene
     # approximation several techniques read): passes of one name are one pass.
     shared = False
+    # Settings this pass derives from the scene where no option gives them, each
+    # a sentence with its value and where it came from (hybrid plan, the report).
+    derived = ()
 
     def options(self):
         """The options this pass runs with, as plain data (goes into metrics.json)."""
@@ -152,7 +155,16 @@ class Plan:
             effect = f" [{effects[step.pass_.name]}]" if step.pass_.name in effects else ""
             lines.append(f"{i}. {step.pass_.name}{effect}: {step.pass_.description}")
             lines.append(f"   needed by: {step.reason()}")
+            lines.extend(f"   derived: {setting}" for setting in step.pass_.derived)
         return "\n".join(lines)
+
+    def derived(self):
+        """``passes: setting`` for every setting the planned passes derive from the scene (:attr:`Pass.derived`), each once, in plan order."""
+        by_setting = {}
+        for step in self.steps:
+            for setting in step.pass_.derived:
+                by_setting.setdefault(setting, []).append(step.pass_.name)
+        return [f"{', '.join(passes)}: {setting}" for setting, passes in by_setting.items()]
 
 
 def plan(passes, requested):

@@ -257,6 +257,7 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
         "origin": [float(v) for v in scene.origin],  # positions (gbuffer.position) are relative to it: world = position + origin
         "camera": camera_matrices(scene),
         "notes": list(scene.notes),  # the defaults the scene took where its file said nothing (hybrid.scene.defaults)
+        "derived": the_plan.derived(),  # settings the passes derived from the scene where no option gives them
         "size": float(np.linalg.norm(np.subtract(*reversed(scene.bounds())))),  # the bounding box's diagonal: what lengths are judged against
         "lights": [_light_entry(scene, light, run.resources) for light in scene.lights],
         "versions": _versions(frame),

@@ -309,6 +309,14 @@ def fit_dual_paraboloid(position, axis, scene_bounds, size):
     return [ParaboloidFrustum(look_at(position, position + a, any_up(a)), size, far) for a in (axis, -axis)]
 
 
+#: What :func:`fit_light` fits a light's frustum to, by the light's kind: what ``hybrid plan`` and the report say.
+FITTED_TO = {
+    "directional": f"an orthographic square fitted each run to the light-space bounds of the receivers the camera sees ({FIT_MARGIN:.0%} margin), its depths spanning the scene's box",
+    "spot": "the spot's cone from its position, its far plane at the scene box's farthest corner",
+    "area": f"a perspective view from the light's centre, wide enough for every receiver the camera sees (at most {MAX_AREA_FOV:g} degrees)",
+}
+
+
 def fit_light(light, receivers, scene_bounds, size):
     """The single shadow-map frustum for ``light``: orthographic for directional, perspective for spot."""
     if light.kind == "directional":

@@ -6,8 +6,11 @@ unshadowed; per result its preview PNGs side by side (the technique's image,
 the truth, the error maps, the d map, and any other preview of that result)
 with a table of all its metrics and timings; an "accuracy vs time" section
 where a sweep left its ``pareto_<metric>.png`` charts in the folder; the
-reference results (truth, G-buffer); and a glossary of the metrics the page
-shows, one line per family, from the metric catalogue (:mod:`hybrid.core.metrics`).
+reference results (truth, G-buffer); the settings the run chose where
+neither the scene file nor an option did (the scene's defaults and what
+the passes derived, metrics.json's ``notes`` and ``derived``); and a
+glossary of the metrics the page shows, one line per family, from the
+metric catalogue (:mod:`hybrid.core.metrics`).
 
 Previews are matched to results by file name, following hybrid.report's
 naming: the result key with ``:`` replaced by ``-`` is the file stem, so
@@ -206,6 +209,7 @@ def render_page(out: Path, document: Mapping, names: list[str]) -> str:
         techniques=[cards[key] for key in techniques],
         references=[cards[key] for key in references],
         others=[_figure(out, name, name, name) for name in unmatched],
+        settings=[("default", note) for note in document.get("notes", [])] + [("derived", text) for text in document.get("derived", [])],
         glossary=_glossary(results),
     )
 

@@ -54,7 +54,7 @@ class DFShadowTechnique(HardShadowTechnique):
     Options = DFShadowOptions
 
     def passes(self, scene, settings):
-        return [SceneVolumePass(self.options.grid)] + super().passes(scene, settings)
+        return [SceneVolumePass(self.options.grid, scene.bounds())] + super().passes(scene, settings)
 
     def light_passes(self, light):
         return [DFShadowPass(self, light)]
@@ -130,7 +130,7 @@ class DFAOTechnique(AOTechnique):
         return Definition("cosine", "none", self.options.radius)
 
     def passes(self, scene, settings):
-        return [SceneVolumePass(self.options.grid)] + super().passes(scene, settings)
+        return [SceneVolumePass(self.options.grid, scene.bounds())] + super().passes(scene, settings)
 
     def render_pass(self, settings):
         return VolumeAOPass(self, settings.seed, "df_ao", {"STEPS": self.options.steps})

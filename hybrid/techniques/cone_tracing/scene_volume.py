@@ -94,12 +94,14 @@ class SceneVolumePass(Pass):
     accounting = Accounting.SCENE_SETUP
     shared = True  # every technique of this grid reads the one volume
 
-    def __init__(self, resolution):
+    def __init__(self, resolution, bounds):
         self.resolution = resolution
         self.name = volume_resource(resolution)
         self.result = names.parse(self.name).subject  # its build time is its own result's setup
         self.description = f"signed distance field and voxel opacity pyramid, {resolution} cells along the longest side (libigl)"
         self.outputs = (self.name,)
+        longest = float(np.subtract(bounds[1], bounds[0]).max())
+        self.derived = (f"cell size {SceneGrid.over(bounds, resolution).cell:.3g}: the scene box's longest side ({longest:.3g}) over the grid option's {resolution} cells",)
 
     def execute(self, frame, inputs):
         ctx, scene = frame.gl, frame.scene

@@ -54,7 +54,7 @@ class VoxelAOTechnique(AOTechnique):
         return Definition("cosine", "none", self.options.radius)
 
     def passes(self, scene, settings):
-        return [SceneVolumePass(self.options.grid)] + super().passes(scene, settings)
+        return [SceneVolumePass(self.options.grid, scene.bounds())] + super().passes(scene, settings)
 
     def render_pass(self, settings):
         uniforms = {"cone_directions": cone_directions(self.options.cones).tobytes(), "aperture": math.tan(math.radians(self.options.aperture))}

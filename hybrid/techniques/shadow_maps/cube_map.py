@@ -33,3 +33,6 @@ class CubeMapTechnique(ShadowMapFamily):
 
     def fit(self, frame, light, positions, coverage, depth):
         return fit_cube(light.position, frame.scene.bounds(), self.options.size), [np.inf] * len(CUBE_FACES)
+
+    def fitted_to(self, light):
+        return "six 90-degree faces about the light, each reaching the scene box's farthest corner"

@@ -119,6 +119,9 @@ class DualParaboloidTechnique(ShadowMapFamily):
         frusta = fit_dual_paraboloid(light.position, PARABOLOID_AXES[self.options.axis], frame.scene.bounds(), self.options.size)
         return frusta, [np.inf] * len(frusta)
 
+    def fitted_to(self, light):
+        return f"two hemispheres about the light, split across the {self.options.axis} axis, each reaching the scene box's farthest corner"
+
     def light_passes(self, light):
         return super().light_passes(light) + [ParaboloidRimPass(self, light)]
 

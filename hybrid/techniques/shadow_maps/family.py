@@ -44,6 +44,7 @@ from ...core.names import resource
 from ...core.graph import METRICS, Accounting, Deferred, Pass, run_pass
 from ...raster.gbuffer import GBufferPass
 from ...raster.gl import check_texture_size, deferred_read
+from ...raster.light_space import FITTED_TO
 from ...raster.shader_loader import load_program
 from ...scene.transforms import gl_matrix
 from ..hard_shadow import HardShadowTechnique
@@ -126,6 +127,10 @@ class ShadowMapFamily(HardShadowTechnique):
     def fit(self, frame, light, positions, coverage, depth):
         """(frusta, split_far): the light frusta and the view depth where each ends."""
         raise NotImplementedError
+
+    def fitted_to(self, light):
+        """What :meth:`fit` fits ``light``'s frusta to, in words (the fit pass's derived setting)."""
+        return FITTED_TO.get(light.kind, "the scene's box")
 
     map_count = 1  # maps per light in the atlas (PSSM: its splits)
     cube = False  # True: the lookup picks a map by the direction from the light (a cube map's faces), not by view depth
@@ -229,6 +234,7 @@ class ShadowMapFitPass(Pass):
         self.description = f"fit the {technique.name} frusta of '{light.name}' to the visible receivers"
         self.inputs = (names.POSITION, names.COVERAGE, names.DEPTH)
         self.outputs = (resource(technique.name, "frusta", light.name),)
+        self.derived = (f"the frusta of '{light.name}': {technique.fitted_to(light)}",)
 
     def execute(self, frame, inputs):
         frusta, split_far = self.technique.fit(frame, self.light, inputs[names.POSITION], inputs[names.COVERAGE], inputs[names.DEPTH])

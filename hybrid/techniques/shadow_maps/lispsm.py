@@ -27,3 +27,6 @@ class LiSPSMTechnique(ShadowMapFamily):
         scene = frame.scene
         frustum = fit_lispsm(light.direction, scene.camera, positions[coverage].astype(np.float64), scene.bounds(), self.options.size)
         return [frustum], [np.inf]
+
+    def fitted_to(self, light):
+        return "a perspective warp of the light's view fitted each run to the camera and the receivers it sees (Wimmer et al. 2004)"

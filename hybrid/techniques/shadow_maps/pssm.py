@@ -71,6 +71,13 @@ class PSSMTechnique(ShadowMapFamily):
         split_far = list(bounds[1:-1]) + [np.inf]
         return frusta, split_far
 
+    def fitted_to(self, light):
+        options = self.options
+        if options.stabilize:
+            return f"{options.splits} splits of the camera's near-to-far range ({options.scheme} scheme), each a bounding sphere moved in whole texels"
+        span = "the visible receivers' nearest-to-farthest depths, measured each run" if options.depth_range == "receivers" else "the camera's near-to-far range"
+        return f"{options.splits} splits of {span} ({options.scheme} scheme), each an orthographic square fitted to the receivers in its slice"
+
 
 def split_range(camera, depths, depth_range):
     """The view-depth range [n, f] the splits divide.

@@ -38,3 +38,8 @@ class ShadowMapTechnique(ShadowMapFamily):
             corners = frustum_slice_corners(camera, camera.near, camera.far)
             return [fit_directional_stable(light.direction, corners, frame.scene.bounds(), options.size)], [np.inf]
         return [fit_light(light, positions[coverage], frame.scene.bounds(), options.size)], [np.inf]
+
+    def fitted_to(self, light):
+        if self.options.stabilize and light.kind == "directional":
+            return "a square of the camera frustum's bounding sphere, moved in whole texels, its depths spanning the scene's box"
+        return super().fitted_to(light)
