@@ -523,3 +523,31 @@ def test_the_settings_the_run_chose_are_listed_as_defaults_and_derived_and_no_se
     section = page.split("<h2>Settings the run chose</h2>")[1].split("<h2>")[0]
     assert re.findall(r"<dt>(\w+)</dt><dd>([^<]*)</dd>", section) == [("default", str(escape(notes[0]))), ("derived", str(escape(derived[0])))]
     assert "Settings the run chose" not in render_page(tmp_path, _document({"shadow_map:sun": _result({"mae": 0.1})}), [])
+
+
+def test_a_maps_legend_is_written_beneath_it_from_its_pngs_text(tmp_path):
+    """The key of each map (classes with colour, share and count; a colour bar's scale and ticks; the crops' captions) is the page's text, not pixels."""
+    from hybrid.report.crops import save_crops_png
+    from hybrid.report.previews import save_class_map_png, save_heatmap_png
+
+    classes = np.zeros((12, 20), int)
+    classes[:3] = 1
+    labels = {0: ("correct: lit", "#d9d9d9"), 1: ("false shadow, edge aliasing", "#ff9896")}
+    rgb = save_class_map_png(tmp_path / "shadow_map-sun.error_class.png", classes, labels)
+    save_heatmap_png(tmp_path / "shadow_map-sun.d.png", np.geomspace(0.1, 10.0, 240).reshape(12, 20), np.ones((12, 20), bool), label="d: texels", center=1.0)
+    save_crops_png(tmp_path / "shadow_map-sun.crops.png", rgb, (classes == 1).astype(float), weighted=False)
+    save_image_png(tmp_path / "shadow_map.png", np.zeros((12, 20, 3)))
+    document = _document({"shadow_map:sun": _result({"misclassified": 0.25})}) | {"resolution": [20, 12]}
+    text = write_html_report(tmp_path, document, sorted(tmp_path.glob("*.png"))).read_text(encoding="utf-8")
+    card = text[text.index("<h3>shadow_map:sun</h3>") :].split("</section>")[0]
+    figures = dict(re.findall(r'<figure><a href="([^"]+)">(.*?)</figure>', card, flags=re.S))
+    classes_figure = figures["shadow_map-sun.error_class.png"]
+    assert "share of 240 receivers" in classes_figure
+    assert '<td class="swatch" style="background:#ff9896"></td><td>false shadow, edge aliasing: 25.00 %, 60 px</td>' in classes_figure
+    bar = figures["shadow_map-sun.d.png"]
+    assert "d: texels" in bar and "log scale, 0.1 to 10" in bar and "linear-gradient(to right, #053061 0%" in bar
+    assert [tick for tick in re.findall(r'<div style="left:[^"]+">([^<]+)</div>', bar)] == ["0.1", "1", "10"]
+    assert "x 0–19, y 0–2: 60 px (×9)" in figures["shadow_map-sun.crops.png"]
+    assert "legend" not in figures["shadow_map.png"]  # an image has no key
+    assert _EmptyElements(text).empty == []
+    assert _Page(text).tags <= PAGE_TAGS

@@ -7,9 +7,11 @@ there. The clusters are the 8-connected components of the erroneous pixels
 |error| over the cluster, which for a hard shadow's misclassification is
 its pixel count. The largest few are written side by side, each a window of
 the drawn map around its cluster, enlarged by a whole zoom (a pixel stays a
-square of one colour), with its position and weight beneath. The windows,
-in map pixels, are in the PNG's ``Crops`` text as JSON, so a reader can find
-them in the EXR's layer.
+square of one colour). The windows, in map pixels, with each cluster's
+position and weight, are in the PNG's ``Crops`` text as JSON, so a reader
+can find them in the EXR's layer; index.html writes them beneath the crops
+as text (the PNG's ``Captions``), so the PNG is composed in numpy and written by
+Pillow, with no figure to lay out.
 """
 
 from __future__ import annotations
@@ -19,12 +21,7 @@ import json
 import os
 from dataclasses import asdict, dataclass
 
-import matplotlib.image as mimage
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-from scipy import ndimage
-from skimage.measure import label
 
 from hybrid.report.atomic import atomic_write_bytes
 
@@ -34,8 +31,8 @@ MAX_WINDOW_PX = 96  # a larger cluster is shown around its centre
 MARGIN_PX = 6  # map pixels kept around a cluster
 DISPLAY_PX = 192  # a crop is enlarged to about this side
 GAP_PX = 12
-CAPTION_PX = 36
-DPI = 100
+CROPS_TEXT = "Crops"  # the PNG text with the clusters shown, as JSON
+CAPTIONS_TEXT = "Captions"  # the PNG text with each crop's caption, left to right, as JSON (index.html shows them)
 
 
 @dataclass(frozen=True)
@@ -50,6 +47,9 @@ class Cluster:
 
 def largest_clusters(weight: np.ndarray, count: int = CROP_COUNT) -> list[Cluster]:
     """The ``count`` clusters of ``weight > 0`` holding the most weight, largest first (ties: the first in raster order)."""
+    from scipy import ndimage
+    from skimage.measure import label
+
     weight = np.asarray(weight, dtype=np.float64)
     components = label(weight > 0.0, connectivity=2)
     if components.max() == 0:
@@ -73,19 +73,19 @@ def save_crops_png(path: str | os.PathLike, rgb: np.ndarray, weight: np.ndarray,
         return clusters
     crops = [_enlarged(rgb, cluster.window) for cluster in clusters]
     width = sum(crop.shape[1] for crop in crops) + GAP_PX * (len(crops) + 1)
-    height = max(crop.shape[0] for crop in crops) + CAPTION_PX + GAP_PX
-    figure = Figure(figsize=(width / DPI, height / DPI), dpi=DPI)
-    FigureCanvasAgg(figure)
+    height = max(crop.shape[0] for crop in crops) + 2 * GAP_PX
+    pixels = np.full((height, width, 3), 255, np.uint8)
     x = GAP_PX
-    for crop, cluster in zip(crops, clusters, strict=True):
-        figure.figimage(crop, xo=x, yo=height - GAP_PX - crop.shape[0], origin="upper")
-        figure.text(x / width, (CAPTION_PX - 14) / height, _caption(cluster, weighted), fontsize="x-small", va="top")
+    for crop in crops:
+        pixels[GAP_PX : GAP_PX + crop.shape[0], x : x + crop.shape[1]] = crop
         x += crop.shape[1] + GAP_PX
-    figure.canvas.draw()
-    pixels = np.asarray(figure.canvas.buffer_rgba())[..., :3]
+    from PIL import Image, PngImagePlugin
+
+    info = PngImagePlugin.PngInfo()
+    info.add_text(CROPS_TEXT, json.dumps([asdict(cluster) for cluster in clusters]))
+    info.add_text(CAPTIONS_TEXT, json.dumps([_caption(cluster, weighted) for cluster in clusters]))
     buffer = io.BytesIO()
-    metadata = {"Crops": json.dumps([asdict(cluster) for cluster in clusters])}
-    mimage.imsave(buffer, pixels, format="png", metadata=metadata)
+    Image.fromarray(pixels).save(buffer, format="png", pnginfo=info)
     atomic_write_bytes(path, buffer.getvalue())
     return clusters
 
@@ -111,18 +111,21 @@ def _span(centre: int, side: int, size: int) -> tuple[int, int]:
     return start, start + side
 
 
+def _caption(cluster: Cluster, weighted: bool) -> str:
+    """Where a crop's cluster is, its pixels (and its summed |error| if ``weighted``), its zoom."""
+    y0, y1, x0, x1 = cluster.box
+    amount = f"{cluster.pixels} px" + (f", Σ|error| {cluster.weight:.3g}" if weighted else "")
+    return f"x {_run(x0, x1)}, y {_run(y0, y1)}: {amount} (×{crop_zoom(cluster.window)})"
+
+
 def _enlarged(rgb: np.ndarray, window: tuple[int, int, int, int]) -> np.ndarray:
+    """The drawn map's window (8-bit, or floats in [0, 1]) as 8-bit pixels at :func:`crop_zoom`."""
     y0, y1, x0, x1 = window
     zoom = crop_zoom(window)
-    crop = np.round(np.clip(rgb[y0:y1, x0:x1], 0.0, 1.0) * 255.0).astype(np.uint8)
+    crop = rgb[y0:y1, x0:x1]
+    if crop.dtype != np.uint8:
+        crop = np.round(np.clip(crop, 0.0, 1.0) * 255.0).astype(np.uint8)
     return crop.repeat(zoom, axis=0).repeat(zoom, axis=1)
-
-
-def _caption(cluster: Cluster, weighted: bool) -> str:
-    y0, y1, x0, x1 = cluster.box
-    where = f"x {_run(x0, x1)}, y {_run(y0, y1)}"
-    amount = f"{cluster.pixels} px" + (f", Σ|error| {cluster.weight:.3g}" if weighted else "")
-    return f"{where}\n{amount} (×{crop_zoom(cluster.window)})"
 
 
 def _run(start: int, stop: int) -> str:

@@ -20,7 +20,11 @@ its lights; ``ssao.png`` is the image of result ``ssao``. A preview that
 matches no result is still shown, under "Other previews". A small frame's
 maps are drawn at a whole zoom (recorded in their PNGs); the images beside
 them, written pixel for pixel, are shown at that zoom too, so that a pixel
-is the same size in every panel.
+is the same size in every panel. A map's key is not in its pixels: its PNG
+carries it as text (:func:`hybrid.report.previews.read_legend`, the crops'
+captions), and the page writes it beneath the map: a class map's classes
+with their colour, share and count, a heat map's colour bar with its scale
+and ticks, what the grey pixels are.
 
 This module decides what the page shows: which previews belong to which
 result, their captions and sizes, the formatted metric values, the notes.
@@ -50,7 +54,9 @@ from PIL import Image, UnidentifiedImageError
 from hybrid.core import names as names_  # `names` is a parameter name here
 from hybrid.core.metrics import CATALOGUE, D_UNIT, INTERVAL, MORE_SAMPLES, Metric, find
 from hybrid.report.atomic import atomic_write_text
+from hybrid.report.crops import CAPTIONS_TEXT
 from hybrid.report.penumbra_plot import PENUMBRA_PNG
+from hybrid.report.previews import ZOOM_TEXT, read_legend
 from hybrid.report.ranking import TECHNIQUE, costs, rank, role
 from hybrid.report.units import is_d, is_fraction
 
@@ -76,11 +82,10 @@ KIND_CAPTIONS = {
 }
 # Kinds written pixel for pixel; every other preview with a map records the zoom it was drawn at.
 IMAGE_KINDS = frozenset({"image", "truth"})
-ZOOM_TEXT = "Zoom"  # the PNG text in which hybrid.report.previews records a map's whole zoom
 
 #: Groups of a result's metrics table, in page order: (heading, does a metric name belong).
 METRIC_GROUPS = (
-    ("error", lambda n: n.startswith(("misclassified", "false_", "edge_aliasing", "bias_", "light_bleeding", "partial_", "mae", "rmse",
+    ("error", lambda n: n.startswith(("misclassified", "false_", "edge_aliasing", "bias_", "light_bleeding", "field_", "partial_", "mae", "rmse",
                                       "mean_error", "max_error", "large_error", "ssim", "flip", "flicker", "path_", "definitional"))),
     ("sampling error d", lambda n: n == "d" or n.startswith("d_")),
     ("cost", lambda n: n.startswith(("rays", "samples", "pilot", "memory", "setup", "build", "stderr"))),
@@ -101,14 +106,29 @@ TEMPLATES.filters["url"] = lambda name: quote(name, safe="")  # a file of the re
 
 
 @dataclass(frozen=True)
+class Legend:
+    """A map's key beneath it, from its PNG's text: a title; rows of (CSS colour or "", text); a colour bar's gradient and ticks; notes.
+
+    ``ticks`` are (left in %, CSS transform, text): the end ticks are kept inside the bar.
+    """
+
+    title: str
+    rows: list[tuple[str, str]]
+    gradient: str = ""
+    ticks: list[tuple[str, str, str]] = ()
+    notes: list[str] = ()
+
+
+@dataclass(frozen=True)
 class Figure:
-    """A PNG of the report folder as the page shows it, linked to itself; ``width`` and ``height`` are its displayed size."""
+    """A PNG of the report folder as the page shows it, linked to itself; ``width`` and ``height`` are its displayed size; ``legend`` its key, if it has one."""
 
     name: str
     caption: str
     alt: str
     width: int
     height: int
+    legend: Legend | None = None
 
 
 @dataclass(frozen=True)
@@ -479,9 +499,32 @@ def _gloss(metric: Metric, shown: set[str]) -> str:
 
 
 def _figure(out: Path, name: str, caption: str, alt: str, zoom: int = 1) -> Figure:
-    """A PNG of the folder shown ``zoom`` times its size (a whole factor: the CSS keeps every pixel square)."""
-    width, height, _ = _png_header(out / name)
-    return Figure(name, caption, alt, width * zoom, height * zoom)
+    """A PNG of the folder shown ``zoom`` times its size (a whole factor: the CSS keeps every pixel square), with the key its text holds."""
+    width, height, text = _png_header(out / name)
+    return Figure(name, caption, alt, width * zoom, height * zoom, _legend(text))
+
+
+def _legend(text: Mapping[str, str]) -> Legend | None:
+    """The key a preview's PNG text holds (a map's ``Legend``, the crops' ``Captions``), as the page shows it; None without one."""
+    if CAPTIONS_TEXT in text:
+        return Legend("", [("", caption) for caption in json.loads(text[CAPTIONS_TEXT])])
+    legend = read_legend(text)
+    if legend is None:
+        return None
+    if legend["kind"] == "classes":
+        return Legend(legend["title"], [(entry["colour"], entry["text"]) for entry in legend["entries"]])
+    colours = legend["colours"]
+    stops = ", ".join(f"{colour} {100.0 * i / (len(colours) - 1):.4g}%" for i, colour in enumerate(colours))
+    ticks = [(f"{100.0 * position:.4g}", _tick_shift(position), label) for position, label in legend["ticks"]]
+    scale = f"{legend['scale']} scale, {format_metric('', legend['low'])} to {format_metric('', legend['high'])}"
+    beyond = {"min": "; values below it in its first colour", "max": "; values above it in its last colour",
+              "both": "; values beyond it in its end colours"}.get(legend["beyond"], "")  # fmt: skip
+    return Legend(legend["label"], [], f"linear-gradient(to right, {stops})", ticks, [scale + beyond, legend["grey"]])
+
+
+def _tick_shift(position: float) -> str:
+    """The CSS transform that centres a tick's label on it, or keeps an end tick's label inside the bar."""
+    return "none" if position < 0.06 else "translateX(-100%)" if position > 0.94 else "translateX(-50%)"
 
 
 def _frame_zoom(out: Path, names: list[str]) -> int:

@@ -1,40 +1,40 @@
 """PNG previews of report layers, for people rather than scripts.
 
 Three kinds: a colour image, a class map (error classes, cascades,
-shadow-volume counts, AO regions) with a legend of class shares, and a heat
-map with a colour bar. Every one keeps each pixel: an
-image is written pixel for pixel, and a map fills its PNG's top-left corner
-at a whole zoom (1 from 320 pixels wide up), with its legend or colour bar
-drawn *beside* it, so nothing is resampled and a count of pixels in the PNG
-is the count in the map. Legends and colour bars are built with
-:class:`matplotlib.figure.Figure` on an Agg canvas, never through pyplot, so
-no global backend or figure registry is touched. Every file is rendered to
-memory first and then written atomically.
+shadow-volume counts, AO regions) and a heat map. Every one keeps each
+pixel: an image is written pixel for pixel, and a map at a whole zoom (1
+from 320 pixels wide up, recorded in the PNG's ``Zoom`` text), so nothing
+is resampled and a count of pixels in the PNG is the count in the map.
+
+A map's key is not drawn into the PNG: it goes in the PNG's ``Legend``
+text as JSON (:func:`read_legend`), which index.html shows beside the map
+as text (:mod:`hybrid.report.html`): a class map's classes with their
+colour, share and pixel count, a heat map's colour bar (its colours, scale,
+range and ticks) and how many pixels are grey. So a map is a colour lookup
+in numpy (:mod:`hybrid.report.colours`, matplotlib's colormaps as 8-bit
+tables) written by Pillow, with no figure to lay out and no matplotlib to
+import. Every file is encoded in memory first and then written atomically.
 """
 
 from __future__ import annotations
 
 import io
+import json
 import math
 import os
 
-import matplotlib
-import matplotlib.colors as mcolors
-import matplotlib.image as mimage
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.cm import ScalarMappable
-from matplotlib.figure import Figure
-from matplotlib.patches import Patch
 
 from hybrid.report.atomic import atomic_write_bytes
+from hybrid.report.colours import LUTS, colour_index, hex_colour, to_rgb8
 
-DPI = 100
 MIN_MAP_WIDTH_PX = 320  # a smaller map (a test render) is zoomed by a whole factor, never resampled
-MIN_PANEL_HEIGHT_PX = 240  # room for a legend of seven classes beside a short map
-LEGEND_WIDTH_PX = 340
-COLORBAR_WIDTH_PX = 170
 MASKED_GREY = "0.6"
+ZOOM_TEXT = "Zoom"  # the PNG text with a map's whole zoom
+LEGEND_TEXT = "Legend"  # the PNG text with a map's key, as JSON
+SEQUENTIAL, DIVERGING = "viridis", "RdBu_r"  # the heat maps' colormaps: a magnitude, and a signed error or a ratio about 1
+BAR_STOPS = 33  # colours of a colour bar's gradient on the page (the map itself uses every row of the table)
+TICKS = 5  # about as many ticks on a colour bar
 
 
 def save_image_png(path: str | os.PathLike, rgb: np.ndarray) -> None:
@@ -49,9 +49,7 @@ def save_image_png(path: str | os.PathLike, rgb: np.ndarray) -> None:
     if np.isnan(rgb).any():
         raise ValueError("image preview: the image contains NaN")
     encoded = np.round(linear_to_srgb(np.clip(rgb, 0.0, 1.0)) * 255.0).astype(np.uint8)
-    buffer = io.BytesIO()
-    mimage.imsave(buffer, encoded, format="png")
-    atomic_write_bytes(path, buffer.getvalue())
+    _write_png(path, encoded, {})
 
 
 def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
@@ -76,37 +74,41 @@ def save_class_map_png(
     receivers: np.ndarray | None = None,
     noun: str = "receivers",
 ) -> np.ndarray:
-    """Save an (H, W) integer class map, one exact colour per class, with a legend beside it; returns the map's RGB as drawn.
+    """Save an (H, W) integer class map, one exact colour per class, its legend in the PNG's text; returns the map's 8-bit RGB.
 
-    The map fills the PNG's top-left W x H pixels (times :func:`map_zoom`,
-    recorded in the PNG's ``Zoom`` text), never resampled, so a pixel count
-    in the PNG is the count in the map. ``labels`` maps each class value to
-    ``(name, colour)``, the colour in any matplotlib notation. The legend
-    gives each class's share of ``receivers`` (the pixels metrics.json's
-    shares count; default every pixel) and its pixel count; a class outside
-    them gets its count alone; ``noun`` names them in the legend's title. A
-    class value without a label is a ValueError.
+    The PNG is the map at :func:`map_zoom`, never resampled, so a pixel
+    count in the PNG is the count in the map. ``labels`` maps each class
+    value to ``(name, colour)``, the colour in matplotlib's notation
+    (:func:`hybrid.report.colours.to_rgb8`). The legend gives each class's
+    share of ``receivers`` (the pixels metrics.json's shares count; default
+    every pixel) and its pixel count; a class outside them gets its count
+    alone; ``noun`` names them in the legend's title. A class value without
+    a label is a ValueError.
     """
     classes = np.asarray(classes)
     if classes.ndim != 2 or not np.issubdtype(classes.dtype, np.integer):
         raise ValueError(
             f"class map: expected an (H, W) integer array, got {classes.dtype} {classes.shape}"
         )
-    unlabelled = sorted(set(np.unique(classes).tolist()) - set(labels))
+    values, inverse, counts = np.unique(classes, return_inverse=True, return_counts=True)
+    unlabelled = sorted(set(values.tolist()) - set(labels))
     if unlabelled:
         raise ValueError(f"class map: classes {unlabelled} have no label")
     receivers = np.ones(classes.shape, bool) if receivers is None else np.asarray(receivers, dtype=bool)
-    total = max(int(receivers.sum()), 1)
-    handles = []
-    for value, (name, colour) in sorted(labels.items()):
-        count = int(np.count_nonzero(classes == value))
-        inside = np.any(receivers & (classes == value)) or not np.any(~receivers & (classes == value))
-        share = f"{100.0 * count / total:.2f} %, " if inside else ""
-        handles.append(Patch(color=colour, label=f"{name}: {share}{count} px"))
-    panel = _panel(classes.shape, LEGEND_WIDTH_PX)
-    panel.legend(handles=handles, title=f"share of {int(receivers.sum())} {noun}", loc="upper left", frameon=False, fontsize="small")
-    rgb = _class_colours(classes, labels)
-    _save_map(path, rgb, panel)
+    received = int(receivers.sum())
+    total = max(received, 1)
+    inside_counts = np.bincount(inverse.reshape(-1), weights=receivers.reshape(-1), minlength=len(values))
+    present = {int(v): (int(n), int(i)) for v, n, i in zip(values, counts, inside_counts)}
+    colours = {value: to_rgb8(colour) for value, (_, colour) in labels.items()}
+    entries = []
+    for value, (name, _) in sorted(labels.items()):
+        count, inside = present.get(value, (0, 0))
+        shown_share = inside > 0 or count == inside  # a class outside the counted pixels (not a receiver) gets its count alone
+        share = f"{100.0 * count / total:.2f} %, " if shown_share else ""
+        entries.append({"colour": hex_colour(colours[value]), "text": f"{name}: {share}{count} px"})
+    table = np.stack([colours[int(v)] for v in values]) if len(values) else np.zeros((0, 3), np.uint8)
+    rgb = table[inverse.reshape(classes.shape)]
+    _save_map(path, rgb, {"kind": "classes", "title": f"share of {received} {noun}", "entries": entries})
     return rgb
 
 
@@ -121,16 +123,17 @@ def save_heatmap_png(
     vmax: float | None = None,
     center: float | None = None,
 ) -> np.ndarray:
-    """Save an (H, W) heat map of ``values`` with a colour bar named ``label`` beside it; returns the map's RGB as drawn.
+    """Save an (H, W) heat map of ``values``, its colour bar named ``label`` in the PNG's text; returns the map's 8-bit RGB.
 
-    The map fills the PNG's top-left pixels as :func:`save_class_map_png`'s
-    does. Only pixels inside ``mask`` with a finite value (and, on a log
-    scale, a positive one) are coloured; the rest are grey, and the caption
-    says how many. Without ``center`` the colormap is sequential over
-    [vmin, vmax] (the shown data's range where not given). With ``center`` it
-    is diverging and symmetric about it (on a log scale in ratio:
-    ``center=1.0`` puts d = 1 in the middle, so d = 2 and d = 0.5 are equally
-    strong; on a linear one in difference: a signed error about 0).
+    The PNG is the map at :func:`map_zoom`, as :func:`save_class_map_png`'s.
+    Only pixels inside ``mask`` with a finite value (and, on a log scale, a
+    positive one) are coloured; the rest are grey, and the legend says how
+    many. Without ``center`` the colormap is sequential (viridis) over
+    [vmin, vmax] (the shown data's range where not given). With ``center``
+    it is diverging (RdBu_r) and symmetric about it (on a log scale in
+    ratio: ``center=1.0`` puts d = 1 in the middle, so d = 2 and d = 0.5 are
+    equally strong; on a linear one in difference: a signed error about 0).
+    Values beyond the scale take its end colours (the legend says so).
     """
     values = np.asarray(values, dtype=np.float64)
     mask = np.asarray(mask, dtype=bool)
@@ -141,69 +144,109 @@ def save_heatmap_png(
     shown = mask & np.isfinite(values)
     if log:
         shown &= values > 0.0
-    norm = _norm(values[shown], log=log, vmin=vmin, vmax=vmax, center=center)
-    colormap = matplotlib.colormaps["viridis" if center is None else "RdBu_r"]
-    rgb = np.empty((*values.shape, 3))
-    rgb[:] = mcolors.to_rgb(MASKED_GREY)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rgb[shown] = colormap(norm(values[shown]))[..., :3]
-    panel = _panel(values.shape, COLORBAR_WIDTH_PX)
-    bar = panel.add_axes((0.08, 0.18, 0.12, 0.74))
-    colorbar = panel.colorbar(ScalarMappable(norm=norm, cmap=colormap), cax=bar, extend=_extend(values[shown], norm))
-    colorbar.set_label(label, fontsize="small")
-    panel.text(0.02, 0.02, _grey_caption(np.count_nonzero(~shown), values.size, log), fontsize="x-small", wrap=True)
-    _save_map(path, rgb, panel)
+    data = values[shown]
+    low, high = _scale(data, log=log, vmin=vmin, vmax=vmax, center=center)
+    name = SEQUENTIAL if center is None else DIVERGING
+    table = LUTS[name]
+    rgb = np.empty((*values.shape, 3), np.uint8)
+    rgb[:] = to_rgb8(MASKED_GREY)
+    rgb[shown] = table[colour_index(_normalised(data, low, high, log))]
+    stops = table[colour_index(np.linspace(0.0, 1.0, BAR_STOPS))]
+    legend = {
+        "kind": "colour bar",
+        "label": label,
+        "scale": "log" if log else "linear",
+        "low": low,
+        "high": high,
+        "colours": [hex_colour(c) for c in stops],
+        "ticks": [[position, text] for position, text in colour_bar_ticks(low, high, log)],
+        "beyond": _beyond(data, low, high),
+        "grey": _grey_caption(int(np.count_nonzero(~shown)), values.size, log),
+    }
+    _save_map(path, rgb, legend)
     return rgb
 
 
-def _class_colours(classes: np.ndarray, labels: dict[int, tuple[str, object]]) -> np.ndarray:
-    """An (H, W, 3) RGB image with each pixel in its class's colour."""
-    rgb = np.zeros((*classes.shape, 3))
-    for value, (_, colour) in labels.items():
-        rgb[classes == value] = mcolors.to_rgb(colour)
-    return rgb
+def read_legend(text: dict[str, str]) -> dict | None:
+    """A map's legend from its PNG's text chunks (as Pillow reads them), or None for a PNG without one."""
+    raw = text.get(LEGEND_TEXT)
+    return json.loads(raw) if raw else None
 
 
-def _norm(
-    shown: np.ndarray,
-    *,
-    log: bool,
-    vmin: float | None,
-    vmax: float | None,
-    center: float | None,
-) -> mcolors.Normalize:
-    """The colour normalisation for the shown values."""
+def _normalised(data: np.ndarray, low: float, high: float, log: bool) -> np.ndarray:
+    """``data`` on [low, high] as [0, 1], as matplotlib's Normalize and LogNorm compute it (log10 of the values and of the limits)."""
+    if log:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_low, t_high = np.log10(np.array([low, high]))
+            return (np.log10(data) - t_low) / (t_high - t_low)
+    return (data - low) / (high - low)
+
+
+def _scale(shown: np.ndarray, *, log: bool, vmin: float | None, vmax: float | None, center: float | None) -> tuple[float, float]:
+    """(low, high) of the colour scale: the arguments or the shown data; symmetric about ``center`` where given."""
     low, high = _limits(shown, vmin, vmax, log)
     if log and (low <= 0.0 or (center is not None and center <= 0.0)):
         raise ValueError("heat map: a log scale needs a positive vmin and center")
     if center is None:
-        return mcolors.LogNorm(low, high) if log else mcolors.Normalize(low, high)
+        return low, high
     if log:
         ratio = max(high / center, center / low)
-        return mcolors.LogNorm(center / ratio, center * ratio)
+        return center / ratio, center * ratio
     half = max(high - center, center - low)
-    return mcolors.Normalize(center - half, center + half)
+    return center - half, center + half
 
 
 def _limits(shown: np.ndarray, vmin: float | None, vmax: float | None, log: bool) -> tuple[float, float]:
     """(low, high) from the arguments or the shown data.
 
-    An empty or flat range is widened, so that the colour bar stays valid.
+    An empty or flat range is widened, so that the colour scale stays valid.
     """
-    low = vmin if vmin is not None else (float(shown.min()) if shown.size else 1.0)
-    high = vmax if vmax is not None else (float(shown.max()) if shown.size else 1.0)
+    low = float(vmin) if vmin is not None else (float(shown.min()) if shown.size else 1.0)
+    high = float(vmax) if vmax is not None else (float(shown.max()) if shown.size else 1.0)
     if high <= low:
         low, high = (low / 2.0, high * 2.0) if log else (low - 0.5, high + 0.5)
     return low, high
 
 
-def _extend(shown: np.ndarray, norm: mcolors.Normalize) -> str:
-    """Colour-bar arrows for the ends where data lie beyond the scale."""
-    below = shown.size > 0 and shown.min() < norm.vmin
-    above = shown.size > 0 and shown.max() > norm.vmax
-    return {(False, False): "neither", (True, False): "min", (False, True): "max"}.get(
-        (below, above), "both"
-    )
+def _beyond(shown: np.ndarray, low: float, high: float) -> str:
+    """Which ends of the scale some data lie beyond: "neither", "min", "max" or "both" (the arrows matplotlib's colour bar would draw)."""
+    below = bool(shown.size and shown.min() < low)
+    above = bool(shown.size and shown.max() > high)
+    return {(False, False): "neither", (True, False): "min", (False, True): "max"}.get((below, above), "both")
+
+
+def colour_bar_ticks(low: float, high: float, log: bool) -> list[tuple[float, str]]:
+    """Ticks of a colour bar over [low, high]: (position in [0, 1], label), at round values (decades, or 1-2-5 steps)."""
+    if log:
+        t_low, t_high = math.log10(low), math.log10(high)
+        span = t_high - t_low
+        exponents = range(math.ceil(t_low - 1e-9), math.floor(t_high + 1e-9) + 1)
+        step = max(1, math.ceil(len(exponents) / TICKS))
+        values = [10.0**e for e in exponents if e % step == 0]
+        if len(values) < 2:  # less than a decade or two: 1, 2 and 5 times the decades as well
+            values = [m * 10.0**e for e in range(math.floor(t_low), math.ceil(t_high) + 1) for m in (1, 2, 5)]
+            values = [v for v in values if low * (1 - 1e-9) <= v <= high * (1 + 1e-9)]
+        positions = [(math.log10(v) - t_low) / span for v in values]
+    else:
+        step = _nice_step((high - low) / TICKS)
+        first = math.ceil(low / step - 1e-9)
+        values = [k * step for k in range(first, math.floor(high / step + 1e-9) + 1)]
+        positions = [(v - low) / (high - low) for v in values]
+    ticks = [(min(max(p, 0.0), 1.0), _tick_text(v, log)) for p, v in zip(positions, values)]
+    return ticks or [(0.0, _tick_text(low, log)), (1.0, _tick_text(high, log))]
+
+
+def _nice_step(rough: float) -> float:
+    """The smallest of 1, 2, 2.5 and 5 times a power of ten at least ``rough``."""
+    decade = 10.0 ** math.floor(math.log10(rough))
+    return next(m * decade for m in (1.0, 2.0, 2.5, 5.0, 10.0) if m * decade >= rough * (1 - 1e-9))
+
+
+def _tick_text(value: float, log: bool) -> str:
+    if value == 0.0:
+        return "0"
+    text = f"{value:.3g}".replace("e-0", "e-").replace("e+0", "e").replace("e+", "e")
+    return text.replace("-", "\u2212")  # a minus sign, as matplotlib's colour bar writes it
 
 
 def _grey_caption(grey: int, total: int, log: bool) -> str:
@@ -212,23 +255,24 @@ def _grey_caption(grey: int, total: int, log: bool) -> str:
     return f"grey: {grey} px ({100.0 * grey / total:.1f} %), {reasons}"
 
 
-def _panel(shape: tuple[int, ...], width_px: int) -> Figure:
-    """The figure beside a map: ``width_px`` wide and as tall as the map (at least ``MIN_PANEL_HEIGHT_PX``), on an Agg canvas."""
-    height = max(shape[0] * map_zoom(shape[1]), MIN_PANEL_HEIGHT_PX)
-    figure = Figure(figsize=(width_px / DPI, height / DPI), dpi=DPI)
-    FigureCanvasAgg(figure)
-    return figure
-
-
-def _save_map(path: str | os.PathLike, rgb: np.ndarray, panel: Figure) -> None:
-    """The map's exact pixels (8-bit, at :func:`map_zoom`) at the top left, ``panel`` beside it, written atomically."""
+def _save_map(path: str | os.PathLike, rgb: np.ndarray, legend: dict) -> None:
+    """The map's 8-bit pixels at :func:`map_zoom`, its zoom and legend in the PNG's text, written atomically."""
     zoom = map_zoom(rgb.shape[1])
-    pixels = np.round(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8).repeat(zoom, axis=0).repeat(zoom, axis=1)
-    panel.canvas.draw()
-    side = np.asarray(panel.canvas.buffer_rgba())[..., :3]
-    canvas = np.full((max(pixels.shape[0], side.shape[0]), pixels.shape[1] + side.shape[1], 3), 255, np.uint8)
-    canvas[: pixels.shape[0], : pixels.shape[1]] = pixels
-    canvas[: side.shape[0], pixels.shape[1] :] = side
+    pixels = rgb if zoom == 1 else rgb.repeat(zoom, axis=0).repeat(zoom, axis=1)
+    _write_png(path, pixels, {ZOOM_TEXT: str(zoom), LEGEND_TEXT: json.dumps(legend, ensure_ascii=False)})
+
+
+def _write_png(path: str | os.PathLike, pixels: np.ndarray, text: dict[str, str]) -> None:
+    """An (H, W, 3) uint8 array as an RGB PNG with ``text`` (international text chunks where not Latin-1), written atomically."""
+    from PIL import Image, PngImagePlugin
+
+    info = PngImagePlugin.PngInfo()
+    for key, value in text.items():
+        try:
+            value.encode("latin-1")
+            info.add_text(key, value)
+        except UnicodeEncodeError:
+            info.add_itxt(key, value)
     buffer = io.BytesIO()
-    mimage.imsave(buffer, canvas, format="png", metadata={"Zoom": str(zoom)})
+    Image.fromarray(np.ascontiguousarray(pixels, dtype=np.uint8)).save(buffer, format="png", pnginfo=info)
     atomic_write_bytes(path, buffer.getvalue())

@@ -8,7 +8,6 @@ or corrupt report behind.
 import json
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 
 from ..core import names
@@ -17,6 +16,7 @@ from ..compare.ambient_occlusion import REGION_LABELS
 from ..compare.error_classes import CLASS_LABELS, MISCLASSIFIED, NOT_RECEIVER
 from ..compare import partial_shadow
 from ..compare.transmittance import LARGE_ERROR  # a pixel off by more than this is in an error cluster, as large_error counts
+from .colours import LUTS, colour_index, hex_colour
 from .crops import save_crops_png
 from .exr import write_exr
 from .html import write_html_report
@@ -138,8 +138,8 @@ def _splits(path, name, image, layers, coverage):
     used = np.unique(splits[coverage]).tolist()
     if len(used) < 2:
         return []
-    colours = matplotlib.colormaps["tab10"]
-    labels = {NOT_A_SURFACE: ("not a surface", "#303030"), **{k: (f"split {k}", colours(k % 10)) for k in used}}
+    colours = LUTS["tab10"]  # matplotlib's tab10
+    labels = {NOT_A_SURFACE: ("not a surface", "#303030"), **{k: (f"split {k}", hex_colour(colours[k % 10])) for k in used}}
     save_class_map_png(path, splits, labels, receivers=coverage, noun="covered pixels")
     return [path]
 
@@ -158,7 +158,7 @@ def _count_label(count):
         return "count 0: lit", "#d9d9d9"
     if count < 0:
         return f"count {count}: lit, miscounted", "#1f77b4"
-    return f"count {count}: shadow", matplotlib.colormaps["Greys"](min(0.35 + 0.15 * count, 1.0))
+    return f"count {count}: shadow", hex_colour(LUTS["Greys"][colour_index(np.array([min(0.35 + 0.15 * count, 1.0)]))[0]])  # matplotlib's Greys
 
 
 def _ao_regions(path, name, image, layers, coverage):
