@@ -98,10 +98,32 @@ def offset_scale(extent: float) -> float:
     return min(1.0, 2.0 ** round(math.log2(extent / REFERENCE_EXTENT)))
 
 
-def _finite_rows(name: str, array, n: int) -> np.ndarray:
-    """``array`` as float (1, 3) or (n, 3) rows; float32 and float64 kept as they are, others made float64."""
+def _kernel_rows(name: str, array, n: int, dtype=None) -> np.ndarray:
+    """``array`` as the (1, 3) or (n, 3) rows :func:`_offset_kernel` takes: C-contiguous, read-only, of ``dtype`` (default: float32 and float64 kept, others made float64).
+
+    Numba compiles a kernel once per type of its arguments, and dtype,
+    layout and read-only flag are each part of the type, so the arguments
+    are brought to one of a few types here (float32 or float64 normals,
+    float64 directions) rather than compiled for each that callers pass: a
+    broadcast view of one row (stride 0) becomes that row, a strided view
+    is copied, a writable array is viewed read-only. Conversions to float64
+    are exact, and the kernel works in float64, so no origin changes.
+    """
     rows = _rows(name, array, n)
-    return rows if rows.dtype in (np.float32, np.float64) else rows.astype(np.float64)
+    if rows.shape[0] > 1 and rows.strides[0] == 0:
+        rows = rows[:1]
+    if dtype is None:
+        dtype = rows.dtype if rows.dtype in (np.float32, np.float64) else np.float64
+    return _read_only(np.ascontiguousarray(rows, dtype=dtype))
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """``array`` itself if read-only, else a read-only view of it (no copy)."""
+    if not array.flags.writeable:
+        return array
+    view = array.view()
+    view.flags.writeable = False
+    return view
 
 
 #: What :func:`_offset_kernel` found wrong with its input, by the code it returns.
@@ -378,12 +400,12 @@ def offset_ray_origin(points, normals, directions, *, scale=1.0) -> np.ndarray:
     p = np.asarray(points)
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got {p.shape}")
-    p32 = np.ascontiguousarray(p, dtype=np.float32)
-    n = _finite_rows("normals", normals, len(p32))
-    d = _finite_rows("directions", directions, len(p32))
+    p32 = _read_only(np.ascontiguousarray(p, dtype=np.float32))
+    n = _kernel_rows("normals", normals, len(p32))
+    d = _kernel_rows("directions", directions, len(p32), np.float64)  # float32 directions exactly as float64: one type fewer to compile
     if not (scale > 0 and math.frexp(scale)[0] == 0.5):
         raise ValueError(f"scale must be a positive power of two, got {scale!r}")
-    out = np.empty_like(p32)
+    out = np.empty(p32.shape, np.float32)
     error = _offset_kernel(p32, n, d, _bit_view(n), _bit_view(d), np.float32(scale), out.view(np.int32)) if len(p32) else 0
     if error:
         raise ValueError(_INPUT_ERRORS[error])

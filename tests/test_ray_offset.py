@@ -286,3 +286,44 @@ def test_a_scale_multiplies_the_absolute_offset_of_every_small_coordinate_after_
 def test_an_offset_scale_must_be_a_power_of_two():
     with pytest.raises(ValueError, match="power of two"):
         offset_ray_origin(np.zeros((1, 3)), [0.0, 1.0, 0.0], [0.0, 1.0, 0.0], scale=0.3)
+
+
+# -- one compilation per kind of normal -------------------------------------------------------------
+
+
+def test_the_kernel_is_compiled_for_two_types_whatever_layout_flags_or_dtype_the_caller_passes():
+    """Numba compiles per argument type (dtype, layout, read-only flag): callers' variants reach the kernel as float32 or float64 normals alone.
+
+    In a fresh process, so that only these calls have typed the kernel (from numba's cache or compiled).
+    """
+    import subprocess
+    import sys
+
+    code = """
+import numpy as np
+from reference.ray_offset import _offset_kernel, broadcast_rows, offset_ray_origin
+rng = np.random.default_rng(1)
+p64 = rng.normal(size=(40, 3))
+n64 = rng.normal(size=(40, 3))
+wide = rng.normal(size=(40, 6))
+frozen = n64.astype(np.float32)
+frozen.flags.writeable = False
+reference = {dtype: offset_ray_origin(p64, n64.astype(dtype), [0.0, 0.0, 1.0]) for dtype in (np.float32, np.float64)}
+variants = [
+    (p64, n64, [0.0, 0.0, 1.0]),
+    (p64.astype(np.float32), n64.astype(np.float32), np.array([0.0, 0.0, 1.0], np.float32)),
+    (p64, broadcast_rows("normals", n64[0], 40), np.float32([0, 0, 1])),
+    (p64[::-1][::-1], wide[:, ::2], np.tile([0.0, 0.0, 1.0], (40, 1)).astype(np.float32)),
+    (p64.astype(np.float32), frozen, np.broadcast_to(np.array([0.0, 0.0, 1.0]), (40, 3))),
+    (p64, n64.astype(np.int64) + 1, np.array([0, 0, 1])),
+    (p64, n64[0], rng.normal(size=(40, 3)).astype(np.float32)),
+    (p64, np.asfortranarray(n64), rng.normal(size=(40, 3))),
+]
+for points, normals, directions in variants:
+    offset_ray_origin(points, normals, directions)
+for dtype, origins in reference.items():  # float32 directions are taken exactly as float64
+    assert np.array_equal(offset_ray_origin(p64, n64.astype(dtype), np.float32([0, 0, 1])), origins)
+print(len(_offset_kernel.signatures))
+"""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "2"
