@@ -13,6 +13,9 @@
 #ifndef MAX_RADIUS_FRACTION
 #define MAX_RADIUS_FRACTION 0.25  // the kernel's screen radius is clamped to this fraction of the height
 #endif
+#ifndef LAYERS
+#define LAYERS 1                  // solids along each view ray: 1 the G-buffer alone; more, depth-peeled behind it
+#endif
 
 uniform sampler2D positions;      // G-buffer: xyz world position, w coverage
 uniform sampler2D normals;        // G-buffer: xyz unit normal toward the eye, w linear depth
@@ -22,6 +25,34 @@ uniform mat4 projection;
 uniform vec2 viewport;            // W, H in pixels
 uniform float radius;             // AO radius r, world units
 uniform float pixels_per_unit;    // H / (2 tan(fov/2)): a length L at depth z spans L * pixels_per_unit / z pixels
+
+#if LAYERS > 1
+// Multi-layer AO (Bavoil & Sainz 2009): the surfaces behind the G-buffer's,
+// depth-peeled (hybrid.raster.depth_peeling). Surface s = 1 .. PEELED at a
+// pixel: odd s the back of the solid whose front is surface s - 1 (0 the
+// G-buffer's), even s the front of the next solid. The last solid's back is
+// not peeled.
+#define PEELED (2 * LAYERS - 2)
+uniform sampler2DArray layer_positions;  // array layer s - 1: xyz world position, w coverage
+uniform sampler2DArray layer_normals;    // array layer s - 1: xyz unit normal toward the eye, w linear depth
+
+// Surface s exists at a pixel that holds a surface (where the G-buffer's does not, no peeled one does).
+bool layer_covered(ivec2 pixel, int s) {
+    return texelFetch(layer_positions, ivec3(pixel, s - 1), 0).w > 0.5;
+}
+
+vec3 layer_view_position(ivec2 pixel, int s) {
+    return (view * vec4(texelFetch(layer_positions, ivec3(pixel, s - 1), 0).xyz, 1.0)).xyz;
+}
+
+vec3 layer_view_normal(ivec2 pixel, int s) {
+    return normalize(mat3(view) * texelFetch(layer_normals, ivec3(pixel, s - 1), 0).xyz);
+}
+
+float layer_depth(ivec2 pixel, int s) {
+    return texelFetch(layer_normals, ivec3(pixel, s - 1), 0).w;
+}
+#endif
 
 bool inside(ivec2 pixel) {
     return all(greaterThanEqual(pixel, ivec2(0))) && all(lessThan(pixel, ivec2(viewport)));

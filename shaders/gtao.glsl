@@ -32,21 +32,35 @@ float angle_from(vec3 d, vec3 v) {
     return acos(clamp(dot(normalize(d), v), -1.0, 1.0));
 }
 
+// The cosine of the horizon to the sample point `sample_point` (view space),
+// measured from the tangent plane in the sample's own direction
+// (ao_common.glsl: `plane` is the plane's angle toward the sample's pixel),
+// or `best` where it is higher or the sample lies beyond r.
+float higher_horizon(vec3 sample_point, vec3 p, vec3 v, float tangent, float plane, float best) {
+    vec3 d = sample_point - p;
+    float len = length(d);
+    if (len >= radius || len == 0.0) return best;
+    return max(best, cos(clamp(angle_from(d, v) + tangent - plane, 0.0, PI)));
+}
+
 // Cosine of the highest horizon (angle from v) along screen direction dir,
 // starting at the tangent plane's angle `tangent` (in [0, pi]) on that side.
+// With LAYERS > 1 every surface peeled at a sample's pixel is a sample point
+// too (Bavoil & Sainz 2009): the horizon is the highest over the layers.
 float horizon_cos(ivec2 pixel, vec3 p, vec3 n, vec3 v, vec2 dir, float step_px, float jitter, float tangent) {
     float best = cos(tangent);
     for (int s = 0; s < STEPS; ++s) {
         float distance_px = 1.0 + (float(s) + jitter) * step_px;
         ivec2 at = ivec2(floor(vec2(pixel) + 0.5 + dir * distance_px));
         if (!covered(at) || at == pixel) continue;
-        vec3 d = view_position(at) - p;
-        float len = length(d);
-        if (len >= radius || len == 0.0) continue;
-        // Measured from the tangent plane in the sample's own direction (ao_common.glsl).
         vec3 on_plane;
         float plane = tangent_plane_point(p, n, at, on_plane) ? angle_from(on_plane - p, v) : tangent;
-        best = max(best, cos(clamp(angle_from(d, v) + tangent - plane, 0.0, PI)));
+        best = higher_horizon(view_position(at), p, v, tangent, plane, best);
+#if LAYERS > 1
+        for (int i = 1; i <= PEELED && layer_covered(at, i); ++i) {
+            best = higher_horizon(layer_view_position(at, i), p, v, tangent, plane, best);
+        }
+#endif
     }
     return best;
 }

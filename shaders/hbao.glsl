@@ -48,7 +48,28 @@ float elevation(vec3 v) {
     return asin(clamp(v.z / length(v), -1.0, 1.0));
 }
 
-// Attenuated occlusion along one screen direction.
+// Raise the horizon to the sample point `sample_point` (view space) where it
+// lies within r and above it: the attenuated rise adds to `occlusion`.
+// `plane - tangent` is the tangent's change of elevation toward the sample's
+// pixel: the sample's pixel is off the exact screen line, and the tangent's
+// elevation changes with direction, so the sample's elevation is shifted by
+// it, and a plane never occludes itself.
+void raise_horizon(vec3 sample_point, vec3 p, float tangent, float plane, inout float horizon, inout float sin_horizon, inout float occlusion) {
+    vec3 d = sample_point - p;
+    float d2 = dot(d, d);
+    if (d2 >= radius * radius) return;
+    float h = min(elevation(d) + tangent - plane, 0.5 * PI);
+    if (h > horizon) {
+        float sin_h = sin(h);
+        occlusion += attenuation(d2) * (sin_h - sin_horizon);
+        horizon = h;
+        sin_horizon = sin_h;
+    }
+}
+
+// Attenuated occlusion along one screen direction. With LAYERS > 1 every
+// surface peeled at a sample's pixel is a sample point too (Bavoil & Sainz
+// 2009): the horizon is the highest over the layers.
 float direction_occlusion(ivec2 pixel, vec3 p, vec3 n, vec2 dir, float step_px, float jitter) {
     float tangent = elevation(slice_tangent(p, n, dir));
     float horizon = tangent + ANGLE_BIAS;
@@ -58,21 +79,14 @@ float direction_occlusion(ivec2 pixel, vec3 p, vec3 n, vec2 dir, float step_px, 
         float distance_px = 1.0 + (float(s) + jitter) * step_px;
         ivec2 at = ivec2(floor(vec2(pixel) + 0.5 + dir * distance_px));
         if (!covered(at) || at == pixel) continue;
-        vec3 d = view_position(at) - p;
-        float d2 = dot(d, d);
-        if (d2 >= radius * radius) continue;
-        // The sample's pixel is off the exact screen line, and the tangent's
-        // elevation changes with direction: shift the sample's elevation by
-        // the tangent's change, so that a plane never occludes itself.
         vec3 on_plane;
         float plane = tangent_plane_point(p, n, at, on_plane) ? elevation(on_plane - p) : tangent;
-        float h = min(elevation(d) + tangent - plane, 0.5 * PI);
-        if (h > horizon) {
-            float sin_h = sin(h);
-            occlusion += attenuation(d2) * (sin_h - sin_horizon);
-            horizon = h;
-            sin_horizon = sin_h;
+        raise_horizon(view_position(at), p, tangent, plane, horizon, sin_horizon, occlusion);
+#if LAYERS > 1
+        for (int i = 1; i <= PEELED && layer_covered(at, i); ++i) {
+            raise_horizon(layer_view_position(at, i), p, tangent, plane, horizon, sin_horizon, occlusion);
         }
+#endif
     }
     return occlusion;
 }

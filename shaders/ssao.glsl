@@ -48,11 +48,42 @@ mat3 rotated_frame(vec3 n, float turns) {
     return mat3(r.x * t + r.y * bt, r.x * bt - r.y * t, n);
 }
 
+#if LAYERS > 1
+// q lies behind peeled surface s at pixel `at` (as the G-buffer's test below).
+bool behind_layer(vec3 q, ivec2 at, int s) {
+#if SPHERE
+    return layer_depth(at, s) < -q.z - DEPTH_BIAS * radius;
+#else
+    return dot(layer_view_normal(at, s), q - layer_view_position(at, s)) < -DEPTH_BIAS * radius;
+#endif
+}
+
+// q lies in front of peeled surface s (a solid's back) at pixel `at`.
+bool before_layer(vec3 q, ivec2 at, int s) {
+#if SPHERE
+    return -q.z < layer_depth(at, s);
+#else
+    return dot(layer_view_normal(at, s), q - layer_view_position(at, s)) > 0.0;
+#endif
+}
+#endif
+
 // 1 where the surface the camera sees at the pixel of the view-space point
 // q hides q. The sphere kernel compares depths, as Crytek's; the hemisphere
 // kernel compares with that surface's tangent plane (q behind it), the same
 // test at the pixel's centre and free of the depth quantisation that makes
 // grazing planes occlude themselves.
+//
+// LAYERS > 1 (Bavoil & Sainz 2009): the solids along the pixel's ray, each
+// from a front to a back (ao_common.glsl), the last one's back unknown; the
+// union over them. q is hidden by a solid where it lies behind the solid's
+// front and either that front passes the range check (as with one layer: its
+// thickness taken as unknown) or q lies before the solid's back (inside it:
+// hidden from any point outside, however far the front). Where q lies
+// behind a solid whose front fails the range check, the next solid decides:
+// an occluder the first layer hides counts. Without the range check one
+// layer already hides everything behind the first front: layers change
+// nothing.
 float occluded(vec3 q, float depth) {
     if (-q.z <= 0.0) return 0.0;  // behind the camera: nothing there hides it
     ivec2 at = ivec2(floor(project(q)));
@@ -62,6 +93,16 @@ float occluded(vec3 q, float depth) {
     bool hidden = surface < -q.z - DEPTH_BIAS * radius;
 #else
     bool hidden = dot(view_normal(at), q - view_position(at)) < -DEPTH_BIAS * radius;
+#endif
+#if LAYERS > 1 && RANGE_CHECK
+    for (int back = 1; back < PEELED; back += 2) {
+        if (!hidden || abs(depth - surface) < radius) break;  // open before this solid; behind a front within r: hidden
+        if (!layer_covered(at, back)) break;                  // its back unknown: one layer's rule (below)
+        if (before_layer(q, at, back)) return 1.0;            // inside it, however far its front
+        if (!layer_covered(at, back + 1)) return 0.0;         // behind it, and nothing further
+        surface = layer_depth(at, back + 1);                  // behind it: the next solid's turn
+        hidden = behind_layer(q, at, back + 1);
+    }
 #endif
 #if RANGE_CHECK
     hidden = hidden && abs(depth - surface) < radius;

@@ -19,22 +19,15 @@
 #include "light_view.glsl"
 
 #if defined FRAGMENT_SHADER
+#include "depth_peeling.glsl"  // just_behind: the one-surface tolerance
 uniform sampler2D opaque;    // R: the opaque casters' linear depth (the family's map)
 uniform sampler2D previous;  // R: the previous layer's depth
 uniform sampler2D current;   // R: this layer's depth (MODE 1)
 uniform int layer;           // 0: no previous layer
 uniform int last;            // 1: the last layer, which keeps every surface behind the previous one
-uniform float scene_size;    // the scene's bounding-box diagonal, world units
 in float v_light_depth;
 in float v_opacity;
 out float value;
-
-// Depths within float32 noise of each other are one surface. A depth's noise is a share of the coordinates it
-// comes from: of the depth, or near 0 of the scene's own size. A floor of 1 world unit instead merged both
-// faces of each pane of translucent-panes scaled by 1e-4 (5e-6 apart, under its 1e-5).
-float just_behind(float depth) {
-    return depth + 1e-5 * max(abs(depth), scene_size);
-}
 
 void main() {
     ivec2 texel = ivec2(gl_FragCoord.xy);

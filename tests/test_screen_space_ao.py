@@ -3,10 +3,14 @@
 The GL tests run the three techniques on tiny images (96 x 72) of the
 built-in scene corner-room and of an open plane; the comparison's pieces
 (definitions, the halo region, the unresolved rule, the noise tile, the SSAO
-kernel) are checked without GL.
+kernel) are checked without GL. Multi-layer AO (``layers``, Bavoil & Sainz
+2009) is held to the images of before at one layer, bit for bit, and at two
+to lower the error on screened-corner, whose posts hide the crease's
+occluders, without raising it on corner-room.
 """
 
 from dataclasses import replace
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -50,9 +54,8 @@ def corner_room(gl_ctx):
     return _ao_only(builtin_scene("corner-room").with_resolution(*SMALL))
 
 
-@pytest.fixture(scope="module")
-def open_plane(gl_ctx):
-    scene = scene_from_dict(
+def _open_plane_scene():
+    return scene_from_dict(
         {
             "name": "open-plane",
             "camera": {"eye": [0, 3, 6], "target": [0, 0, -2], "fov": 60, "resolution": list(SMALL)},
@@ -61,7 +64,11 @@ def open_plane(gl_ctx):
         },
         source="test",
     )
-    return _ao_only(scene)
+
+
+@pytest.fixture(scope="module")
+def open_plane(gl_ctx):
+    return _ao_only(_open_plane_scene())
 
 
 # -- the techniques -------------------------------------------------------------
@@ -205,3 +212,103 @@ def test_ssim_of_an_image_under_its_window_takes_the_largest_window_that_fits_an
     assert masked_ssim(truth, truth, np.ones(truth.shape, bool)) == pytest.approx(1.0)
     assert masked_ssim(truth, 1.0 - truth, np.ones(truth.shape, bool)) < 0.5
     assert masked_ssim(truth[:2, :2], truth[:2, :2], np.ones((2, 2), bool)) is None
+
+
+# -- multi-layer AO (Bavoil & Sainz 2009): `layers` ----------------------------------
+
+# ssao.ao, hbao.ao and gtao.ao of corner-room at 64x48, seed 0, recorded by the code before `layers` existed
+# (commit 3b502e3), with the renderer that drew them.
+ONE_LAYER = Path(__file__).parent / "data" / "ao_one_layer.npz"
+ONE_LAYER_CASES = {
+    "ssao": ("ssao", {}),
+    "hbao": ("hbao", {}),
+    "gtao": ("gtao", {}),
+    "ssao_sphere_noblur": ("ssao", {"kernel_shape": "sphere", "blur": False}),
+    "ssao_no_range_check": ("ssao", {"range_check": False}),
+}
+
+
+def _ao_layer(scene, technique, options, seed=0):
+    """``<technique>.ao`` alone: the plan of that layer (no truth, no comparison)."""
+    from hybrid.core.graph import execute, plan
+    from hybrid.pipeline.frame import Frame
+
+    scene = replace(scene, techniques=(technique,))
+    graph = build_graph(scene, select_techniques(scene, {technique: options}), Settings(seed=seed))
+    run = execute(plan(list(graph.passes.values()), [f"{technique}.ao"]), Frame(scene, seed=seed), repeats=0)
+    return np.asarray(run.resources[f"{technique}.ao"])
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("case", ONE_LAYER_CASES)
+def test_one_layer_is_the_ao_of_before_bit_for_bit(gl_ctx, case):
+    from hybrid.raster.gl import renderer_name
+
+    recorded = np.load(ONE_LAYER)
+    if renderer_name(gl_ctx) != str(recorded["renderer"]):
+        pytest.skip(f"recorded with {recorded['renderer']}, not {renderer_name(gl_ctx)}: another driver rounds otherwise")
+    technique, options = ONE_LAYER_CASES[case]
+    ao = _ao_layer(builtin_scene("corner-room").with_resolution(64, 48), technique, {**options, "layers": 1})
+    np.testing.assert_array_equal(ao, recorded[case])
+
+
+@pytest.mark.parametrize("technique", AO_TECHNIQUES)
+def test_only_more_than_one_layer_peels_and_the_peel_is_the_techniques_cost(technique):
+    scene = builtin_scene("screened-corner")
+    passes = {layers: build_graph(scene, {technique: TECHNIQUES[technique].with_options(layers=layers)}, Settings()).passes for layers in (1, 3)}
+    assert f"{technique}.peel" not in passes[1]
+    peel = passes[3][f"{technique}.peel"]
+    assert peel.count == 4 and peel.result == technique and peel.accounting.is_cost
+    assert f"{technique}.layers" in passes[3][f"{technique}.render"].inputs
+
+
+@pytest.mark.parametrize("options", [{"layers": 0}, {"layers": 5}, {"layers": 2, "range_check": False}])
+def test_layers_out_of_range_or_without_the_range_check_are_refused(options):
+    with pytest.raises(ValueError, match="layers"):
+        TECHNIQUES["ssao"].with_options(**options)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("technique", AO_TECHNIQUES)
+def test_an_open_plane_stays_open_with_layers(open_plane, technique):
+    """The slab's underside, peeled behind the plane, occludes nothing above it."""
+    covered = open_plane.layers["gbuffer.coverage"] > 0.5
+    ao = _ao_layer(_open_plane_scene(), technique, {"layers": 3})[covered]
+    assert ao.mean() >= 0.995 and ao.min() >= 0.97, f"{technique}: mean {ao.mean():.4f}, min {ao.min():.4f}"
+
+
+@pytest.fixture(scope="module")
+def layered(gl_ctx):
+    """``layered(scene, technique, layers)``: that run's metrics, every run of a scene on one truth (FINE_TRUTH, 96x72)."""
+    from hybrid.pipeline.frame import Frame
+
+    runs, shared = {}, {}
+
+    def run(name, technique, layers):
+        if (name, technique, layers) not in runs:
+            scene = builtin_scene(name).with_resolution(*SMALL)
+            frame, reuse = shared.setdefault(name, (Frame(scene, seed=0), {}))
+            scene = replace(scene, techniques=(technique,))
+            settings = Settings(seed=0, ao_truth=FINE_TRUTH)
+            analysis = analyze(scene, select_techniques(scene, {technique: {"layers": layers}}), settings=settings, repeats=0, frame=frame, reuse=reuse)
+            runs[name, technique, layers] = analysis.document["results"][technique]["metrics"]
+        return runs[name, technique, layers]
+
+    return run
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("technique", ("ssao", "hbao"))
+def test_two_layers_find_the_occluders_screened_corners_posts_hide(layered, technique):
+    """Beside each post the crease's occluders lie behind the post, which one layer drops (more than r in front)."""
+    one, two = layered("screened-corner", technique, 1), layered("screened-corner", technique, 2)
+    assert two["rmse_occluded"] < 0.9 * one["rmse_occluded"], (one["rmse_occluded"], two["rmse_occluded"])
+    assert two["rmse_halo"] < 0.9 * one["rmse_halo"], (one["rmse_halo"], two["rmse_halo"])
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("technique", ("ssao", "hbao"))
+def test_two_layers_are_no_worse_on_corner_room(layered, technique):
+    one, two = layered("corner-room", technique, 1), layered("corner-room", technique, 2)
+    assert two["rmse_occluded"] <= one["rmse_occluded"], (one["rmse_occluded"], two["rmse_occluded"])
+    assert two["rmse"] <= one["rmse"], (one["rmse"], two["rmse"])

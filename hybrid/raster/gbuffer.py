@@ -38,7 +38,7 @@ class GBufferPass(Pass):
 
     def execute(self, frame, inputs):
         ctx, camera = frame.gl, frame.scene.camera
-        fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _framebuffer(ctx, (camera.width, camera.height)))
+        fbo = frame.gl_object(self, (camera.width, camera.height), lambda: gbuffer_framebuffer(ctx, (camera.width, camera.height)))
         position, normal, triangle = fbo.color_attachments
         program = load_program(ctx, SHADER)
         program["view"].write(gl_matrix(camera.view_matrix()))
@@ -69,7 +69,8 @@ def _deferred_outputs(position, normal, triangle):
     }
 
 
-def _framebuffer(ctx, size):
+def gbuffer_framebuffer(ctx, size):
+    """The G-buffer's render target: position, normal and triangle attachments (as :class:`GBufferTextures` reads them) and a depth texture."""
     position = ctx.texture(size, 4, dtype="f4")
     normal = ctx.texture(size, 4, dtype="f4")
     triangle = ctx.texture(size, 1, dtype="f4")

@@ -105,17 +105,19 @@ def read_texture(texture: moderngl.Texture, components: int | None = None) -> np
 
     Parameters
     ----------
-    texture : moderngl.Texture
-        A single-sample 2D colour or depth texture.
+    texture : moderngl.Texture or moderngl.TextureArray
+        A single-sample 2D colour or depth texture, or an array of 2D
+        textures (each layer read as one image).
     components : int, optional
         How many leading channels to return; all of the texture's by default.
 
     Returns
     -------
     numpy.ndarray
-        Shape ``(height, width, components)``, dtype float32. Normalized
-        formats are scaled to [0, 1] (or [-1, 1] when signed); float and
-        integer formats keep their values.
+        Shape ``(height, width, components)`` (an array: ``(layers, height,
+        width, components)``), dtype float32. Normalized formats are scaled
+        to [0, 1] (or [-1, 1] when signed); float and integer formats keep
+        their values.
     """
     channels = texture.components if components is None else components
     if not 1 <= channels <= texture.components:
@@ -123,9 +125,9 @@ def read_texture(texture: moderngl.Texture, components: int | None = None) -> np
             f"components must be in 1..{texture.components} for this texture, got {channels}"
         )
     raw_dtype, scale = _TEXTURE_DTYPES[texture.dtype]
-    width, height = texture.size
+    width, height, *layers = texture.size
     raw = np.frombuffer(texture.read(alignment=1), dtype=raw_dtype)
-    image = raw.reshape(height, width, texture.components)[::-1, :, :channels]
+    image = raw.reshape(*layers, height, width, texture.components)[..., ::-1, :, :channels]
     pixels = np.ascontiguousarray(image, dtype=np.float32)
     if scale != 1.0:
         pixels *= np.float32(scale)

@@ -168,6 +168,39 @@ def _corner_room():
     }
 
 
+# screened-corner's posts stand this far before the back wall (their backs 1.25 from it): more than the AO radius of 1,
+# so that one layer's range check refuses them where they hide the crease behind.
+POST_GAP = 1.5
+
+
+def _screened_corner():
+    """Posts before a room's corner, and a crate hidden behind one: occluders the first depth layer hides (multi-layer AO).
+
+    Beside each post the camera sees the crease of the floor and the back
+    wall, darkened by the floor and the wall behind the post; a single-layer
+    screen-space AO samples the post there, more than the AO radius in front,
+    and drops it (its range check), so the crease reads open. The crate
+    behind the second post darkens the floor beside it, and the camera never
+    sees it. Depth peeling finds both (:mod:`hybrid.techniques.screen_space_ao`).
+    """
+    wall, depth = 0.2, -2.5  # the back wall's face
+    meshes = [
+        box("floor", [8.0, 0.2, 6.0], [0.0, -0.1, -0.5]),
+        box("back-wall", [8.0, 2.6, wall], [0.0, 1.3, depth - wall / 2]),
+        box("left-wall", [wall, 2.6, 5.0], [-3.0 - wall / 2, 1.3, 0.0]),
+        box("crate", [0.45, 0.45, 0.45], [-0.4, 0.225, depth + POST_GAP - 0.6]),
+    ]
+    for i, x in enumerate((-1.8, -0.4, 1.0, 2.4)):
+        meshes.append(box(f"post{i}", [0.5, 2.2, 0.5], [x, 1.1, depth + POST_GAP]))
+    return {
+        "name": "screened-corner",
+        "effects": ["ambient_occlusion"],
+        "camera": {"eye": [0.6, 1.4, 4.2], "target": [-0.3, 0.5, -2.5], "fov": 50, "resolution": [320, 240], "near": 0.1, "far": 40},
+        "mesh": meshes,
+        "light": [{"name": "sun", "type": "directional", "direction": [-0.3, -1.0, -0.4]}],
+    }
+
+
 # Sphere centres above the plane in spheres-under-area-light: the blocker-receiver distances.
 BLOCKER_HEIGHTS = (0.6, 1.2, 1.8)
 # The light is high above and the spheres close to its axis, so that each shadow sees the
@@ -257,6 +290,7 @@ BUILTIN_SCENES = {
     "long-field": ("near 0.1, far 500: poles from near to far under a low sun; one uniform map fails", _long_field),
     "long-field-walk": ("long-field along a 16-frame camera path: the shadow maps' flicker (stable cascades: pssm.stabilize)", _long_field_walk),
     "corner-room": ("for AO: creases, a sphere on the floor, thin slats, an overhang, edges over empty space", _corner_room),
+    "screened-corner": ("for AO: posts before a room's corner and a crate behind one; the first depth layer hides what darkens the crease", _screened_corner),
     "spheres-under-area-light": ("soft shadows: three spheres at three heights under a disk light; penumbrae widen with height", _spheres_under_area_light),
     "long-light-room": ("soft shadows: a room under a long thin ceiling panel; penumbrae wide across it, narrow along it", _long_light_room),
     "pillars-far": ("hard case: pillars moved a million units away; the same images and truth as pillars", _pillars_far),

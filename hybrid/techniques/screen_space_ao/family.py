@@ -11,6 +11,34 @@ share ``ao_common.glsl``) into an R32F image left on the GPU;
 :class:`AOResolvePass` blurs it with the depth-aware box of ``ao_blur.glsl``
 (or not) and reads it back as ``<technique>.ao``.
 
+SSAO, HBAO and GTAO take ``layers`` (:class:`MultiLayerAOOptions`): with
+more than 1, :class:`AOLayersPass` depth-peels the solids behind the
+G-buffer's first surface (:func:`hybrid.raster.depth_peeling.peel_gbuffer`)
+and the program reads them too, so that occluders the first layer hides
+count (L. Bavoil, M. Sainz, "Multi-layer dual-resolution screen-space
+ambient occlusion", SIGGRAPH 2009 Talks). Along each pixel's view ray,
+``layers`` = L solids, each from a *front* to a *back*: the first front is
+the G-buffer's surface; each back the nearest surface facing away from the
+eye more than the peeling tolerance (``1e-5 * max(depth, scene size)``,
+``shaders/depth_peeling.glsl``) behind its front; each further front the
+nearest surface facing the eye no nearer than that tolerance in front of
+the back before. The last solid's back is not peeled: 2L - 2 surfaces, one
+scene draw each. How each member uses them (its module says more):
+
+- SSAO (a point test; :mod:`.ssao`): a kernel point q is occluded by a
+  solid where it lies behind the solid's front and either that front passes
+  the range check (as with one layer, the solid's thickness unknown) or q
+  lies before the solid's back (inside it, however far the front); the
+  union over the solids. Behind a solid whose front fails the range check
+  (a post far in front of the crease it hides) the next solid decides, so an
+  occluder the first layer hides counts.
+- HBAO and GTAO (horizons; :mod:`.hbao`, :mod:`.gtao`): every peeled surface
+  at a sample's pixel is a sample point as the first is; the horizon is the
+  highest over the layers (the union of their occluders).
+
+``layers = 1`` runs the programs of before, bit for bit
+(tests/test_screen_space_ao.py).
+
 Every technique randomises per pixel from a tiled noise texture of
 ``NOISE_SIZE`` x ``NOISE_SIZE`` texels (as in Bavoil & Sainz 2008 and
 Jimenez et al. 2016): a rotation and a jitter, each stratified over the tile
@@ -25,6 +53,7 @@ import numpy as np
 
 from ...core import names
 from ...core.graph import Accounting, Deferred, Pass
+from ...raster.depth_peeling import peel_gbuffer
 from ...raster.gl import deferred_read
 from ...raster.shader_loader import load_program
 from ...core.results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion
@@ -37,6 +66,9 @@ NOISE_SIZE = 4  # the noise tile is NOISE_SIZE x NOISE_SIZE pixels
 COMMON_DEFINES = {"NOISE_SIZE": NOISE_SIZE, "MAX_RADIUS_FRACTION": SCREEN_RADIUS_LIMIT}
 # Texture units of the programs' samplers.
 POSITIONS_UNIT, NORMALS_UNIT, NOISE_UNIT, AO_UNIT, EXTRA_UNIT = 0, 1, 2, 3, 4
+# The peeled layers' arrays: the last two of the 16 units GL 3.3 guarantees, clear of a subclass's from EXTRA_UNIT on.
+LAYER_POSITIONS_UNIT, LAYER_NORMALS_UNIT = 14, 15
+MAX_LAYERS = 4  # solids along a view ray: 2 * MAX_LAYERS - 2 peeled surfaces at most
 
 
 @dataclass(frozen=True)
@@ -49,6 +81,28 @@ class AOOptions:
     def __post_init__(self):
         if not self.radius > 0.0:
             raise ValueError(f"radius must be positive, got {self.radius}")
+
+
+@dataclass(frozen=True)
+class MultiLayerAOOptions(AOOptions):
+    """The options of the screen-space members that read depth layers (SSAO, HBAO, GTAO)."""
+
+    layers: int = option(1, f"solids along each view ray (1 to {MAX_LAYERS}): 1 the G-buffer alone; more depth-peel 2 x layers - 2 surfaces behind it (Bavoil & Sainz 2009)")
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not 1 <= self.layers <= MAX_LAYERS:
+            raise ValueError(f"layers must lie in 1..{MAX_LAYERS}, got {self.layers}")
+
+
+def layer_count(options):
+    """The solids a technique's program reads along each view ray: its ``layers``, or 1 where it has none."""
+    return getattr(options, "layers", 1)
+
+
+def peeled_surfaces(layers):
+    """The surfaces peeled behind the G-buffer's for ``layers`` solids: each solid's back and the next one's front."""
+    return 2 * layers - 2
 
 
 class AOTechnique(Technique):
@@ -73,7 +127,8 @@ class AOTechnique(Technique):
         raise NotImplementedError
 
     def passes(self, scene, settings):
-        return [self.render_pass(settings), AOResolvePass(self)]
+        peel = [AOLayersPass(self)] if layer_count(self.options) > 1 else []
+        return [*peel, self.render_pass(settings), AOResolvePass(self)]
 
     def results(self, scene):
         return [AmbientOcclusion(self.name, self.definition())]
@@ -109,7 +164,8 @@ class ScreenSpaceAOPass(Pass):
         self.name = names.resource(technique.name, "render")
         self.result = technique.name
         self.description = f"{technique.name}: {technique.description} (shaders/{self.shader}.glsl)"
-        self.inputs = (names.TEXTURES,)
+        self.layers = layer_count(technique.options)
+        self.inputs = (names.TEXTURES,) + ((layers_resource(technique),) if self.layers > 1 else ())
         self.outputs = (names.resource(technique.name, "raw"),)
 
     def defines(self):
@@ -121,7 +177,8 @@ class ScreenSpaceAOPass(Pass):
 
     def execute(self, frame, inputs):
         ctx, camera = frame.gl, frame.scene.camera
-        program = load_program(ctx, self.shader, {**COMMON_DEFINES, **self.defines()}, stand_ins=self.stand_ins)
+        layered = {"LAYERS": self.layers} if self.layers > 1 else {}  # layers = 1: the program of before, as it was
+        program = load_program(ctx, self.shader, {**COMMON_DEFINES, **self.defines(), **layered}, stand_ins=self.stand_ins)
         noise = frame.gl_object(self, ("noise", self.seed), lambda: _noise_texture(ctx, self.seed, self.technique.name))
         fbo = frame.gl_object(self, (camera.width, camera.height), lambda: _r32f_framebuffer(ctx, camera))
         _set(program, {**camera_uniforms(camera), "radius": self.config.radius, **self.uniforms(frame, inputs)})
@@ -130,8 +187,36 @@ class ScreenSpaceAOPass(Pass):
         textures.position.use(POSITIONS_UNIT)
         textures.normal.use(NORMALS_UNIT)
         noise.use(NOISE_UNIT)
+        if self.layers > 1:
+            peeled = inputs[self.inputs[1]]
+            _set(program, {"layer_positions": LAYER_POSITIONS_UNIT, "layer_normals": LAYER_NORMALS_UNIT})
+            peeled.positions.use(LAYER_POSITIONS_UNIT)
+            peeled.normals.use(LAYER_NORMALS_UNIT)
         _draw_fullscreen(frame, program, fbo)
         return {self.outputs[0]: fbo.color_attachments[0]}
+
+
+def layers_resource(technique):
+    """``<technique>.layers``: the surfaces its :class:`AOLayersPass` peels."""
+    return names.resource(technique.name, "layers")
+
+
+class AOLayersPass(Pass):
+    """``<technique>.layers``: the solids behind the G-buffer's surface, depth-peeled for a multi-layer technique (a :class:`~hybrid.raster.depth_peeling.GBufferLayers`)."""
+
+    accounting = Accounting.RENDER  # the technique's own work: it draws the scene again per surface
+
+    def __init__(self, technique):
+        layers = layer_count(technique.options)
+        self.count = peeled_surfaces(layers)
+        self.name = names.resource(technique.name, "peel")
+        self.result = technique.name
+        self.description = f"{technique.name}: depth-peel {self.count} surface(s) behind the G-buffer's, the fronts and backs of {layers} solids"
+        self.inputs = (names.TEXTURES,)
+        self.outputs = (layers_resource(technique),)
+
+    def execute(self, frame, inputs):
+        return {self.outputs[0]: peel_gbuffer(frame, self, inputs[names.TEXTURES], self.count)}
 
 
 class AOResolvePass(Pass):

@@ -9,6 +9,15 @@ slice, is integrated in closed form, and AO is the mean over slices
 (shaders/gtao.glsl). Its definition: the cosine-weighted AO within r, no
 falloff.
 
+With ``layers`` > 1, as multi-layer HBAO (L. Bavoil, M. Sainz, "Multi-layer
+dual-resolution screen-space ambient occlusion", SIGGRAPH 2009 Talks):
+every surface depth-peeled behind the G-buffer's at a sample's pixel
+(:mod:`.family`, :mod:`hybrid.raster.depth_peeling`) is a sample point too,
+and each horizon is the highest over the layers within r. Along one pixel's
+ray a deeper point never lies above a nearer one in the slice (its angle
+from the view vector grows with depth), so a peeled surface counts only
+where the surfaces in front of it lie beyond r.
+
 Options: docs/techniques.md (generated from the options dataclass), or ``hybrid analyze --help``.
 """
 
@@ -16,13 +25,13 @@ from dataclasses import dataclass
 
 from ...core.results import Definition
 from ..technique import option, register
-from .family import AOOptions, AOTechnique, ScreenSpaceAOPass
+from .family import AOTechnique, MultiLayerAOOptions, ScreenSpaceAOPass
 
 SHADER = "gtao"
 
 
 @dataclass(frozen=True)
-class GTAOOptions(AOOptions):
+class GTAOOptions(MultiLayerAOOptions):
     slices: int = option(4, "GTAO slices per pixel (two horizons each)")
     steps: int = option(6, "HBAO/GTAO depth samples per direction")
 

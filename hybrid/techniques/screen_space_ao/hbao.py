@@ -9,6 +9,15 @@ is one minus the mean over directions (shaders/hbao.glsl). Without W this is
 the solid-angle fraction of the hemisphere under the horizon; with it, the
 uniform-weighted AO with the quadratic falloff: HBAO's definition.
 
+With ``layers`` > 1, multi-layer HBAO (L. Bavoil, M. Sainz, "Multi-layer
+dual-resolution screen-space ambient occlusion", SIGGRAPH 2009 Talks): at
+each step every surface depth-peeled behind the G-buffer's at the sample's
+pixel (:mod:`.family`, :mod:`hybrid.raster.depth_peeling`) is a sample
+point too, the G-buffer's first and the peeled ones front to back, each
+raising the horizon where it lies within r and above it, attenuated by its
+own distance: the horizon is the highest over the layers. A surface behind
+one more than r away (a post in front of a crease) now counts.
+
 Options: docs/techniques.md (generated from the options dataclass), or ``hybrid analyze --help``.
 """
 
@@ -16,13 +25,13 @@ from dataclasses import dataclass
 
 from ...core.results import Definition
 from ..technique import option, register
-from .family import AOOptions, AOTechnique, ScreenSpaceAOPass
+from .family import AOTechnique, MultiLayerAOOptions, ScreenSpaceAOPass
 
 SHADER = "hbao"
 
 
 @dataclass(frozen=True)
-class HBAOOptions(AOOptions):
+class HBAOOptions(MultiLayerAOOptions):
     directions: int = option(8, "HBAO screen directions per pixel")
     steps: int = option(6, "HBAO/GTAO depth samples per direction")
     angle_bias: float = option(0.05, "HBAO: radians added to the tangent angle (hides tessellation)")

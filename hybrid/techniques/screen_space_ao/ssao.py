@@ -17,6 +17,33 @@ its normal by its noise texel (shaders/ssao.glsl). So, up to the screen-space
 approximations, it estimates the uniform-weighted AO with that falloff: its
 definition, the one it is compared with.
 
+With ``layers`` > 1, multi-layer SSAO (L. Bavoil, M. Sainz, "Multi-layer
+dual-resolution screen-space ambient occlusion", SIGGRAPH 2009 Talks): the
+depth-peeled solids behind the G-buffer's surface (:mod:`.family`,
+:mod:`hybrid.raster.depth_peeling`) decide a kernel point's test too. The
+rule, per point q at the pixel it projects to, solid after solid along that
+pixel's ray (each from a front to a back, the last one's back not peeled):
+
+- q in front of the solid's front: open (every later solid lies behind);
+- q behind the front, and the front within r in depth of the shaded point
+  (the range check): occluded, as with one layer;
+- q behind the front, the front beyond the range check, and q before the
+  solid's back: occluded (inside a solid: hidden from any point outside);
+- q behind the solid's back: the next solid decides; with none peeled
+  behind, open; behind the last front, one layer's rule.
+
+So occlusion is the union over the layers, and a layer only adds where one
+layer's range check dropped an occluder: a post more than r in front hides
+the crease behind it, whose floor and wall occlude the crease beside the
+post. The space between a solid's back and the next front is taken as open
+only where the solid's front fails the range check: taking it open behind
+every solid (the front-to-back interval alone) was worse on corner-room
+(128x96: rmse_occluded 0.149 -> 0.200 at 2 layers, against 0.149 -> 0.140
+for this rule), since a point behind a near solid is mostly hidden from the
+shaded point by that solid. Without the range check one layer already takes
+everything behind the first surface as occluded: ``layers`` > 1 is refused
+there.
+
 Options: docs/techniques.md (generated from the options dataclass), or ``hybrid analyze --help``.
 """
 
@@ -27,7 +54,7 @@ import numpy as np
 
 from ...core.results import Definition
 from ..technique import option, register
-from .family import AOOptions, AOTechnique, ScreenSpaceAOPass
+from .family import AOTechnique, MultiLayerAOOptions, ScreenSpaceAOPass
 
 SHADER = "ssao"
 KERNELS = ("hemisphere", "sphere")
@@ -38,7 +65,7 @@ KERNEL_STREAM = 0x55A0
 
 
 @dataclass(frozen=True)
-class SSAOOptions(AOOptions):
+class SSAOOptions(MultiLayerAOOptions):
     samples: int = option(16, f"SSAO kernel points per pixel (1 to {MAX_SAMPLES})")
     kernel_shape: str = option("hemisphere", "SSAO kernel: hemisphere (normal-oriented) | sphere (Crytek, no normals)")
     falloff: str = option("quadratic", "SSAO kernel distances: quadratic (w = 1 - (t/r)^2) | linear (w = 1 - t/r)")
@@ -50,6 +77,8 @@ class SSAOOptions(AOOptions):
             raise ValueError(f"kernel_shape must be one of {', '.join(KERNELS)} and falloff one of {', '.join(FALLOFFS)}")
         if not 1 <= self.samples <= MAX_SAMPLES:
             raise ValueError(f"samples must be 1 to {MAX_SAMPLES}, got {self.samples}")
+        if self.layers > 1 and not self.range_check:
+            raise ValueError(f"layers above 1 change nothing without the range check (one layer then hides everything behind the first surface), got layers {self.layers} with range_check false")
 
 
 @register

@@ -6,7 +6,8 @@ of it, a step function of depth along each light ray: Lokovic and Veach's
 *visibility function* (T. Lokovic and E. Veach, "Deep Shadow Maps",
 SIGGRAPH 2000). Both techniques store that function per texel in layers,
 found by depth peeling the translucent casters from the light (Everitt 2001,
-``shaders/translucent_layers.glsl``):
+``shaders/translucent_layers.glsl``, with the tolerance of
+:mod:`hybrid.raster.depth_peeling`):
 
 - layer ``k`` (of ``K``) holds the depth of the ``k``-th nearest translucent
   surface and its transmittance;
@@ -35,6 +36,7 @@ import numpy as np
 from ...core import names
 from ...core.names import resource
 from ...core.graph import Accounting, Pass
+from ...raster.depth_peeling import scene_size
 from ...raster.gl import check_texture_size
 from ...raster.light_space import fit_light
 from ...raster.shader_loader import load_program
@@ -142,11 +144,10 @@ class TranslucentLayersPass(Pass):
         kept = frame.gl_object(self, ("transmittance", size), lambda: _framebuffer(ctx, (size, size), 1))
         peel = [load_program(ctx, PEEL_SHADER, {"MODE": mode}) for mode in (0, 1)]
         pack = load_program(ctx, PACK_SHADER, {})
-        low, high = frame.scene.bounds()
         for program in peel:
             program["light_view"].write(gl_matrix(frustum.view))
             program["light_projection"].write(gl_matrix(frustum.projection))
-            program["scene_size"].value = float(np.linalg.norm(high - low))
+            program["scene_size"].value = scene_size(frame.scene)
         target.use()
         target.clear(EMPTY_DEPTH, 1.0, 0.0, 0.0)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
