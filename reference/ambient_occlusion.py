@@ -104,7 +104,7 @@ import threading
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numba import njit
+from ._jit import njit  # numba imported when a kernel first runs
 
 from .embree_scene import TraceScene
 from .ray_offset import offset_along_normals, offset_error

@@ -40,7 +40,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from ._jit import njit  # numba imported when a kernel first runs
 
 __all__ = ["offset_ray_origin", "offset_along_normals", "offset_error", "offset_scale", "broadcast_rows", "vector_lengths", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
 

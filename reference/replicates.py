@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from ._jit import njit  # numba imported when a kernel first runs
 
 from .ray_offset import vector_lengths
 

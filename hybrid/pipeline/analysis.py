@@ -13,7 +13,6 @@ only the passes the requested layers need.
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba.core import event
 
 from .. import __version__
 from ..core import names
@@ -247,6 +246,8 @@ def analyze(scene, techniques, *, settings=Settings(), repeats=3, on_step=None, 
     graph = build_graph(scene, techniques, settings)
     the_plan = plan(list(graph.passes.values()), [*graph.requested, *graph.measured])
     frame = frame or Frame(scene, seed=settings.seed)
+    from numba.core import event  # here, not at import: numba costs about 0.3 s and only a truth's kernels need it
+
     compiled = []
     with event.install_timer("numba:compile", compiled.append):  # the truth's kernels compile on first use only (numba's cache)
         run = execute(the_plan, frame, repeats=repeats, on_step=on_step, reuse=reuse)
