@@ -35,7 +35,7 @@ def test_cone_axes_are_unit_and_cosine_distributed():
 
 def test_techniques_of_one_grid_share_one_volume_whose_build_is_setup():
     scene = replace(builtin_scene("corner-room").with_resolution(32, 24), techniques=("df_ao", "voxel_ao", "df_shadow"))
-    graph = build_graph(scene, select_techniques(scene))
+    graph = build_graph(scene, select_techniques(scene, {"df_shadow": {"grid": 96}}))  # df_shadow's own default follows the slats (tests/test_distance_field.py)
     volumes = [name for name in graph.passes if name.startswith("volume.")]
     assert volumes == ["volume.r96.grid"]
     assert graph.passes[volumes[0]].accounting.is_setup and graph.passes[volumes[0]].accounting.reusable

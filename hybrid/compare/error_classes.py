@@ -22,6 +22,12 @@ bleeding where most of its pixels lie on a seam's near side (shadowed by
 the near caster) and nearer to the seam than to the shadow's boundary. A
 leak from a bias hugs the boundary; a thin caster the map loses errs along
 its whole shadow, so its cluster lies mostly at the boundary too.
+
+A result marched through a distance field (``HardShadow.field_cell > 0``)
+has four causes of its own (:mod:`hybrid.compare.field_errors`): the step
+limit, the field's sign, a caster thinner than a cell and the march's
+start offset. Where one holds it is the receiver's class, before every
+class above.
 Fractions are of receiver pixels.
 """
 
@@ -30,7 +36,7 @@ import numpy as np
 from ..core import names
 from ..core.graph import METRICS, Pass
 from ..truth.displaced import FAMILIES
-from . import bias_displacement
+from . import bias_displacement, field_errors
 from .same_plane import NEIGHBOURS
 
 DEFAULT_EDGE_WIDTH = 2
@@ -39,6 +45,9 @@ SEAM_STEP = 0.25
 
 # New classes come last, so that the older codes of EXR error-class layers keep their meaning.
 NOT_RECEIVER, LIT, SHADOWED, FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING, BIAS_DISPLACEMENT = range(9)
+THIN_CASTER, STEP_LIMIT, FIELD_SIGN, START_OFFSET = range(9, 13)  # a distance field's own causes (hybrid.compare.field_errors)
+#: The class of each field cause.
+FIELD_CLASSES = {field_errors.THIN_CASTER: THIN_CASTER, field_errors.STEP_LIMIT: STEP_LIMIT, field_errors.FIELD_SIGN: FIELD_SIGN, field_errors.START_OFFSET: START_OFFSET}
 
 CLASS_LABELS = {
     NOT_RECEIVER: ("not a receiver", "#303030"),
@@ -50,6 +59,10 @@ CLASS_LABELS = {
     FALSE_LIGHT_EDGE: ("false light, edge aliasing", "#9edae5"),
     LIGHT_BLEEDING: ("false light, bleeding at a seam", "#9467bd"),
     BIAS_DISPLACEMENT: ("shadow moved by a bias (normal or depth offset)", "#2ca02c"),
+    THIN_CASTER: ("false light, caster thinner than a field cell", "#e377c2"),
+    STEP_LIMIT: ("false light, march out of steps", "#bcbd22"),
+    FIELD_SIGN: ("field sign contradicts the surfaces crossed", "#8c564b"),
+    START_OFFSET: ("march's start offset (its own ray is right)", "#98df8a"),
 }
 
 
@@ -116,14 +129,16 @@ def bleeding(false_light, boundary_distance, occluder, seams):
     return np.concatenate([[False], mostly])[clusters]
 
 
-def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH, occluder=None, seams=None, displaced=None):
+def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH, occluder=None, seams=None, displaced=None, field=None):
     """The error class of every pixel, an int8 (H, W) image of the constants above.
 
     With the truth's ``occluder`` meshes and their :func:`caster_seams`,
     off-edge false light may be called light bleeding; without them, all of
     it is a bias error. With ``displaced``, the (H, W) receivers a fitted
     :class:`~hybrid.compare.bias_displacement.Displacement` explains, those
-    not bleeding are bias displacement.
+    not bleeding are bias displacement. With ``field``, the (H, W) causes of
+    :func:`hybrid.compare.field_errors.causes`, each misclassified receiver
+    with a cause takes its class, whatever the others said.
     """
     lit_r, lit_t = raster >= 0.5, truth >= 0.5
     boundary_distance = shadow_boundary_distance(truth, receivers)
@@ -141,23 +156,31 @@ def classify(raster, truth, receivers, *, edge_width=DEFAULT_EDGE_WIDTH, occlude
         classes[bleeding(false_light, boundary_distance, occluder, seams) & ~near_edge] = LIGHT_BLEEDING
     if displaced is not None:
         classes[displaced & (false_shadow | false_light) & (classes != LIGHT_BLEEDING)] = BIAS_DISPLACEMENT
+    if field is not None:
+        for cause, code in FIELD_CLASSES.items():
+            classes[(field == cause) & (false_shadow | false_light)] = code
     return classes
 
 
 NO_RECEIVERS = "no receivers"
 #: The classes of a receiver the technique got wrong.
-MISCLASSIFIED = (FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING, BIAS_DISPLACEMENT)
+MISCLASSIFIED = (FALSE_SHADOW_BIAS, FALSE_SHADOW_EDGE, FALSE_LIGHT_BIAS, FALSE_LIGHT_EDGE, LIGHT_BLEEDING, BIAS_DISPLACEMENT, THIN_CASTER, STEP_LIMIT, FIELD_SIGN, START_OFFSET)
+#: The metric of each field class: written for a result marched through a field alone.
+FIELD_METRICS = {THIN_CASTER: "field_thin_caster", STEP_LIMIT: "field_step_limit", FIELD_SIGN: "field_sign", START_OFFSET: "field_start_offset"}
 
 
-def class_fractions(classes, raster, truth, receivers):
+def class_fractions(classes, raster, truth, receivers, *, field=False):
     """Summary metrics as fractions of receiver pixels, plus MAE and RMSE of the visibility.
 
     With no receiver at all (a light below the ground, an empty view) every
     fraction is ``"no receivers"``: 0.0 would read as a perfect technique.
+    With ``field`` (a result marched through a distance field) the shares of
+    the field's classes too (:data:`FIELD_METRICS`).
     """
     count = int(receivers.sum())
+    fields = tuple(FIELD_METRICS.values()) if field else ()
     if count == 0:
-        keys = ("false_shadow", "false_light", "edge_aliasing", "bias_error", "light_bleeding", "bias_displacement", "misclassified", "mae", "rmse")
+        keys = ("false_shadow", "false_light", "edge_aliasing", "bias_error", "light_bleeding", "bias_displacement", *fields, "misclassified", "mae", "rmse")
         return {"receivers": 0, "misclassified_pixels": 0, **{key: NO_RECEIVERS for key in keys}}
 
     def share(*members):
@@ -173,6 +196,7 @@ def class_fractions(classes, raster, truth, receivers):
         "bias_error": share(FALSE_SHADOW_BIAS, FALSE_LIGHT_BIAS),
         "light_bleeding": share(LIGHT_BLEEDING),
         "bias_displacement": share(BIAS_DISPLACEMENT),
+        **({name: share(code) for code, name in FIELD_METRICS.items()} if field else {}),
         "misclassified": share(*MISCLASSIFIED),
         "misclassified_pixels": int(np.isin(classes, MISCLASSIFIED).sum()),
         "mae": float(np.abs(error).mean()) if error.size else 0.0,
@@ -188,18 +212,22 @@ class ErrorClassPass(Pass):
     rasteriser kept) are left out and counted in ``excluded_primary_disagreement``.
     The caster seams come from the truth's first occluders
     (:class:`~hybrid.truth.occluder.OccluderPass`), the bias's displacement
-    from the truth at displaced points (:class:`~hybrid.truth.displaced.DisplacedTruthPass`).
+    from the truth at displaced points (:class:`~hybrid.truth.displaced.DisplacedTruthPass`),
+    and, for a result marched through a distance field, the field's causes
+    from :class:`~hybrid.compare.field_errors.FieldErrorPass` (the bias's
+    displacement is fitted to the errors they leave).
     """
 
     def __init__(self, result, *, edge_width=DEFAULT_EDGE_WIDTH):
         self.edge_width = edge_width
+        self.field = result.field_cell > 0
         self.name = result.resource("error_class")
         self.result = result.key
         self.description = f"classify each receiver's error against the truth (edge width {edge_width} px)"
         self.inputs = (
             result.visibility, names.truth_visibility(result.light), names.receivers(result.light), names.PRIMARY_AGREEMENT,
             names.truth_occluder_distance(result.light), names.truth_occluder(result.light), names.SAME_PLANE,
-            names.truth_displaced(result.light),
+            names.truth_displaced(result.light), *((result.resource("field_cause"),) if self.field else ()),
         )  # fmt: skip
         self.outputs = (self.name,)
 
@@ -207,16 +235,18 @@ class ErrorClassPass(Pass):
         return {"edge_width": self.edge_width, "seam_step": SEAM_STEP, "displacement_gain": bias_displacement.EXPLAINED_GAIN}
 
     def execute(self, frame, inputs):
-        raster, truth, receivers, agree, occluder_distance, occluder, same_plane, displaced = (inputs[name] for name in self.inputs)
+        raster, truth, receivers, agree, occluder_distance, occluder, same_plane, displaced = (inputs[name] for name in self.inputs[:8])
+        field = inputs[self.inputs[8]] if self.field else None
         mask = receivers & agree
         occluder = np.where(mask, occluder, -1)
         seams = caster_seams(occluder_distance, occluder, same_plane)
-        bias = bias_displacement.fit(raster, truth, displaced, mask, occluder)
+        unexplained = mask if field is None else mask & (field == field_errors.NONE)  # what a bias may still explain
+        bias = bias_displacement.fit(raster, truth, displaced, unexplained, occluder)
         explained = None if bias is None else bias.explained
-        classes = classify(raster, truth, mask, edge_width=self.edge_width, occluder=occluder, seams=seams, displaced=explained)
+        classes = classify(raster, truth, mask, edge_width=self.edge_width, occluder=occluder, seams=seams, displaced=explained, field=field)
         offsets = {f"{family}_bias_offset": bias.offset if bias is not None and bias.family == family else 0.0 for family in FAMILIES}
         metrics = {
-            **class_fractions(classes, raster, truth, mask),
+            **class_fractions(classes, raster, truth, mask, field=self.field),
             **offsets,
             "caster_seam_pixels": int(seams.sum()),
             "excluded_primary_disagreement": int((receivers & ~agree).sum()),

@@ -4,7 +4,9 @@ For every light a producer shadows: the light's ray-traced visibility (owned
 by the analysis, one per light), the error classes of each receiver
 (:mod:`hybrid.compare.error_classes`, whose caster seams read the truth's
 first occluders and the same-plane neighbours, and whose bias displacement
-the truth from displaced points), the same receivers judged as soft
+the truth from displaced points, and whose distance-field causes, for a
+result marched through a field, :mod:`hybrid.compare.field_errors`, with
+the truth's occluders' thickness), the same receivers judged as soft
 (:mod:`hybrid.compare.partial_shadow`: partial darkening and light, the
 absolute error), and, where the producer wrote its
 shadow-map texel coordinates, the sampling-error metric d
@@ -15,6 +17,7 @@ with its visibility of every light, beside the truth's (:mod:`hybrid.compare.sha
 from ..core.results import HARD_SHADOWS, HardShadow
 from . import compares, truths_of
 from .error_classes import ErrorClassPass
+from .field_errors import FieldErrorPass, march_layers
 from .partial_shadow import PartialShadowPass
 from .same_plane import SamePlanePass
 from .sampling_error import ReceiverGeometryPass, SamplingErrorPass
@@ -30,6 +33,10 @@ def compare_hard_shadow(result, graph):
     graph.once(SamePlanePass.name, lambda: [SamePlanePass()])
     graph.truth_occluder(light)
     graph.truth_displaced(light)
+    if result.field_cell > 0:  # marched through a distance field: its own causes first
+        graph.truth_occluder_thickness(light)
+        graph.add(FieldErrorPass(result))
+        graph.request(*march_layers(result))
     graph.add(error_classes)
     partial = PartialShadowPass(result, error_classes.name)
     graph.add(partial)

@@ -155,7 +155,7 @@ AO_PIXELS = "compared pixels"
 # hybrid.compare.error_classes: the error class of each receiver (docs/design.md, "Hard shadows: error classes").
 HARD_SHADOW_CLASSES = declare(
     Metric("receivers", PIXELS, None, "the image", "pixels the light reaches; a comparison's are those the G-buffer check confirms, what its shares are of"),
-    Metric("misclassified", SHARE, LOWER, RECEIVERS, "whose binary visibility (lit at 0.5) differs from the truth's: edge_aliasing + bias_error + light_bleeding + bias_displacement"),
+    Metric("misclassified", SHARE, LOWER, RECEIVERS, "whose binary visibility (lit at 0.5) differs from the truth's: edge_aliasing + bias_error + light_bleeding + bias_displacement, + field_step_limit + field_sign + field_thin_caster + field_start_offset for a march through a distance field"),
     Metric("misclassified_pixels", PIXELS, LOWER, RECEIVERS, "how many receivers are misclassified"),
     Metric("false_shadow", SHARE, LOWER, RECEIVERS, "shadowed where the truth is lit: acne, over-shadowing"),
     Metric("false_light", SHARE, LOWER, RECEIVERS, "lit where the truth is dark: leaks, peter-panning, bleeding"),
@@ -168,8 +168,18 @@ HARD_SHADOW_CLASSES = declare(
     Metric("partial_darkening", SHARE, LOWER, RECEIVERS, "lit by the truth, darkened by more than 0.05 yet kept at 0.5 or above: a soft buffer's shadow the threshold does not count"),
     Metric("partial_light", SHARE, LOWER, RECEIVERS, "shadowed by the truth, lightened by more than 0.05 yet kept below 0.5"),
     Metric("fractional", SHARE, None, RECEIVERS, "whose visibility lies strictly between 0.05 and 0.95: how soft the buffer is"),
+    Metric("field_thin_caster", SHARE, LOWER, RECEIVERS, "falsely lit through a caster thinner than a distance-field cell where the shadow ray crosses it: the field need hold no sample inside it"),
+    Metric("field_step_limit", SHARE, LOWER, RECEIVERS, "falsely lit where the march ran out of steps short of the truth's first occluder"),
+    Metric("field_sign", SHARE, LOWER, RECEIVERS, "misclassified where the distance field's sign (the winding number's) contradicts the surfaces the march's own ray crosses: a caster whose inside reads outside, an inside no surface bounds"),
+    Metric("field_start_offset", SHARE, LOWER, RECEIVERS, "misclassified where the march's own ray, from its origin 1.5 cells off the surface, is right: the shadow seen from the offset point, which a finer grid brings nearer"),
     Metric("caster_seam_pixels", PIXELS, None, RECEIVERS, "receivers on the near side of a seam between two casters' shadows"),
     Metric("excluded_primary_disagreement", PIXELS, None, "the light's receivers (AO: covered pixels)", "pixels left out of the comparison where Embree's primary hit disagrees with the G-buffer"),
+)
+
+# hybrid.compare.field_errors: what a march through a distance field recorded (docs/design.md, "Hard shadows: error classes").
+FIELD_ERRORS = declare(
+    Metric("march_step_limited", SHARE, LOWER, RECEIVERS, "whose march ran out of its steps before the light or a surface, wrong or not"),
+    Metric("thin_caster_shadowed", SHARE, None, RECEIVERS, "that the truth shadows by a caster thinner than a distance-field cell where the shadow ray crosses it: the shadow a field may lose"),
 )
 
 # hybrid.compare.sampling_error: the sampling-error metric d (docs/design.md, "The sampling-error metric d").
@@ -262,6 +272,7 @@ TRUTH = declare(
     Metric("stderr_rms", VALUE, None, "the light's receivers, or the covered pixels (AO: under the first definition traced)", "root-mean-square standard error of a sampled truth"),
     Metric("occluder_rays", RAYS, None, "receivers the truth shadows", "closest-hit rays that found each one's first occluder, for caster seams"),
     Metric("displaced_rays", RAYS, None, "the light's receivers", "shadow rays from the receivers moved by each rung of the bias ladder, for bias displacement"),
+    Metric("thickness_rays", RAYS, None, "receivers the truth shadows", "rays to each one's first occluder and across it, for the distance-field error classes"),
     Metric("primary_agreement", SHARE, None, "covered pixels", "whose G-buffer point Embree's primary ray confirms: the G-buffer check"),
     Metric("translucent_share", SHARE, None, "the light's receivers", "that it reaches partly, through translucent casters"),
 )

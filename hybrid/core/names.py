@@ -112,6 +112,11 @@ def truth_occluder(light):
     return resource(TRUTH, "occluder", light)
 
 
+def truth_occluder_thickness(light):
+    """``truth:<name>.occluder_thickness``: the first occluder's local thickness where each shadowed receiver's shadow ray crosses it."""
+    return resource(TRUTH, "occluder_thickness", light)
+
+
 def truth_displaced(light):
     """``truth:<name>.displaced``: the binary visibility of ``light`` from each receiver moved by a ladder of bias offsets."""
     return resource(TRUTH, "displaced", light)

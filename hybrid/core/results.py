@@ -15,7 +15,20 @@ kind                        what the producer writes
                             ``.split`` (H, W), the map index, and ``.map``, an
                             object whose ``frusta[i].texel_world_size(points,
                             to_light)`` gives map i's texel size in world units
-                            (what the sampling-error metric d needs)
+                            (what the sampling-error metric d needs); with
+                            ``field_cell > 0`` (a march through a signed
+                            distance field of cells that wide) also
+                            ``.march_end`` (H, W): 0 the march reached the
+                            light, 1 it entered a surface, 2 it ran out of
+                            steps; ``.march_steps``, the steps it took;
+                            ``.march_clearance``, the least field value it
+                            sampled, in cells; ``.march_reach``, how far it got
+                            along the shadow ray, in world units; and
+                            ``.march_point`` and ``.march_origin`` (H, W, 3),
+                            the sample that set its visibility and the point it
+                            left from, and ``.march_travel``, how far it went
+                            from there (what the distance-field error classes
+                            need)
 :class:`SoftShadow`         ``<producer>:<light>.visibility`` (H, W) in [0, 1]:
                             the visible fraction of an area light
 :class:`Transmittance`      ``<producer>:<light>.visibility`` (H, W) in [0, 1]:
@@ -117,8 +130,16 @@ class HardShadow(PerLight):
     producer: str
     light: str
     texels: bool = False  # the producer also writes texel, split and map (see the module docstring)
+    field_cell: float = 0.0  # > 0: the producer marched a distance field of cells this wide and writes the march layers (the module docstring)
 
     effect = HARD_SHADOWS
+
+    def __post_init__(self):
+        if not self.field_cell >= 0.0:
+            raise ValueError(f"field_cell must be 0 or a cell's width, got {self.field_cell}")
+
+    #: The layers a march through a distance field writes (``field_cell > 0``), by what they hold.
+    MARCH = ("march_end", "march_steps", "march_clearance", "march_reach", "march_point", "march_origin", "march_travel")
 
 
 @dataclass(frozen=True)

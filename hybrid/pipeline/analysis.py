@@ -27,6 +27,7 @@ from ..truth.ambient_occlusion import AOTruthPass, TruthSampling
 from ..truth.hard_shadow import HardShadowTruthPass
 from ..truth.displaced import DisplacedTruthPass
 from ..truth.occluder import OccluderPass
+from ..truth.thickness import OccluderThicknessPass
 from ..truth.primary import PrimaryVisibilityPass
 from ..truth.soft_shadow import SoftShadowTruthPass
 from ..truth.transmittance import TransmittanceTruthPass
@@ -126,7 +127,7 @@ class GraphBuilder:
 
     Comparisons (:mod:`hybrid.compare`) receive the builder: they :meth:`add`
     passes, :meth:`request` layers, add shared passes :meth:`once`, and ask
-    for truths with :meth:`truth_visibility`, :meth:`truth_occluder`, :meth:`truth_displaced`, :meth:`truth_transmittance` and :meth:`ao_truth`.
+    for truths with :meth:`truth_visibility`, :meth:`truth_occluder`, :meth:`truth_occluder_thickness`, :meth:`truth_displaced`, :meth:`truth_transmittance` and :meth:`ao_truth`.
     """
 
     def __init__(self, scene, settings, results):
@@ -188,6 +189,10 @@ class GraphBuilder:
     def truth_occluder(self, light):
         """The resources (occluder_distance, occluder) of a point-like ``light``'s first occluders, its pass added on first use."""
         return self._truth(OccluderPass(light), HARD_SHADOWS)
+
+    def truth_occluder_thickness(self, light):
+        """The resource of a point-like ``light``'s first occluders' local thickness where each shadow ray crosses one, its pass added on first use."""
+        return self._truth(OccluderThicknessPass(light), HARD_SHADOWS)[0]
 
     def truth_displaced(self, light):
         """The resource of a point-like ``light``'s truth from receivers moved by bias offsets, its pass added on first use."""

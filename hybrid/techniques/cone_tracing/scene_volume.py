@@ -6,8 +6,25 @@ of margin), the signed distance to the nearest triangle, computed exactly by
 libigl (an AABB tree; the sign by the winding number, so meshes that are not
 watertight get a sign too; they are named in the metrics). Chosen by
 measurement over a voxelisation and a Euclidean distance transform: exact
-distances at the cell centres instead of errors of up to a cell, in about a
-second for 64^3 cells over 5k triangles on 2 cores.
+distances at the cell centres instead of errors of up to a cell. The
+distance is libigl's unsigned one and the sign its fast winding number
+(G. Barill, N. Dickson, R. Schmidt, D. Levin, A. Jacobson, "Fast Winding
+Numbers for Soups and Clouds", SIGGRAPH 2018; inside where it exceeds 1/2,
+as libigl's exact winding number decides): the same float32 field as the
+exact winding number's on pillars, sphere-over-plane,
+spheres-under-area-light, translucent-panes, thin-walls, corner-room and
+degenerate-triangles at 96 cells, about 6 to 11 times sooner (pillars'
+250k cells: 12.0 s -> 2.0 s on 2 loaded cores).
+
+*The default grid* (:func:`default_resolution`, for a technique whose
+``grid`` option is left at 0) follows the scene's thinnest caster: the
+least smallest side of a mesh's bounding box, a ground left out (a mesh
+whose box spans the scene's box along its two longest sides: what the
+others stand on; it shadows nothing above it). It takes
+:data:`CELLS_ACROSS_CASTER` cells across that caster, never fewer than the
+technique's floor, and no more than :data:`MEMORY_BUDGET` allows the field
+and its pyramid. A caster thinner than a cell may vanish from the field
+(hybrid.compare.field_errors: *caster thinner than a cell*).
 
 The voxel opacity of a cell is ``clamp(0.5 - sdf / cell, 0, 1)``: 1 inside,
 falling to 0 half a cell outside a surface; its mip pyramid (the GPU's box
@@ -23,6 +40,7 @@ Both upload as R32F 3D textures sampled with trilinear filtering; texture
 coordinates are ``(p - origin) / extent``.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +49,12 @@ from ...core import names
 from ...core.graph import METRICS, Accounting, Pass
 
 MARGIN_CELLS = 2
+#: The default grid's cells across the thinnest caster: sphere tracing leaves 1.5 cells off the surface, so its offset stays under half of that caster.
+CELLS_ACROSS_CASTER = 4
+#: What the default grid's field and pyramid may take: float32 cells, the pyramid 8/7 of them again (about 1.96 million cells).
+MEMORY_BUDGET = 16 * 2**20
+#: The finest grid an option or a default may ask for.
+MAX_RESOLUTION = 512
 
 
 @dataclass(frozen=True)
@@ -60,13 +84,73 @@ class SceneGrid:
 
 
 def signed_distance_grid(vertices, faces, grid):
-    """(nz, ny, nx) float32 signed distances at the cell centres (negative inside), libigl's winding-number sign."""
+    """(nz, ny, nx) float32 signed distances at the cell centres (negative inside): libigl's exact distance, the fast winding number's sign."""
     import igl
 
-    distance, *_ = igl.signed_distance(
-        grid.centres(), np.asarray(vertices, np.float64), np.asarray(faces, np.int64), sign_type=igl.SIGNED_DISTANCE_TYPE_WINDING_NUMBER
-    )
-    return distance.reshape(grid.dims[::-1]).astype(np.float32)
+    centres, v, f = grid.centres(), np.asarray(vertices, np.float64), np.asarray(faces, np.int64)
+    distance, *_ = igl.signed_distance(centres, v, f, sign_type=igl.SIGNED_DISTANCE_TYPE_UNSIGNED)
+    inside = igl.fast_winding_number(v, f, centres) > 0.5  # as libigl's exact winding number signs it: 1 - 2 w < 0
+    return np.where(inside, -distance, distance).reshape(grid.dims[::-1]).astype(np.float32)
+
+
+def volume_bytes(dims):
+    """The bytes of a field of ``dims`` cells and its pyramid (the ``memory_bytes`` metric)."""
+    field = 4 * int(np.prod(dims))
+    return field + int(field * 8 / 7)
+
+
+def thinnest_caster(meshes):
+    """(name, thickness, ground): the mesh whose bounding box's smallest side is the least, a ground left out (the module docstring), and the ground's name or None."""
+    boxes = [(np.asarray(m.vertices, np.float64).min(axis=0), np.asarray(m.vertices, np.float64).max(axis=0)) for m in meshes]
+    low, high = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+    span = high - low
+    across = np.argsort(span)[1:]  # the scene box's two longest axes
+    grounds = [i for i, (lo, hi) in enumerate(boxes) if np.all(hi[across] - lo[across] >= span[across] * (1.0 - 1e-6))]
+    left_out = grounds if len(grounds) < len(meshes) else []
+    sides = [float((hi - lo).min()) if i not in left_out else math.inf for i, (lo, hi) in enumerate(boxes)]
+    thinnest = next(i for i, side in enumerate(sides) if side <= min(sides) * (1.0 + 1e-6))  # of equals the first, whatever rounding says
+    ground = meshes[left_out[0]].name if len(left_out) == 1 else None
+    return meshes[thinnest].name, sides[thinnest], ground
+
+
+def default_resolution(meshes, bounds, floor):
+    """(cells along the longest side, the sentence saying where they came from): the module docstring's default grid."""
+    name, thickness, ground = thinnest_caster(meshes)
+    longest = float(np.subtract(bounds[1], bounds[0]).max())
+    # ratio * (1 - 1e-6): a ratio float32 rounding puts a hair above a whole number (120.00001) is that number, scaled or not
+    wanted = math.ceil(CELLS_ACROSS_CASTER * longest / thickness * (1.0 - 1e-6)) if thickness > 0 else math.inf
+    fits = _largest_within_budget(bounds)
+    resolution = int(min(max(wanted, floor), fits))
+    cell = SceneGrid.over(bounds, resolution).cell
+    caster = f"'{name}' ({thickness:.3g}, its box's smallest side{f'; {ground!r}, spanning the scene, left out' if ground else ''})"
+    head = f"grid {resolution} cells (cell {cell:.3g})"
+    if resolution == fits == MAX_RESOLUTION and wanted > fits:
+        why = f"the finest grid there is; {CELLS_ACROSS_CASTER} cells across the thinnest caster, {caster}, would take more than {MAX_RESOLUTION} cells"
+    elif resolution == fits and wanted > fits:
+        why = f"the most the {MEMORY_BUDGET // 2**20} MiB memory budget allows the field and its pyramid; {CELLS_ACROSS_CASTER} cells across the thinnest caster, {caster}, would take {'more than ' + str(MAX_RESOLUTION) if wanted > MAX_RESOLUTION else wanted} cells"
+    elif resolution == floor and wanted < floor:
+        why = f"never coarser than {floor} cells; {CELLS_ACROSS_CASTER} cells across the thinnest caster, {caster}, would take {wanted} cells"
+    else:
+        why = f"{CELLS_ACROSS_CASTER} cells across the thinnest caster, {caster}, within the {MEMORY_BUDGET // 2**20} MiB memory budget"
+    return resolution, f"{head}: {why}"
+
+
+def budget_dims(bounds, resolution):
+    """The grid's cells per axis as the budget counts them: :meth:`SceneGrid.over`'s, but a side a hair over a whole number of cells (float rounding) is that number, so that the count is the same at any scale."""
+    span = np.subtract(bounds[1], bounds[0]).astype(np.float64)
+    cell = float(span.max()) / resolution
+    return tuple(int(v) for v in np.ceil(span / cell * (1.0 - 1e-6)) + 2 * MARGIN_CELLS)
+
+
+def _largest_within_budget(bounds):
+    """The most cells along the longest side (at most :data:`MAX_RESOLUTION`) whose field and pyramid fit :data:`MEMORY_BUDGET`."""
+    low, high = 4, MAX_RESOLUTION
+    if volume_bytes(budget_dims(bounds, high)) <= MEMORY_BUDGET:
+        return high
+    while high - low > 1:  # the bytes grow with the resolution
+        middle = (low + high) // 2
+        low, high = (middle, high) if volume_bytes(budget_dims(bounds, middle)) <= MEMORY_BUDGET else (low, middle)
+    return low
 
 
 def opacity(sdf, cell):
@@ -101,7 +185,7 @@ class SceneVolumePass(Pass):
         self.description = f"signed distance field and voxel opacity pyramid, {resolution} cells along the longest side (libigl)"
         self.outputs = (self.name,)
         longest = float(np.subtract(bounds[1], bounds[0]).max())
-        self.derived = (f"cell size {SceneGrid.over(bounds, resolution).cell:.3g}: the scene box's longest side ({longest:.3g}) over the grid option's {resolution} cells",)
+        self.derived = (f"cell size {SceneGrid.over(bounds, resolution).cell:.3g}: the scene box's longest side ({longest:.3g}) over {resolution} cells",)
 
     def execute(self, frame, inputs):
         ctx, scene = frame.gl, frame.scene
@@ -114,7 +198,7 @@ class SceneVolumePass(Pass):
         pyramid.build_mipmaps()
         pyramid.filter = (ctx.LINEAR_MIPMAP_LINEAR, ctx.LINEAR)
         pyramid.repeat_x = pyramid.repeat_y = pyramid.repeat_z = False
-        memory = sdf.nbytes + int(sdf.nbytes * 8 / 7)
+        memory = volume_bytes(grid.dims)
         not_watertight = [mesh.name for mesh in scene.meshes if not _watertight(mesh)]
         metrics = {"grid_cells": [int(v) for v in grid.dims], "cell_size": grid.cell, "memory_bytes": memory, "meshes_not_watertight": not_watertight}
         return {self.name: SceneVolume(grid, field, pyramid), METRICS: metrics}
