@@ -211,7 +211,7 @@ class AOLayersPass(Pass):
         self.count = peeled_surfaces(layers)
         self.name = names.resource(technique.name, "peel")
         self.result = technique.name
-        self.description = f"{technique.name}: depth-peel {self.count} surface(s) behind the G-buffer's, the fronts and backs of {layers} solids"
+        self.description = f"{technique.name}: depth-peel {self.count} surface(s) behind the G-buffer's: {layers} solids along each view ray, each one's back and the next one's front (the last one's back left out)"
         self.inputs = (names.TEXTURES,)
         self.outputs = (layers_resource(technique),)
 
