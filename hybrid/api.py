@@ -73,7 +73,7 @@ def _check_truth(scene, source):
 
 
 def analyze(scene, techniques=None, *, options=None, shadow_map_size=None, resolution=None, edge_width=DEFAULT_EDGE_WIDTH,
-            truth=None, seed=0, repeats=3, on_step=None, out=None, source=None):  # fmt: skip
+            truth=None, seed=0, repeats=3, on_step=None, out=None, source=None, previews=True):  # fmt: skip
     """Render ``techniques`` on ``scene``, trace the truths, compare; the :class:`Report`.
 
     ``scene``: what :func:`load_scene` takes. ``techniques``: names (or a
@@ -84,13 +84,14 @@ def analyze(scene, techniques=None, *, options=None, shadow_map_size=None, resol
     ``size`` of every shadow-map technique. ``truth``: the AO truth's
     sampling over the scene's ``[truth]`` (``{option: value}``). ``repeats``:
     timed repeats after a warm-up run. ``on_step(index, total, pass_)`` is
-    called before each pass. With ``out`` the report is written there too.
+    called before each pass. With ``out`` the report is written there too
+    (``previews=False``: without its PNG previews, see :meth:`Report.write`).
     """
     source = _source(scene, source)
     scene = load_scene(scene, resolution)
     scene, producers = select_producers(scene, techniques, options, shadow_map_size)
     settings = Settings.for_scene(scene, edge_width=edge_width, seed=seed, truth=truth)
-    return _run(scene, producers, settings, source=source, repeats=repeats, on_step=on_step, out=out)
+    return _run(scene, producers, settings, source=source, repeats=repeats, on_step=on_step, out=out, previews=previews)
 
 
 def compare_buffers(scene, *, visibility=None, ao=None, ao_definition="uniform,none", texels=None, shadow_maps=None, name="external",
@@ -136,7 +137,7 @@ def compare_buffers(scene, *, visibility=None, ao=None, ao_definition="uniform,n
 
 
 def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None, seed=0, repeats=3, workers=0, scheduler=None,
-          on_progress=None, on_note=None):  # fmt: skip
+          on_progress=None, on_note=None, charts=True):  # fmt: skip
     """Sweep technique options (and scene parameters) on ``scene``: each configuration's error and cost, Pareto fronts; the :class:`Sweep`.
 
     ``scene``: a built-in scene's name or a scene file (each worker loads it
@@ -147,6 +148,9 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
     again skips what it has; pareto.csv, pareto.json and a chart per metric
     (``metrics``, default the swept effects' own) go to ``out``. ``workers`` (a local Dask cluster) or
     ``scheduler`` (an address) run configurations in parallel.
+    ``charts=False`` draws no chart (pareto.csv and pareto.json still; an
+    earlier sweep's charts in ``out`` are removed, as they would contradict
+    them), for a script that reads the fronts.
     ``on_progress(done, total, configuration)`` follows the run;
     ``on_note(text)`` hears what is said on the way.
     """
@@ -184,11 +188,11 @@ def sweep(scene, params, *, out=None, resolution=None, metrics=None, truth=None,
             run_sweep(store, pending, partial(run_configuration, source, tuple(size), settings, repeats), client=client, on_done=progress)
         records = store.records()
         charted = charted_metrics(records, metrics, note)
-        return Sweep(folder, records, charted, _write_fronts(folder, records, charted, f"({loaded.name}, {size[0]}x{size[1]})"))
+        return Sweep(folder, records, charted, _write_fronts(folder, records, charted, f"({loaded.name}, {size[0]}x{size[1]})", charts=charts))
 
 
-def _write_fronts(folder, records, charted, title):
-    """pareto.csv, pareto.json, a chart per charted metric and index.html again into ``folder``, as one set; the charts' stems.
+def _write_fronts(folder, records, charted, title, *, charts=True):
+    """pareto.csv, pareto.json, a chart per charted metric (with ``charts``) and index.html again into ``folder``, as one set; the charts' stems.
 
     Each is written into a folder staged beside them and they are renamed
     in once all are written, so a disk that fills on the way leaves the
@@ -206,14 +210,14 @@ def _write_fronts(folder, records, charted, title):
         staged = Path(tempfile.mkdtemp(prefix=FRONTS_STAGED, dir=folder))
         try:
             write_front_files(staged, records, charted)
-            charts = [plot_fronts(staged, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, charted).items()]
-            remove_other_charts(folder, charts)
+            drawn = [plot_fronts(staged, records, m, renderer=renderer, title=title, same=same) for m, same in coinciding(records, charted).items()] if charts else []
+            remove_other_charts(folder, drawn)
             _refresh_html(folder, staged)
             for path in staged.iterdir():
                 path.replace(folder / path.name)
         finally:
             shutil.rmtree(staged, ignore_errors=True)
-    return charts
+    return drawn
 
 
 @dataclass(frozen=True)
@@ -373,21 +377,26 @@ class Report:
 
         return costs(self.document)
 
-    def write(self, folder):
-        """Write report.exr, metrics.json, the previews and index.html into ``folder``, replacing its report whole; the files."""
+    def write(self, folder, *, previews=True):
+        """Write report.exr, metrics.json, the previews and index.html into ``folder``, replacing its report whole; the files.
+
+        ``previews=False`` writes no PNG preview (a script that reads
+        metrics.json or the EXR need not wait for them): index.html then
+        shows the tables alone.
+        """
         from .report.report_set import hold
 
         folder = writable_folder(folder)
         with hold(folder):
-            return self._publish(folder)
+            return self._publish(folder, previews=previews)
 
-    def _publish(self, folder):
+    def _publish(self, folder, *, previews=True):
         """Write into ``folder``, which the caller holds (:func:`hybrid.report.report_set.hold`)."""
         from .report.report_set import publish
         from .report.write import write_report
 
         with writing(folder, "the report"):
-            self.files = publish(folder, lambda staged: write_report(self._analysis, staged, source=self.source, options=self.options))
+            self.files = publish(folder, lambda staged: write_report(self._analysis, staged, source=self.source, options=self.options, previews=previews))
         return self.files
 
     def __repr__(self):
@@ -395,7 +404,7 @@ class Report:
         return f"<Report {self.document['scene']} {width}x{height}: {', '.join(self.results) or 'truths only'}>"
 
 
-def _run(scene, producers, settings, *, source, repeats, on_step, out, check=None):
+def _run(scene, producers, settings, *, source, repeats, on_step, out, check=None, previews=True):
     """Check limits, analyse ``scene`` with ``producers``, ``check(report)`` if given, write to ``out`` if given.
 
     The folder is held for the whole run, so a second run into it is refused
@@ -419,7 +428,7 @@ def _run(scene, producers, settings, *, source, repeats, on_step, out, check=Non
         if check is not None:
             check(report)
         if folder is not None:
-            report._publish(folder)
+            report._publish(folder, previews=previews)
     return report
 
 

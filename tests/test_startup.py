@@ -56,3 +56,22 @@ def test_a_lazy_kernel_is_numbas_dispatcher_with_its_options_once_called():
     assert len(outer.signatures) == 1  # attributes reach the dispatcher
     with pytest.raises(TypeError):
         njit("float64(float64)")
+
+
+@pytest.mark.gl
+def test_a_script_or_sweep_can_leave_the_previews_and_charts_out(gl_ctx, tmp_path):
+    from hybrid import api
+
+    report = api.analyze("sphere-over-plane", ["shadow_map"], resolution="48x36", repeats=0, out=tmp_path / "bare", previews=False)
+    bare = {path.name for path in (tmp_path / "bare").iterdir()}
+    assert {"report.exr", "metrics.json", "index.html"} <= bare and not any(name.endswith(".png") for name in bare)
+    assert "<img" not in (tmp_path / "bare" / "index.html").read_text(encoding="utf-8")
+    written = report.write(tmp_path / "full")  # the same report with its previews
+    assert any(path.suffix == ".png" for path in written) and "<img" in (tmp_path / "full" / "index.html").read_text(encoding="utf-8")
+
+    (tmp_path / "sweep").mkdir()
+    stale = tmp_path / "sweep" / "pareto_misclassified.png"
+    stale.write_bytes(b"an earlier sweep's chart")
+    done = api.sweep("sphere-over-plane", ["shadow_map.size=64"], resolution="32x24", repeats=0, out=tmp_path / "sweep", charts=False)
+    assert done.charts == [] and (tmp_path / "sweep" / "pareto.csv").is_file()
+    assert not list((tmp_path / "sweep").glob("pareto_*"))  # no chart, and none left to contradict pareto.csv

@@ -67,6 +67,7 @@ def analyze(
     json: Annotated[bool, typer.Option("--json", help="Print the results as JSON on stdout (each result's metrics and times) instead of the table.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress or messages on stderr (the results still go to stdout).")] = False,
     verbose: Annotated[bool, typer.Option("--verbose", "-v", help="Progress lines (never a live bar) that say what each pass does.")] = False,
+    no_previews: Annotated[bool, typer.Option("--no-previews", help="Write no PNG previews: report.exr, metrics.json and index.html's tables alone.")] = False,
 ):
     """Render every technique the scene calls for, trace the truth, and write the report.
 
@@ -79,7 +80,7 @@ def analyze(
     out = out or Path("reports") / loaded.name
     with Progress(quiet or json, verbose) as progress:
         report = api.analyze(loaded, technique, options=overrides(setting or [], None), shadow_map_size=shadow_map_size, edge_width=edge_width,
-                             truth=truth_values(truth), seed=seed, repeats=repeats, on_step=progress, out=out, source=scene)  # fmt: skip
+                             truth=truth_values(truth), seed=seed, repeats=repeats, on_step=progress, out=out, source=scene, previews=not no_previews)  # fmt: skip
     say_notes(loaded, quiet or json)
     show(report, out, json=json, quiet=quiet)
 

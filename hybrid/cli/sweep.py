@@ -27,6 +27,7 @@ def sweep(
     scheduler: Annotated[Optional[str], typer.Option(help="Run configurations on the Dask cluster at this address (tcp://HOST:PORT).")] = None,
     truth: Annotated[Optional[list[str]], TruthOption] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+    no_charts: Annotated[bool, typer.Option("--no-charts", help="Draw no chart: pareto.csv and pareto.json alone.")] = False,
 ):
     """Sweep technique options: each setting's error against truth and its cost, Pareto fronts, CSV and charts.
 
@@ -48,7 +49,7 @@ def sweep(
     warning = shared_cores_warning(workers) if workers > 1 and not scheduler else None
     with _SweepProgress(quiet, warning) as progress:
         done = api.sweep(scene, params, out=out, resolution=resolution, metrics=metric, truth=truth, seed=seed, repeats=repeats,
-                         workers=workers, scheduler=scheduler, on_progress=progress, on_note=lambda text: say(quiet, text))  # fmt: skip
+                         workers=workers, scheduler=scheduler, on_progress=progress, on_note=lambda text: say(quiet, text), charts=not no_charts)  # fmt: skip
     say(quiet, f"wrote {done.folder}/pareto.csv, pareto.json" + "".join(f", {c}.png/.svg" for c in done.charts))
 
 

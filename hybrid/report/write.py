@@ -30,8 +30,13 @@ EXR_NAME = "report.exr"
 METRICS_NAME = "metrics.json"
 
 
-def write_report(analysis, out_dir, *, source, options):
-    """Write the report files into ``out_dir``; returns their paths."""
+def write_report(analysis, out_dir, *, source, options, previews=True):
+    """Write the report files into ``out_dir``; returns their paths.
+
+    ``previews=False`` leaves out the PNG previews (and the penumbra chart):
+    report.exr, metrics.json and index.html (its tables) alone, what a
+    script or a batch of runs reads.
+    """
     out = Path(out_dir)
     layers = analysis.layers
     document = analysis.document
@@ -50,11 +55,11 @@ def write_report(analysis, out_dir, *, source, options):
     matrices = {"worldToCamera": camera["world_to_camera"], "worldToNDC": camera["world_to_ndc"]} if camera else None
     write_exr(written[0], layers, metadata, rgb=default_rgb(layers), depth=names.DEPTH if names.DEPTH in layers else None, matrices=matrices)
     write_metrics_json(written[1], document)
-    previews = _previews(out, layers)
-    if plot_penumbrae(out / PENUMBRA_PNG, document["results"]):
-        previews.append(out / PENUMBRA_PNG)
-    written += previews
-    written.append(write_html_report(out, document, previews))
+    pngs = _previews(out, layers) if previews else []
+    if previews and plot_penumbrae(out / PENUMBRA_PNG, document["results"]):
+        pngs.append(out / PENUMBRA_PNG)
+    written += pngs
+    written.append(write_html_report(out, document, pngs))
     return written
 
 
