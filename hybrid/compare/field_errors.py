@@ -46,7 +46,12 @@ bias displacement would otherwise fit (:mod:`hybrid.compare.bias_displacement`).
 (tests/test_field_errors.py): a fin narrower than a cell, a slab out of a
 two-step march's reach, a box open below (its errors are the closed box's,
 so none is the sign's) and a box turned inside out (the field's inside is
-its outside).
+its outside). Measured at 256x192: pillars' 1.78% misclassified at its
+default grid (120 cells, cell 0.2) is 1.44% start offset, 0.31% edge
+aliasing and 0.03% bias (at 96 cells, the former default: 1.96%, of it
+1.81% start offset); thin-walls' 19.2% is 19.17% caster thinner than a
+cell (its roof and walls 0.0125 thick, the cell 0.057 at the budget's
+209 cells).
 """
 
 import numpy as np

@@ -13,8 +13,9 @@ Numbers for Soups and Clouds", SIGGRAPH 2018; inside where it exceeds 1/2,
 as libigl's exact winding number decides): the same float32 field as the
 exact winding number's on pillars, sphere-over-plane,
 spheres-under-area-light, translucent-panes, thin-walls, corner-room and
-degenerate-triangles at 96 cells, about 6 to 11 times sooner (pillars'
-250k cells: 12.0 s -> 2.0 s on 2 loaded cores).
+degenerate-triangles at 96 cells, sooner where meshes have many triangles
+(on 2 loaded cores: pillars' 250k cells 12.0 s -> 2.0 s, corner-room's
+470k 60 s -> 5.1 s; scenes of boxes alone, about 1 s, alike).
 
 *The default grid* (:func:`default_resolution`, for a technique whose
 ``grid`` option is left at 0) follows the scene's thinnest caster: the
@@ -22,9 +23,12 @@ least smallest side of a mesh's bounding box, a ground left out (a mesh
 whose box spans the scene's box along its two longest sides: what the
 others stand on; it shadows nothing above it). It takes
 :data:`CELLS_ACROSS_CASTER` cells across that caster, never fewer than the
-technique's floor, and no more than :data:`MEMORY_BUDGET` allows the field
-and its pyramid. A caster thinner than a cell may vanish from the field
-(hybrid.compare.field_errors: *caster thinner than a cell*).
+technique's floor, and no more than :data:`MEMORY_BUDGET` (16 MiB) allows
+the field and its pyramid: about 1.96 million cells, 8 s (thin-walls) to
+19 s (corner-room) to build on 2 loaded cores. Pillars gets 120 cells
+(cell 0.2, a quarter of its 0.8-wide pillars); thin-walls, corner-room and
+the rooms the budget's most. A caster thinner than a cell may vanish from
+the field (hybrid.compare.field_errors: *caster thinner than a cell*).
 
 The voxel opacity of a cell is ``clamp(0.5 - sdf / cell, 0, 1)``: 1 inside,
 falling to 0 half a cell outside a surface; its mip pyramid (the GPU's box
