@@ -346,16 +346,17 @@ def _build_mesh(spec, index, source, base_dir):
     key = f"mesh[{index}]"
     if (spec.file is None) == (spec.shape is None):
         raise SceneError(f"{source}: {key}: give exactly one of 'file' or 'shape'")
-    import trimesh  # heavy: only building a scene needs it
+    from . import shapes  # trimesh's box and icosphere in numpy: a scene of primitives does not import trimesh
 
     if spec.shape == "box":
-        tm = trimesh.creation.box(extents=spec.size)
+        vertices, faces = shapes.box(spec.size)
     elif spec.shape == "sphere":
-        tm = trimesh.creation.icosphere(subdivisions=spec.subdivisions, radius=spec.radius)
+        vertices, faces = shapes.icosphere(spec.subdivisions, spec.radius)
     else:
         tm = _load_mesh_file(spec.file, key, source, base_dir)
-    faces = np.asarray(tm.faces, dtype=np.int64)
-    vertices = _placed(np.asarray(tm.vertices, dtype=np.float64), spec, key, source)
+        vertices, faces = tm.vertices, tm.faces
+    faces = np.asarray(faces, dtype=np.int64)
+    vertices = _placed(np.asarray(vertices, dtype=np.float64), spec, key, source)
     if spec.matrix is not None and np.linalg.det(np.asarray(spec.matrix)[:3, :3]) < 0:
         faces = faces[:, ::-1]  # a mirroring matrix turns the winding: keep the faces' fronts outward
     name = spec.name or (Path(spec.file).stem if spec.file else f"{spec.shape}{index}")
@@ -369,10 +370,9 @@ def _placed(vertices, spec, key, source):
             raise SceneError(f"{source}: {key}.matrix: give either matrix or scale/rotate/translate, not both")
         m = np.asarray(spec.matrix, dtype=np.float64)
         return vertices @ m[:3, :3].T + m[:3, 3]
-    from scipy.spatial.transform import Rotation
+    from .shapes import rotation
 
-    rotation = Rotation.from_euler("xyz", spec.rotate, degrees=True).as_matrix()
-    return (vertices * spec.scale) @ rotation.T + np.array(spec.translate)
+    return (vertices * spec.scale) @ rotation(spec.rotate).T + np.array(spec.translate)
 
 
 def _load_mesh_file(file, key, source, base_dir):
