@@ -34,6 +34,7 @@ from hybrid.core.graph import run_pass  # noqa: E402
 from hybrid.raster.gbuffer import GBufferPass  # noqa: E402
 from hybrid.scene.builtin import builtin_scene  # noqa: E402
 from hybrid.scene.source import parse_resolution  # noqa: E402
+from hybrid.truth.ambient_occlusion import TRUTH_REPLICATES  # noqa: E402
 from hybrid.truth.pooled_error import pooled_stderr  # noqa: E402
 from reference import adaptive_ambient_occlusion, ambient_occlusion  # noqa: E402
 
@@ -73,6 +74,7 @@ def main():
     parser.add_argument("--seeds", type=int, default=4)
     parser.add_argument("--tolerances", type=float, nargs="+", default=[0.01, 0.02, 0.03])
     parser.add_argument("--fixed", type=int, nargs="*", default=[256])
+    parser.add_argument("--replicates", type=int, default=TRUTH_REPLICATES, help=f"the estimate's replicates (default {TRUTH_REPLICATES}, the AO truth pass's)")
     args = parser.parse_args()
     plane, points, normals, gbuffer, frame = plane_pixels(args.resolution)
     scene = frame.trace_scene
@@ -84,7 +86,7 @@ def main():
     print(f"sphere-over-plane {args.resolution[0]}x{args.resolution[1]}: {len(points)} plane pixels, cosine AO, r = inf, {args.seeds} seeds")
     print(f"  {'':<22} {'':<20}   {'own error bar':>14}   {'pooled (reported)':>17}")
     print(f"  {'sampling':<22} {'bias (mean error)':<20} {'calib.':>6} {'in 3 sd':>7}   {'calib.':>6} {'in 3 sd':>7}   {'rays/px':>7}")
-    common = dict(weighting="cosine")
+    common = dict(weighting="cosine", replicates=args.replicates)
     for tolerance in args.tolerances:
         runs = [adaptive_ambient_occlusion(scene, points, normals, tolerance=tolerance, max_samples=2048, seed=s, **common) for s in range(args.seeds)]
         row(f"adaptive, tol {tolerance:g}", runs, expected, pooled)

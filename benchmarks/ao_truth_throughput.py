@@ -2,8 +2,9 @@
 
 The rays are those of ``reference.ambient_occlusion`` for every G-buffer
 point of the built-in scene ``corner-room``: ``--samples`` per point, over
-the hemisphere of the point's normal, each a distance query up to r (the
-truth's one query serves every falloff and weighting).
+the hemisphere of the point's normal (uniform AO, no falloff: directions of
+the uniform density, each an occlusion query up to r, as the truth asks
+where no definition needs a hit's distance).
 Three ways of tracing them are timed side by side, interleaved (so machine
 noise hits all of them), after one warm-up each:
 
@@ -11,7 +12,7 @@ noise hits all of them), after one warm-up each:
   the full truth: the Waechter & Binder offset, the shifted point set, the
   directions and lengths built per chunk, the threaded Embree queries and
   the per-point counts and standard errors;
-- ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='DISTANCE')`` call on
+- ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
   the same rays prepared up front (``reference.ambient_occlusion_rays``):
   Embree alone, on one thread;
 - ``raw run, threaded``: the prepared rays in chunks on a persistent, warm
@@ -73,30 +74,27 @@ def main(argv=None):
 
     pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
-    # A DISTANCE query writes each hit into its ray's tfar, so every call fills them afresh (where the
-    # rays are traced, as the truth fills its own): reused, they would shorten the next run's rays.
+    # tfar is filled where the rays are traced, as the truth fills its own (an OCCLUDED query only reads it).
     reach = np.float32(RADIUS)
 
-    def raw_distances(s, out):
-        out.fill(reach)
-        embree.run(origins[s], directions[s], dists=out, query="DISTANCE")  # the hits land in out
+    def raw_occluded(s, out):
+        tfar = np.full(s.stop - s.start, reach)
+        out[:] = embree.run(origins[s], directions[s], dists=tfar, query="OCCLUDED")  # 0 where blocked
 
     truth_chunk = points_per_chunk(len(points), args.samples // REPLICATES, trace.threads) * args.samples  # the rays of the truth's work items
-    baselines = raw_threaded(pool, trace, n_rays, raw_distances, np.float32, chunk=truth_chunk)
+    baselines = raw_threaded(pool, trace, n_rays, raw_occluded, np.int32, chunk=truth_chunk)
     methods = {
         "truth (ambient_occlusion)": lambda: ambient_occlusion(
             trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed
         ),
-        "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=np.full(n_rays, reach), query="DISTANCE"),
+        "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=np.full(n_rays, reach), query="OCCLUDED"),
         **baselines,
     }
     results, times, cpu = time_side_by_side(methods, args.repeats)
 
-    # The truth's estimator on the raw hits: a hit within r occludes by the uniform weight 1 / (1/2 + cos theta).
-    hit = results["raw run (1 call, 1 thread)"] < RADIUS
-    unit_normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    cos_theta = np.einsum("ij,ij->i", directions, unit_normals[ray_point])
-    occlusion = np.bincount(ray_point, hit / (0.5 + cos_theta), minlength=len(points)) / args.samples
+    # The truth's estimator on the raw answers: the directions have the uniform density, so a ray blocked within r occludes by 1.
+    hit = results["raw run (1 call, 1 thread)"] == 0
+    occlusion = np.bincount(ray_point, hit, minlength=len(points)) / args.samples
     raw_ao = 1.0 - occlusion
     same = np.allclose(results["truth (ambient_occlusion)"].ao, raw_ao, atol=1e-5)
     same = same and all(np.array_equal(results[name], results["raw run (1 call, 1 thread)"]) for name in baselines)

@@ -255,6 +255,12 @@ class TraceScene:
             return np.zeros(0, bool)
         return self._scene.run(o, d, dists=t, query="OCCLUDED") == 0
 
+    def occlusion_codes_prepared(self, o, d, t) -> np.ndarray:
+        """One Embree occlusion call, on this thread, of prepared rays (as :meth:`occluded_prepared`): Embree's own int32 answers, 0 where blocked and -1 where not, with no bool array made from them (the AO truth reads them in its compiled sums)."""
+        if len(o) == 0:
+            return np.zeros(0, np.int32)
+        return self._scene.run(o, d, dists=t, query="OCCLUDED")
+
     def escaped_prepared(self, o, d, out) -> None:
         """One Embree occlusion call, on this thread, of unbounded rays already in Embree's form: ``out`` (float32 (N,)) gets 1 where a ray escapes, 0 where it is blocked.
 

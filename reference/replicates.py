@@ -64,11 +64,11 @@ def rays_needed(mean: np.ndarray, spread: np.ndarray, rays: np.ndarray, toleranc
     return np.where(agreeing, 1.0 / tolerance, per_ray_variance / tolerance**2)
 
 
-def per_replicate_counts(rays: np.ndarray, min_samples: int, max_samples: int) -> np.ndarray:
-    """Rays per replicate: a power of two, REPLICATES times it within [min_samples, max_samples]."""
-    low = max(1, _power_of_two_at_least(math.ceil(min_samples / REPLICATES)))
-    high = max(low, _power_of_two_at_most(max_samples // REPLICATES))
-    wanted = np.maximum(np.ceil(rays / REPLICATES), 1.0)
+def per_replicate_counts(rays: np.ndarray, min_samples: int, max_samples: int, replicates: int = REPLICATES) -> np.ndarray:
+    """Rays per replicate: a power of two, ``replicates`` times it within [min_samples, max_samples]."""
+    low = max(1, _power_of_two_at_least(math.ceil(min_samples / replicates)))
+    high = max(low, _power_of_two_at_most(max_samples // replicates))
+    wanted = np.maximum(np.ceil(rays / replicates), 1.0)
     powers = np.exp2(np.ceil(np.log2(wanted))).astype(np.int64)
     return np.clip(powers, low, high)
 

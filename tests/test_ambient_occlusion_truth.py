@@ -23,12 +23,15 @@ techniques do; failures print both values.
 """
 
 import math
+import threading
 
 import numpy as np
 import pytest
 import trimesh
 
-from reference import TraceScene, adaptive_ambient_occlusion, ambient_occlusion
+from hybrid.truth.ambient_occlusion import TRUTH_REPLICATES
+from hybrid.truth.pooled_error import pooled_stderr
+from reference import TraceScene, adaptive_ambient_occlusion, ambient_occlusion, ambient_occlusion_rays, ambient_occlusion_set
 from reference.replicates import PILOT_SAMPLES, PILOT_SEED
 
 UP = np.array([0.0, 1.0, 0.0])
@@ -187,7 +190,7 @@ def test_adaptive_error_bars_are_calibrated_and_the_counts_bring_no_bias(toleran
     """
     scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=5))
     points, expected = _calibration_points()
-    runs = [adaptive_ambient_occlusion(scene, points, _up(len(points)), tolerance=tolerance, max_samples=2048, weighting="cosine", seed=s) for s in range(2)]
+    runs = [adaptive_ambient_occlusion(scene, points, _up(len(points)), tolerance=tolerance, max_samples=2048, weighting="cosine", seed=s, replicates=16) for s in range(2)]
     error = np.concatenate([run.ao - expected for run in runs])
     stderr = np.concatenate([run.stderr for run in runs])
     calibration = np.sqrt(np.mean(error**2) / np.mean(stderr**2))
@@ -197,15 +200,154 @@ def test_adaptive_error_bars_are_calibrated_and_the_counts_bring_no_bias(toleran
     assert abs(error.mean()) <= 4 * bias_se, f"mean error {error.mean():.2e} is {error.mean() / bias_se:.1f} of its standard errors"
 
 
-def test_the_same_seed_gives_bit_identical_estimates_whatever_the_threads():
+@pytest.mark.parametrize("weighting, replicates", [("uniform", 16), ("cosine", 16), ("cosine", TRUTH_REPLICATES)])
+def test_the_same_seed_gives_bit_identical_estimates_whatever_the_threads(weighting, replicates):
     scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
     points = _partly_occluded_points(200)
-    runs = [ambient_occlusion(scene, points, _up(200), samples=64, seed=7, threads=t) for t in (1, 2, 2)]
+    common = dict(samples=64, weighting=weighting, replicates=replicates)
+    runs = [ambient_occlusion(scene, points, _up(200), seed=7, threads=t, **common) for t in (1, 2, 2)]
     for run in runs[1:]:
         np.testing.assert_array_equal(run.ao, runs[0].ao)
         np.testing.assert_array_equal(run.stderr, runs[0].stderr)
-    other = ambient_occlusion(scene, points, _up(200), samples=64, seed=8)
+    other = ambient_occlusion(scene, points, _up(200), seed=8, **common)
     assert not np.array_equal(other.ao, runs[0].ao)
+
+
+# -- densities, replicates, queries (issue 31) -------------------------------------
+
+COSINE_INF = ("cosine", "none", math.inf)
+UNIFORM_INF = ("uniform", "none", math.inf)
+
+
+def _rms(values):
+    return float(np.sqrt(np.mean(np.square(values))))
+
+
+@pytest.mark.parametrize("weighting, mean_cos, mean_cos2", [("uniform", 1 / 2, 1 / 3), ("cosine", 2 / 3, 1 / 2)])
+def test_one_weighting_alone_draws_its_own_density(weighting, mean_cos, mean_cos2):
+    """cos(theta) = z has density 1 (uniform) or 2z (cosine) where one weighting is asked for: E[z] = 1/2 or 2/3, E[z^2] = 1/3 or 1/2 (the even mix would give 7/12 and 5/12)."""
+    points = _partly_occluded_points(32)
+    _, directions, _, point = ambient_occlusion_rays(_scene(_floor()), points, _up(32), samples=256, weighting=weighting)
+    z = directions[:, 1].astype(np.float64)  # the normal is +y
+    assert np.all(z >= 0.0)
+    assert abs(z.mean() - mean_cos) < 2e-3 and abs(np.mean(z**2) - mean_cos2) < 2e-3, (z.mean(), np.mean(z**2))
+    np.testing.assert_array_equal(np.bincount(point), 256)
+
+
+def test_both_weightings_from_one_trace_match_both_closed_forms():
+    """Two weightings asked together share rays of the even mix of both densities, each weighted by its ratio: both unbiased."""
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS))
+    uniform, cosine = ambient_occlusion_set(scene, UNDER_SPHERE, _up(len(UNDER_SPHERE)), [UNIFORM_INF, COSINE_INF], samples=16384)
+    offset = SPHERE_CENTRE - UNDER_SPHERE
+    distance = np.linalg.norm(offset, axis=1)
+    _assert_within_3_stderr(uniform, np.sqrt(1.0 - (SPHERE_RADIUS / distance) ** 2), "uniform from the mixed density")
+    _assert_within_3_stderr(cosine, 1.0 - SPHERE_RADIUS**2 * offset[:, 1] / distance**3, "cosine from the mixed density")
+
+
+def test_the_cosine_density_alone_errs_less_than_the_mixed_one_at_equal_rays():
+    """Against the closed form, 256 rays a point: over seeds 0-5 the cosine density's RMS error was 12-19% below the mix's (0.0094-0.0116 against 0.0111-0.0133)."""
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=5))
+    points, expected = _calibration_points()
+    for seed in range(2):
+        alone = ambient_occlusion_set(scene, points, _up(len(points)), [COSINE_INF], samples=256, seed=seed)[0]
+        mixed = ambient_occlusion_set(scene, points, _up(len(points)), [COSINE_INF, UNIFORM_INF], samples=256, seed=seed)[0]
+        assert _rms(alone.ao - expected) < 0.95 * _rms(mixed.ao - expected), (seed, _rms(alone.ao - expected), _rms(mixed.ao - expected))
+
+
+def test_fewer_larger_replicates_err_less_at_equal_rays_and_stay_unbiased_and_calibrated():
+    """4 replicates of 64 rays keep more of the nets' convergence than 16 of 16: over seeds 0-5 an RMS error of 0.0069-0.0079 against 0.0094-0.0116, error bars still right on average."""
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=5))
+    points, expected = _calibration_points()
+    errors, stderrs = [], []
+    for seed in range(2):
+        few, many = (ambient_occlusion(scene, points, _up(len(points)), samples=256, weighting="cosine", seed=seed, replicates=r) for r in (4, 16))
+        assert _rms(few.ao - expected) < 0.85 * _rms(many.ao - expected), (seed, _rms(few.ao - expected), _rms(many.ao - expected))
+        errors.append(few.ao - expected)
+        stderrs.append(few.stderr)
+    error, stderr = np.concatenate(errors), np.concatenate(stderrs)
+    assert 0.8 <= _rms(error) / _rms(stderr) <= 1.25, f"RMS error / RMS error bar = {_rms(error) / _rms(stderr):.3f}"
+    bias_se = error.std(ddof=1) / np.sqrt(error.size)
+    assert abs(error.mean()) <= 4 * bias_se, f"mean error {error.mean():.2e} is {error.mean() / bias_se:.1f} of its standard errors"
+
+
+def _floor_image(size=48, half_width=3.0):
+    """A size x size grid of floor points around the sphere's foot as a G-buffer would hold them (positions, normals), with the closed-form cosine AO of each."""
+    xs = np.linspace(-half_width, half_width, size)
+    x, z = np.meshgrid(xs, xs)
+    positions = np.stack([x, np.zeros_like(x), z], axis=-1)
+    normals = np.broadcast_to(UP, positions.shape).copy()
+    points = positions.reshape(-1, 3)
+    offset = SPHERE_CENTRE - points
+    return positions, normals, points, 1.0 - SPHERE_RADIUS**2 * offset[:, 1] / np.linalg.norm(offset, axis=1) ** 3
+
+
+@pytest.mark.parametrize("tolerance, within", [(0.0, 0.985), (0.02, 0.97)])
+def test_the_truth_passs_replicates_give_calibrated_pooled_error_bars(tolerance, within):
+    """The AO truth pass's TRUTH_REPLICATES replicates, its error bars pooled over same-surface neighbours as it reports them (hybrid.truth.pooled_error), against the closed form.
+
+    Right on average (RMS error over RMS error bar near 1) and unbiased; a
+    pixel's own error bar from 4 replicates has 3 degrees of freedom (90-94%
+    within 3 of them), pooled ones put 99.3-99.6% within 3 at 256 rays and
+    97.6-98.7% at tolerance 0.02 (fewer neighbours share a pixel's count),
+    over seeds 0-9.
+    """
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=5))
+    positions, normals, points, expected = _floor_image()
+    traced = np.ones(positions.shape[:2], bool)
+    errors, pooled = [], []
+    for seed in range(2):
+        common = dict(weighting="cosine", seed=seed, replicates=TRUTH_REPLICATES)
+        if tolerance:
+            run = adaptive_ambient_occlusion(scene, points, _up(len(points)), tolerance=tolerance, max_samples=2048, **common)
+        else:
+            run = ambient_occlusion(scene, points, _up(len(points)), samples=256, **common)
+        errors.append(run.ao - expected)
+        pooled.append(pooled_stderr(run.stderr, run.samples, traced, positions, normals, np.array([0.0, 10.0, 0.0])))
+    error, stderr = np.concatenate(errors), np.concatenate(pooled)
+    assert 0.8 <= _rms(error) / _rms(stderr) <= 1.25, f"RMS error / RMS pooled error bar = {_rms(error) / _rms(stderr):.3f}"
+    assert np.mean(np.abs(error) <= 3 * stderr) >= within
+    bias_se = error.std(ddof=1) / np.sqrt(error.size)
+    assert abs(error.mean()) <= 4 * bias_se, f"mean error {error.mean():.2e} is {error.mean() / bias_se:.1f} of its standard errors"
+
+
+def test_an_occlusion_query_gives_the_estimate_a_distance_query_gives():
+    """Where no definition needs a hit's distance (no falloff, one radius) an occlusion query answers; a second radius makes it a distance query over the very same rays, and the estimate is the same to the bit."""
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
+    points = _partly_occluded_points(200)
+    occluded = ambient_occlusion_set(scene, points, _up(200), [COSINE_INF], samples=128, seed=5)[0]
+    distance = ambient_occlusion_set(scene, points, _up(200), [COSINE_INF, ("cosine", "none", 1e6)], samples=128, seed=5)
+    np.testing.assert_array_equal(distance[0].ao, occluded.ao)
+    np.testing.assert_array_equal(distance[1].ao, occluded.ao)  # nothing lies beyond 1e6
+    assert np.mean(occluded.ao < 1.0) > 0.9
+
+
+def _counting_rays(scene):
+    """``scene`` with its two prepared queries wrapped to count the rays they are asked: the count, a one-element list."""
+    traced, lock = [0], threading.Lock()
+    for name in ("occlusion_codes_prepared", "distance_prepared"):
+        query = getattr(scene, name)
+
+        def counted(o, d, t, query=query):
+            with lock:
+                traced[0] += len(o)
+            return query(o, d, t)
+
+        setattr(scene, name, counted)
+    return traced
+
+
+@pytest.mark.parametrize("replicates", [16, TRUTH_REPLICATES])
+def test_a_fixed_count_traces_no_pilot_unless_its_selection_is_asked_for(replicates):
+    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=3))
+    points = _partly_occluded_points(100)
+    traced = _counting_rays(scene)
+    fixed = ambient_occlusion(scene, points, _up(100), samples=64, seed=2, replicates=replicates)
+    assert traced[0] == 64 * 100 and fixed.rays == 64 * 100
+    assert fixed.pilot == 0 and fixed.selection is None
+    traced[0] = 0
+    chosen = ambient_occlusion(scene, points, _up(100), samples=64, seed=2, replicates=replicates, selection=True)
+    assert traced[0] == (64 + PILOT_SAMPLES) * 100 == chosen.rays
+    np.testing.assert_array_equal(chosen.ao, fixed.ao)  # the pilot's own stream: the estimate is untouched
 
 
 # -- adaptive sampling -----------------------------------------------------------
@@ -264,6 +406,9 @@ def test_no_seed_draws_its_estimate_from_the_pilots_stream(seed):
         ({"radius": 0.0}, "radius"),
         ({"samples": 0}, "samples"),
         ({"samples": 40}, "multiple of 16"),
+        ({"samples": 42, "replicates": 4}, "multiple of 4"),
+        ({"replicates": 1}, "replicates"),
+        ({"replicates": 2.5}, "replicates"),
         ({"sequence": "halton"}, "sequence"),
     ],
 )

@@ -18,13 +18,14 @@ RUNS = {
     "ao_adaptive.py": ["--resolution", "48x36", "--reference", "512"],
     "shadow_volume_cost.py": ["--resolution", "96x72", "--repeats", "1", "--subdivisions", "1", "2", "3"],
     "bias_defaults.py": ["--scenes", "sphere-over-plane", "--size", "64"],
-    "cli_startup.py": ["--repeats", "1"],
+    "cli_startup.py": ["--repeats", "1", "--cold-repeats", "0"],  # the first run without a warm-up compiles for a minute
     "regress_false_alarms.py": ["--seeds", "2", "--resolution", "32x24"],
     "penumbra_width.py": ["--resolution", "160x120"],
     "cone_tracing_resolution.py": ["--grids", "16", "24", "--resolution", "64x48"],
     "area_light_calibration.py": ["--resolution", "48x36", "--seeds", "1", "--tolerances", "0.05", "--reference", "256"],
     "sweep_cost.py": ["--resolution", "96x72", "--sizes", "256", "512", "--rounds", "1", "--repeats", "1"],
     "ao_truth_calibration.py": ["--resolution", "48x48", "--seeds", "1", "--tolerances", "0.05", "--fixed", "32"],
+    "ao_time_to_accuracy.py": ["--resolution", "48x48", "--targets", "0.02", "--seeds", "1", "--repeats", "1", "--max-rays", "256", "--samplers", "multijitter"],
     "light_bleeding_seams.py": ["--resolution", "64x48", "--size", "128"],
     "embree_build.py": ["--subdivisions", "3", "--repeats", "1"],
 }

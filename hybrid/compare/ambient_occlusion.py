@@ -46,11 +46,10 @@ from dataclasses import asdict
 
 import numpy as np
 
-from reference import REPLICATES
-
 from ..core import names
 from ..core.graph import METRICS, Pass
 from ..core.results import AMBIENT_OCCLUSION, DEFAULT_AO_RADIUS, SCREEN_RADIUS_LIMIT, AmbientOcclusion, Definition
+from ..truth.ambient_occlusion import TRUTH_REPLICATES
 from . import compares, truths_of
 from .noisy_truth import Z, SampledTruth, error_estimates
 from .shading import AOShadePass
@@ -203,9 +202,9 @@ class AOComparisonPass(Pass):
         occluded = domain & (selection < 1.0 - OCCLUDED_THRESHOLD)  # chosen by the pilot: independent of `own`'s noise
 
         regions = {"": domain, "_occluded": occluded, "_halo": domain & halo, "_interior": domain & ~halo}
-        metrics = error_estimates(ao, own_truth, regions, replicates=REPLICATES)
-        metrics.update(error_estimates(ao, classic_truth, {"_classic": domain}, replicates=REPLICATES))
-        bias = error_estimates(own, own_truth.joint(classic_truth), {"": domain}, replicates=REPLICATES)
+        metrics = error_estimates(ao, own_truth, regions, replicates=TRUTH_REPLICATES)
+        metrics.update(error_estimates(ao, classic_truth, {"_classic": domain}, replicates=TRUTH_REPLICATES))
+        bias = error_estimates(own, own_truth.joint(classic_truth), {"": domain}, replicates=TRUTH_REPLICATES)
         metrics.update({f"definitional_bias_{key}": value for key, value in bias.items()})
         metrics.update(
             {

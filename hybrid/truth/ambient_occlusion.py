@@ -24,6 +24,14 @@ from .pooled_error import pooled_stderr
 #: error of 0.001 needs at most 250,000. Past it the sampling is refused before any ray is traced.
 MAX_SAMPLES = 1 << 20
 BYTES_PER_RAY = 40
+#: Replicates of each pixel's estimate (reference.ambient_occlusion's ``replicates``). Fewer, larger
+#: replicates keep more of the Sobol' nets' convergence: on sphere-over-plane (256x256, cosine AO,
+#: 256 rays a pixel) 4 replicates of 64 rays err by 0.0059 on average, 16 of 16 by 0.0084
+#: (benchmarks/ao_time_to_accuracy.py). A pixel's own error bar from 4 replicates is a noisy one (3
+#: degrees of freedom), so the pass reports it pooled over its same-surface neighbours
+#: (hybrid.truth.pooled_error): 98.4-99.5% of pixels within 3 of them against the closed form there
+#: (benchmarks/ao_truth_calibration.py), where 2 replicates left 93-96% at adaptive counts.
+TRUTH_REPLICATES = 4
 
 
 @dataclass(frozen=True)
@@ -33,8 +41,10 @@ class TruthSampling:
     Adaptive by default: a pilot decides each pixel's ray count for a
     standard error of about ``tolerance``, between ``min_samples`` and
     ``max_samples``; ``samples`` > 0 traces that fixed count everywhere
-    instead. Counts are multiples of the 16 replicates whose spread is the
-    standard error. ``seed`` seeds the truth alone (-1: the analysis seed,
+    instead. Counts are multiples of the ``TRUTH_REPLICATES`` replicates whose
+    spread is the standard error (pooled over neighbours:
+    :mod:`hybrid.truth.pooled_error`); the pilot's 32 rays are ``REPLICATES``
+    replicates of 2. ``seed`` seeds the truth alone (-1: the analysis seed,
     which also seeds the techniques' noise): a new truth seed draws a new
     truth of an unchanged technique, over the same counts and regions (the
     pilot's seed is fixed: :func:`reference.replicates.pilot_stream`).
@@ -52,8 +62,8 @@ class TruthSampling:
             raise ValueError(f"tolerance must be in (0, 1], got {self.tolerance}")
         if not REPLICATES <= self.min_samples <= self.max_samples:
             raise ValueError(f"need {REPLICATES} <= min_samples ({self.min_samples}) <= max_samples ({self.max_samples})")
-        if self.samples < 0 or self.samples % REPLICATES:
-            raise ValueError(f"samples must be 0 (adaptive) or a multiple of {REPLICATES}, got {self.samples}")
+        if self.samples < 0 or self.samples % TRUTH_REPLICATES:
+            raise ValueError(f"samples must be 0 (adaptive) or a multiple of {TRUTH_REPLICATES}, got {self.samples}")
         for key in ("max_samples", "samples"):
             if getattr(self, key) > MAX_SAMPLES:
                 raise ValueError(f"{key} must be at most {MAX_SAMPLES} rays a pixel (a pixel's rays are traced together: {getattr(self, key)} take "
@@ -132,7 +142,7 @@ class AOTruthPass(Pass):
         estimates = ambient_occlusion_set(
             frame.trace_scene, points, normals, [(d.weighting, d.falloff, d.radius) for d in self.definitions],
             samples=sampling.samples, tolerance=sampling.tolerance, min_samples=sampling.min_samples,
-            max_samples=sampling.max_samples, sequence=sampling.sequence, seed=self.seed, selection=True,
+            max_samples=sampling.max_samples, sequence=sampling.sequence, seed=self.seed, selection=True, replicates=TRUTH_REPLICATES,
         )  # fmt: skip
         layers, metrics = {}, {}
         own = np.array([estimate.stderr for estimate in estimates])  # (definitions, pixels): one neighbourhood for all
