@@ -21,7 +21,7 @@ RUNS = {
     "cli_startup.py": ["--repeats", "1", "--cold-repeats", "0"],  # the first run without a warm-up compiles for a minute
     "regress_false_alarms.py": ["--seeds", "2", "--resolution", "32x24"],
     "penumbra_width.py": ["--resolution", "160x120"],
-    "cone_tracing_resolution.py": ["--grids", "16", "24", "--resolution", "64x48"],
+    "cone_tracing_resolution.py": ["--grids", "16", "24", "--across", "8", "16", "--scenes", "corner-room", "--rays", "8", "--resolution", "64x48"],
     "area_light_calibration.py": ["--resolution", "48x36", "--seeds", "1", "--tolerances", "0.05", "--reference", "256"],
     "sweep_cost.py": ["--resolution", "96x72", "--sizes", "256", "512", "--rounds", "1", "--repeats", "1"],
     "ao_truth_calibration.py": ["--resolution", "48x48", "--seeds", "1", "--tolerances", "0.05", "--fixed", "32"],
