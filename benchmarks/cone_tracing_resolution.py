@@ -1,30 +1,49 @@
-"""What a scene approximation's resolution buys: cone-traced error against the grid, beside its setup and memory.
+"""What a scene approximation's resolution buys: cone-traced error against the cell size, beside its setup and memory.
 
-For grids of ``--grids`` cells along the scene's longest side:
+Two tables.
+
+*Dense grids* (``--grids``, cells along the scene's longest side):
 ``df_shadow`` (sun angle 0: a hard shadow) on sphere-over-plane against the
 hard-shadow truth (misclassified share of receivers), and ``df_ao`` and
-``voxel_ao`` on corner-room against the cosine AO truth (RMSE with the
-truth's noise taken out, over all and over occluded pixels); with the
-volume's build time (setup, libigl) and memory. The error falls toward a
-floor that is the estimator's own: the field is exact at the cell centres
-but trilinear between them, and the cone and sample approximations stay
-whatever the grid (see the modules' docstrings).
+``voxel_ao`` (its dense pyramid) on corner-room against the cosine AO truth
+(RMSE with the truth's noise taken out, over all and over occluded pixels);
+with the volume's build time (setup, libigl) and memory.
+
+*Finest cells* (``--across``: the finest cell is the scene box's longest
+side over that many) on ``--scenes`` (corner-room and pillars): ``voxel_ao``
+on the sparse voxel clipmap (hybrid/techniques/cone_tracing/clipmap.py) and
+``df_ao`` on a dense field of the same cell, their occluded-pixel RMSE
+(rmse_occluded, the truth's noise out), the clipmap's memory as built,
+stored against dense cells at its finest level, and a dense pyramid's bytes
+at that cell; gtao's rmse_occluded on the same pixels beside them. And the
+split of voxel_ao's error (unblurred, so each pixel's cones are its own; on
+the occluded pixels; hybrid/truth/cone_truth.py): *representation*, the
+voxel result against the exact truth of the cones its lifted march traces;
+*lift*, those lifted cones' truth against the tracer's own cones' truth;
+*cones*, the cones' truth against the AO truth (the estimator's floor: the
+cone count and aperture), the AO truth's noise taken out.
 """
 
 import argparse
+import math
 import sys
 from dataclasses import replace
+
+import numpy as np
 
 from hybrid.pipeline.analysis import Settings, analyze, select_techniques
 from hybrid.scene.builtin import builtin_scene
 from hybrid.scene.source import parse_resolution
 from hybrid.truth.ambient_occlusion import TruthSampling
 
+OCCLUDED = 0.95  # the truth AO below which a pixel is occluded (as the metrics' rmse_occluded)
 
-def run(scene_name, resolution, techniques, truth=None):
+
+def run(scene_name, resolution, techniques, truth=None, whole=False):
     scene = replace(builtin_scene(scene_name).with_resolution(*resolution), techniques=tuple(techniques))
     settings = Settings(ao_truth=truth or TruthSampling(tolerance=0.02, max_samples=1024))
-    return analyze(scene, select_techniques(scene, techniques), settings=settings, repeats=1).document["results"]
+    analysis = analyze(scene, select_techniques(scene, techniques), settings=settings, repeats=1)
+    return (analysis, scene) if whole else analysis.document["results"]
 
 
 def rows(grids, resolution):
@@ -50,17 +69,95 @@ def rows(grids, resolution):
     return out
 
 
+def split(analysis, scene, options, rays):
+    """(representation, lift, cones) RMSE on the occluded pixels: the module docstring's split of an unblurred voxel_ao."""
+    from reference import TraceScene
+
+    from hybrid.techniques.cone_tracing.voxel_cones import cone_directions, pixel_turns
+    from hybrid.truth.cone_truth import cone_ambient_occlusion, lifted_cones
+
+    layers = analysis.layers
+    truth, stderr = layers["truth.ao.cosine.ao"], layers["truth.ao.cosine.stderr"]
+    mask = (layers["gbuffer.coverage"] > 0.5) & (truth < OCCLUDED)
+    points, normals = layers["gbuffer.position"][mask], layers["gbuffer.normal"][mask][:, :3]
+    turns = pixel_turns(analysis.document["seed"], *truth.shape)[mask]
+    trace = TraceScene(*scene.triangles())
+    axes, tan = cone_directions(options["cones"]).astype(np.float64), math.tan(math.radians(options["aperture"]))
+    plain = cone_ambient_occlusion(trace, points[:, :3], normals, turns, axes, tan, options["radius"], rays=rays)
+    bent, bent_tan, reach = lifted_cones(axes, tan, options["radius"], options["lift"])
+    lifted = cone_ambient_occlusion(trace, points[:, :3], normals, turns, bent, bent_tan, reach, rays=rays)
+    voxel = layers["voxel_ao.ao"][mask]
+    rms = lambda a, b: float(np.sqrt(np.mean((a - b) ** 2)))  # noqa: E731
+    cones = float(np.sqrt(max(np.mean((plain - truth[mask]) ** 2) - np.mean(stderr[mask] ** 2), 0.0)))
+    return rms(voxel, lifted), rms(lifted, plain), cones
+
+
+def cell_rows(scenes, across, resolution, rays):
+    out = []
+    for name in scenes:
+        scene = builtin_scene(name)
+        longest = float(np.subtract(*scene.bounds()[::-1]).max())
+        gtao = None
+        for n in across:
+            cell = longest / n
+            voxel = {"volume": "clipmap", "cell": cell}
+            main = run(name, resolution, {"voxel_ao": voxel, "df_ao": {"grid": min(n, 512)}, **({} if gtao is not None else {"gtao": {}})})
+            if gtao is None:
+                gtao = main["gtao"]["metrics"]["rmse_occluded"]
+            clip = next(v for k, v in main.items() if k.startswith("clipmap."))
+            analysis, scene_run = run(name, resolution, {"voxel_ao": {**voxel, "blur": False}}, whole=True)
+            options = analysis.document["results"]["voxel_ao"]["options"]
+            representation, lift, cones = split(analysis, scene_run, options, rays)
+            m = clip["metrics"]
+            out.append(
+                {
+                    "scene": name,
+                    "cells across": n,
+                    "cell": cell,
+                    "voxel_ao occl.": main["voxel_ao"]["metrics"]["rmse_occluded"],
+                    "df_ao occl.": main["df_ao"]["metrics"]["rmse_occluded"],
+                    "gtao occl.": gtao,
+                    "unblurred occl.": analysis.document["results"]["voxel_ao"]["metrics"]["rmse_occluded"],
+                    "representation": representation,
+                    "lift": lift,
+                    "cones": cones,
+                    "memory MB": m["memory_bytes"] / 2**20,
+                    "dense pyr. MB": m["dense_pyramid_bytes"] / 2**20,
+                    "finest stored": m["finest_stored_cells"],
+                    "finest dense": m["finest_dense_cells"],
+                    "levels": m["clip_levels"],
+                    "setup s": clip["time_ms"]["setup"] / 1e3,
+                    "voxel_ao ms": main["voxel_ao"]["time_ms"]["wall"],
+                }
+            )
+            print(_line(out[-1]), flush=True)
+    return out
+
+
+def _line(row):
+    return "  ".join(f"{row[k]:>13.4f}" if isinstance(row[k], float) else f"{row[k]:>13}" for k in row)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--grids", type=int, nargs="+", default=[24, 48, 96, 192])
+    parser.add_argument("--grids", type=int, nargs="*", default=[24, 48, 96, 192])
+    parser.add_argument("--across", type=int, nargs="*", default=[32, 64, 128, 256], help="finest clipmap cells across the scene's longest side")
+    parser.add_argument("--scenes", nargs="+", default=["corner-room", "pillars"])
+    parser.add_argument("--rays", type=int, default=64, help="cone-truth rays per cone")
     parser.add_argument("--resolution", type=parse_resolution, default=(320, 240))
     args = parser.parse_args()
-    table = rows(args.grids, args.resolution)
-    keys = list(table[0])
-    print(f"images {args.resolution[0]}x{args.resolution[1]} (corner-room: AO; sphere-over-plane: df_shadow), llvmpipe timings")
-    print("  ".join(f"{k:>18}" for k in keys))
-    for row in table:
-        print("  ".join(f"{row[k]:>18.4f}" if isinstance(row[k], float) else f"{row[k]:>18}" for k in keys))
+    print(f"images {args.resolution[0]}x{args.resolution[1]}, llvmpipe timings")
+    if args.grids:
+        table = rows(args.grids, args.resolution)
+        print("dense grids (corner-room: AO; sphere-over-plane: df_shadow)")
+        print("  ".join(f"{k:>18}" for k in table[0]))
+        for row in table:
+            print("  ".join(f"{row[k]:>18.4f}" if isinstance(row[k], float) else f"{row[k]:>18}" for k in row))
+    if args.across:
+        keys = ["scene", "cells across", "cell", "voxel_ao occl.", "df_ao occl.", "gtao occl.", "unblurred occl.", "representation", "lift", "cones", "memory MB", "dense pyr. MB", "finest stored", "finest dense", "levels", "setup s", "voxel_ao ms"]
+        print("finest cells (voxel_ao on the clipmap; df_ao dense at the same cell); split of the unblurred voxel_ao on occluded pixels")
+        print("  ".join(f"{k:>13}" for k in keys))
+        cell_rows(args.scenes, args.across, args.resolution, args.rays)
     return 0
 
 

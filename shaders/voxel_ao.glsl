@@ -7,18 +7,32 @@
 // a mip level reaches a texel, the footprint, either side of the sample). The
 // cone directions are a fixed cosine-distributed set turned per pixel by the
 // noise tile, so AO = 1 - the mean of the cones' opacities estimates the
-// cosine-weighted AO within the radius.
+// cosine-weighted AO within the radius. With CLIPMAP 1 the opacity comes from
+// the sparse clipmap around the camera (clipmap.glsl) instead of the dense
+// pyramid, the march the same with the clipmap's finest cell as its cell.
 #include "common.glsl"
 #include "fullscreen.glsl"
 
 #if defined FRAGMENT_SHADER
 #include "ao_common.glsl"
 #include "scene_volume.glsl"
+#include "clipmap.glsl"
+#ifndef CLIPMAP
+#define CLIPMAP 0
+#endif
+#if CLIPMAP
+#define FINEST_CELL clip_cell
+#define CONE_OPACITY clip_opacity
+#else
+#define FINEST_CELL cell_size
+#define CONE_OPACITY cone_opacity
+#endif
 #ifndef CONES
 #define CONES 6
 #endif
 uniform vec3 cone_directions[CONES];  // tangent space, z along the normal
 uniform float aperture;              // tan of each cone's half angle
+uniform float lift;                  // each sample lifted off the surface by a finest cell and `lift` footprints
 out float ao;
 
 void main() {
@@ -39,12 +53,15 @@ void main() {
     for (int c = 0; c < CONES; ++c) {
         vec3 d = normalize(t * cone_directions[c].x + b * cone_directions[c].y + n * cone_directions[c].z);
         float alpha = 0.0;
-        float along = cell_size;  // start a cell out: a surface is not its own occluder
+        float along = FINEST_CELL;  // start a cell out: a surface is not its own occluder
         while (along < radius && alpha < 0.99) {
-            float diameter = max(2.0 * along * aperture, cell_size);
+            float diameter = max(2.0 * along * aperture, FINEST_CELL);
+#if CLIPMAP
+            diameter = clip_footprint(p + d * along, diameter);
+#endif
             // lifted off the surface by the footprint, the reach of the level's trilinear filter: a wide sample must
             // not see the surface it starts on (lifted by half, self-occlusion grew as the cells shrank: error 0.087 at 48, 0.116 at 96)
-            alpha += (1.0 - alpha) * cone_opacity(p + n * (cell_size + diameter) + d * along, diameter);
+            alpha += (1.0 - alpha) * CONE_OPACITY(p + n * (FINEST_CELL + lift * diameter) + d * along, diameter);
             along += 0.5 * diameter;
         }
         hidden += alpha;

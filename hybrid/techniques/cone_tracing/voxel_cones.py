@@ -15,11 +15,16 @@ import numpy as np
 
 from ...core.results import Definition
 from ..screen_space_ao.family import AOOptions, AOTechnique
-from ..technique import option, register
+from ..screen_space_ao.family import EXTRA_UNIT, NOISE_SIZE, noise_tile
+from ..technique import check_one_of, option, register
+from .clipmap import BRICK, MAX_CLIP_CELLS, ClipmapPass, clipmap_uniforms, default_cells, level_count
 from .distance_field import DEFAULT_GRID, VolumeAOPass
 from .scene_volume import SceneVolumePass
 
 MAX_CONES = 32
+#: The clipmap's default finest cell: the scene box's longest side over this many cells.
+DEFAULT_CELLS_ACROSS = 256
+VOLUMES = ("dense", "clipmap")
 
 
 @dataclass(frozen=True)
@@ -28,11 +33,20 @@ class VoxelAOOptions(AOOptions):
     grid: int = option(DEFAULT_GRID, "voxels along the scene's longest side")
     cones: int = option(6, f"cones over the hemisphere (1 to {MAX_CONES})")
     aperture: float = option(30.0, "each cone's half angle, degrees")
+    lift: float = option(1.0, "each sample lifted off the surface by a finest cell and this many footprints (its own surface must not occlude it)")
+    volume: str = option("dense", "the opacity the cones read: dense (the scene's mip-mapped pyramid of grid cells) | clipmap (sparse voxel clipmap around the camera, bricks near surfaces)")
+    cell: float = option(0.0, f"the clipmap's finest cell, world units; 0: the scene box's longest side over {DEFAULT_CELLS_ACROSS}")
+    clip_cells: int = option(0, f"the clipmap's cells per level side (a multiple of {BRICK}, {2 * BRICK} to {MAX_CLIP_CELLS}); 0: enough for the finest level to hold the scene around the camera, at most {MAX_CLIP_CELLS}")
 
     def __post_init__(self):
         super().__post_init__()
         if not 4 <= self.grid <= 512 or not 1 <= self.cones <= MAX_CONES or not 1.0 <= self.aperture <= 60.0:
             raise ValueError(f"grid must be 4 to 512, cones 1 to {MAX_CONES}, aperture 1 to 60 degrees")
+        check_one_of("volume", self.volume, VOLUMES)
+        if not 0.0 <= self.lift <= 4.0:
+            raise ValueError(f"lift must lie in [0, 4] footprints, got {self.lift}")
+        if not self.cell >= 0.0 or self.clip_cells % BRICK or not (self.clip_cells == 0 or 2 * BRICK <= self.clip_cells <= MAX_CLIP_CELLS):
+            raise ValueError(f"cell must be >= 0 (0: from the scene) and clip_cells 0 (from the scene) or a multiple of {BRICK} from {2 * BRICK} to {MAX_CLIP_CELLS}")
 
 
 def cone_directions(count):
@@ -41,6 +55,13 @@ def cone_directions(count):
     r = np.sqrt(k / count)
     phi = k * math.pi * (3.0 - math.sqrt(5.0))
     return np.stack([r * np.cos(phi), r * np.sin(phi), np.sqrt(1.0 - r * r)], axis=1).astype(np.float32)
+
+
+def pixel_turns(seed, height, width):
+    """(H, W) float32: the turn (a fraction of a circle) of each pixel's cones, as the program reads it from the noise tile (GL window coordinates there; row 0 at the top here)."""
+    tile = noise_tile(seed, "voxel_ao")
+    rows = (height - 1 - np.arange(height)) % NOISE_SIZE
+    return tile[rows[:, None], (np.arange(width) % NOISE_SIZE)[None, :], 0]
 
 
 @register
@@ -53,9 +74,43 @@ class VoxelAOTechnique(AOTechnique):
     def definition(self):
         return Definition("cosine", "none", self.options.radius)
 
+    def clipmap_settings(self, scene):
+        """(finest cell, cells per level side, levels, the derived settings that say where the cell and the cells came from) of the clipmap on ``scene``."""
+        options = self.options
+        longest = float(np.subtract(scene.bounds()[1], scene.bounds()[0]).max())
+        cell = options.cell or longest / DEFAULT_CELLS_ACROSS
+        derived = () if options.cell else (f"finest clipmap cell {cell:.3g}: the scene box's longest side ({longest:.3g}) over {DEFAULT_CELLS_ACROSS}",)
+        cells = options.clip_cells or default_cells(scene.bounds(), scene.camera.eye, cell)
+        if not options.clip_cells:
+            derived += (f"{cells} clipmap cells per level side: the finest level holds the scene box around the camera{'' if cells < MAX_CLIP_CELLS else f' (at most {MAX_CLIP_CELLS})'}",)
+        footprint = 2.0 * options.radius * math.tan(math.radians(options.aperture)) * 2.0  # the widest footprint and the level interpolation above it
+        return cell, cells, level_count(scene.bounds(), scene.camera.eye, cell, cells, footprint), derived
+
     def passes(self, scene, settings):
+        if self.options.volume == "clipmap":
+            cell, cells, levels, derived = self.clipmap_settings(scene)
+            volume = ClipmapPass(cell, cells, levels, scene.bounds(), scene.camera.eye, derived)
+            self._clipmap = (volume.name, cells, levels)
+            return [volume] + super().passes(scene, settings)
         return [SceneVolumePass(self.options.grid, scene.bounds())] + super().passes(scene, settings)
 
     def render_pass(self, settings):
-        uniforms = {"cone_directions": cone_directions(self.options.cones).tobytes(), "aperture": math.tan(math.radians(self.options.aperture))}
+        uniforms = {"cone_directions": cone_directions(self.options.cones).tobytes(), "aperture": math.tan(math.radians(self.options.aperture)), "lift": float(self.options.lift)}
+        if self.options.volume == "clipmap":
+            name, cells, levels = self._clipmap
+            return ClipmapAOPass(self, settings.seed, name, {"CONES": self.options.cones, "CLIPMAP": 1, "CLIP_LEVELS": levels, "CLIP_CELLS": cells, "BRICK": BRICK}, uniforms)
         return VolumeAOPass(self, settings.seed, "voxel_ao", {"CONES": self.options.cones}, uniforms)
+
+
+class ClipmapAOPass(VolumeAOPass):
+    """voxel_ao's program reading the sparse clipmap (shaders/clipmap.glsl) instead of the dense pyramid."""
+
+    def __init__(self, technique, seed, clipmap, defines, uniforms):
+        super().__init__(technique, seed, "voxel_ao", defines, uniforms)
+        self.inputs = (*self.inputs[:-1], clipmap)
+
+    def uniforms(self, frame, inputs):
+        clipmap = inputs[self.inputs[-1]]
+        clipmap.index.use(EXTRA_UNIT)
+        clipmap.pool.use(EXTRA_UNIT + 1)
+        return {"clip_index": EXTRA_UNIT, "clip_pool": EXTRA_UNIT + 1, **clipmap_uniforms(clipmap), **self._uniforms}
