@@ -8,7 +8,10 @@ a :class:`LazyKernel` until its first call; that call imports numba and
 turns every lazy kernel of the module it was defined in (and those it
 imported from other modules) into numba dispatchers, with the options
 given, replacing the module's globals, so compiled callers find their
-callees as dispatchers, as with ``numba.njit`` itself. The dispatchers
+callees as dispatchers, as with ``numba.njit`` itself; a compiled
+function elsewhere that holds a lazy kernel (``from reference.replicates
+import turn`` in a test) finds it too, as numba types an object by its
+``_numba_type_``, which the wrapper forwards to the dispatcher. The dispatchers
 compile and cache (``cache=True``) exactly as if decorated at import: same
 function, file and line, so the same entries in numba's cache.
 """
@@ -16,7 +19,6 @@ function, file and line, so the same entries in numba's cache.
 from __future__ import annotations
 
 import functools
-import sys
 import threading
 
 __all__ = ["LazyKernel", "njit"]
@@ -74,8 +76,3 @@ def _materialise(namespace: dict) -> None:
         elif value._dispatcher is None:
             value._dispatcher = numba.njit(**value.options)(value.py_func)
         namespace[name] = value._dispatcher
-
-
-def loaded() -> bool:
-    """Whether numba has been imported in this process (a kernel has run)."""
-    return "numba" in sys.modules
