@@ -92,6 +92,18 @@ def split(analysis, scene, options, rays):
     return rms(voxel, lifted), rms(lifted, plain), cones
 
 
+def field_split(analysis, scene, options):
+    """(field, estimator) RMSE of df_ao on the occluded pixels: against its estimate on the exact distance, and that against the AO truth (its noise out)."""
+    from hybrid.truth.cone_truth import field_ambient_occlusion
+
+    layers = analysis.layers
+    truth, stderr = layers["truth.ao.cosine.ao"], layers["truth.ao.cosine.stderr"]
+    mask = (layers["gbuffer.coverage"] > 0.5) & (truth < OCCLUDED)
+    exact = field_ambient_occlusion(*scene.triangles(), layers["gbuffer.position"][mask][:, :3], layers["gbuffer.normal"][mask][:, :3], options["radius"], options["steps"])
+    field = float(np.sqrt(np.mean((layers["df_ao.ao"][mask] - exact) ** 2)))
+    return field, float(np.sqrt(max(np.mean((exact - truth[mask]) ** 2) - np.mean(stderr[mask] ** 2), 0.0)))
+
+
 def cell_rows(scenes, across, resolution, rays):
     out = []
     for name in scenes:
@@ -101,13 +113,14 @@ def cell_rows(scenes, across, resolution, rays):
         for n in across:
             cell = longest / n
             voxel = {"volume": "clipmap", "cell": cell}
-            main = run(name, resolution, {"voxel_ao": voxel, "df_ao": {"grid": min(n, 512)}, **({} if gtao is not None else {"gtao": {}})})
+            main = run(name, resolution, {"voxel_ao": voxel, **({} if gtao is not None else {"gtao": {}})})
             if gtao is None:
                 gtao = main["gtao"]["metrics"]["rmse_occluded"]
             clip = next(v for k, v in main.items() if k.startswith("clipmap."))
-            analysis, scene_run = run(name, resolution, {"voxel_ao": {**voxel, "blur": False}}, whole=True)
+            analysis, scene_run = run(name, resolution, {"voxel_ao": {**voxel, "blur": False}, "df_ao": {"grid": min(n, 512)}}, whole=True)
             options = analysis.document["results"]["voxel_ao"]["options"]
             representation, lift, cones = split(analysis, scene_run, options, rays)
+            field, estimator = field_split(analysis, scene_run, analysis.document["results"]["df_ao"]["options"])
             m = clip["metrics"]
             out.append(
                 {
@@ -115,12 +128,14 @@ def cell_rows(scenes, across, resolution, rays):
                     "cells across": n,
                     "cell": cell,
                     "voxel_ao occl.": main["voxel_ao"]["metrics"]["rmse_occluded"],
-                    "df_ao occl.": main["df_ao"]["metrics"]["rmse_occluded"],
+                    "df_ao occl.": analysis.document["results"]["df_ao"]["metrics"]["rmse_occluded"],
                     "gtao occl.": gtao,
                     "unblurred occl.": analysis.document["results"]["voxel_ao"]["metrics"]["rmse_occluded"],
                     "representation": representation,
                     "lift": lift,
                     "cones": cones,
+                    "df field": field,
+                    "df estimator": estimator,
                     "memory MB": m["memory_bytes"] / 2**20,
                     "dense pyr. MB": m["dense_pyramid_bytes"] / 2**20,
                     "finest stored": m["finest_stored_cells"],
@@ -154,7 +169,7 @@ def main():
         for row in table:
             print("  ".join(f"{row[k]:>18.4f}" if isinstance(row[k], float) else f"{row[k]:>18}" for k in row))
     if args.across:
-        keys = ["scene", "cells across", "cell", "voxel_ao occl.", "df_ao occl.", "gtao occl.", "unblurred occl.", "representation", "lift", "cones", "memory MB", "dense pyr. MB", "finest stored", "finest dense", "levels", "setup s", "voxel_ao ms"]
+        keys = ["scene", "cells across", "cell", "voxel_ao occl.", "df_ao occl.", "gtao occl.", "unblurred occl.", "representation", "lift", "cones", "df field", "df estimator", "memory MB", "dense pyr. MB", "finest stored", "finest dense", "levels", "setup s", "voxel_ao ms"]
         print("finest cells (voxel_ao on the clipmap; df_ao dense at the same cell); split of the unblurred voxel_ao on occluded pixels")
         print("  ".join(f"{k:>13}" for k in keys))
         cell_rows(args.scenes, args.across, args.resolution, args.rays)

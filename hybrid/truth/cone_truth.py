@@ -27,6 +27,10 @@ exactly, so the two parts can be measured apart:
   against the lifted cones' truth is the representation's (and the front-to-
   back accumulation's).
 
+:func:`field_ambient_occlusion` does the same for ``df_ao``: its samples
+along the normal read the exact signed distance instead of the field's
+cells, so df_ao's error splits into its field's and its estimator's.
+
 Float64 throughout on the CPU; the frames are built as shaders/voxel_ao.glsl
 builds them (a helper axis, the turn about the normal), so a pixel's cones
 are the tracer's.
@@ -120,3 +124,27 @@ def cone_ambient_occlusion(trace_scene, points, normals, turns, axes, tan_half, 
             hidden += (blocked & above).sum(axis=1) / count
         ao[s] = 1.0 - hidden / cones
     return ao
+
+
+def field_ambient_occlusion(vertices, faces, points, normals, radius, steps):
+    """(N,) float64: ``df_ao``'s estimate (shaders/df_ao.glsl) with the exact signed distance in place of the field's trilinear samples.
+
+    ``1 - mean_i clamp((d_i - s(p + n d_i)) / d_i, 0, 1)``, ``d_i = radius *
+    i / steps``, ``s`` libigl's exact distance to the triangles, signed by
+    the fast winding number (as hybrid/techniques/cone_tracing/scene_volume.py
+    signs its field). df_ao against it is its field's error (the cells);
+    it against the AO truth the estimator's own (samples along the normal).
+    """
+    import igl
+
+    v, f = np.asarray(vertices, np.float64), np.asarray(faces, np.int64)
+    p, n = np.asarray(points, np.float64), np.asarray(normals, np.float64)
+    n = n / np.linalg.norm(n, axis=1, keepdims=True)
+    occlusion = np.zeros(len(p))
+    for i in range(1, steps + 1):
+        d = radius * i / steps
+        q = p + n * d
+        distance, *_ = igl.signed_distance(q, v, f, sign_type=igl.SIGNED_DISTANCE_TYPE_UNSIGNED)
+        signed = np.where(igl.fast_winding_number(v, f, q) > 0.5, -distance, distance)
+        occlusion += np.clip((d - signed) / d, 0.0, 1.0)
+    return 1.0 - occlusion / steps
