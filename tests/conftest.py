@@ -1,4 +1,4 @@
-"""Shared fixtures: the GL context, skipped with the reason where there is none; a small disk to fill."""
+"""Shared fixtures: the GL context, skipped with the reason where there is none; hybrid's command line run in forked children; a small disk to fill."""
 
 import os
 import subprocess
@@ -15,6 +15,16 @@ def gl_ctx():
         return create_context()
     except GLUnavailableError as exc:
         pytest.skip(str(exc))
+
+
+@pytest.fixture(scope="session")
+def hybrid_server():
+    """:class:`killing.Hybrid`: hybrid's command lines, each a child forked from one process that imported hybrid once (no 3 s of imports a run)."""
+    from killing import Hybrid
+
+    server = Hybrid()
+    yield server
+    server.close()
 
 
 @pytest.fixture

@@ -15,7 +15,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-HYBRID = Path(sys.executable).with_name("hybrid")
 GOOD_SCENE = """name = "box"
 [camera]
 eye = [0, 2, 5]
@@ -528,9 +527,9 @@ def _cut_copies(folder):
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test_bad_input_is_one_line_naming_it_exit_2_and_writes_nothing(tmp_path, name):
+def test_bad_input_is_one_line_naming_it_exit_2_and_writes_nothing(hybrid_server, tmp_path, name):
     arguments, named = CASES[name]
-    _assert_refused(_folder(tmp_path / "case"), arguments, named)
+    _assert_refused(hybrid_server, _folder(tmp_path / "case"), arguments, named)
 
 
 # Each command that writes, quiet: a full disk is found while writing, after the progress lines.
@@ -545,32 +544,32 @@ WRITERS = {
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes into a read-only folder")
 @pytest.mark.parametrize("command", list(WRITERS))
-def test_a_read_only_out_is_refused_before_any_work(tmp_path, command):
+def test_a_read_only_out_is_refused_before_any_work(hybrid_server, tmp_path, command):
     folder = _folder(tmp_path / "case")
     (folder / "locked").mkdir(mode=0o555)
-    _assert_refused(folder, [*WRITERS[command], "--out", "locked/out"], "--out")
+    _assert_refused(hybrid_server, folder, [*WRITERS[command], "--out", "locked/out"], "--out")
 
 
 @pytest.mark.parametrize("command", list(WRITERS))
-def test_an_out_on_a_full_disk_is_one_line_naming_it_and_leaves_nothing(tmp_path, small_disk, command):
+def test_an_out_on_a_full_disk_is_one_line_naming_it_and_leaves_nothing(hybrid_server, tmp_path, small_disk, command):
     folder = _folder(tmp_path / "case")
     disk = small_disk(folder / "disk")
     disk.fill()
-    _assert_refused(folder, [*WRITERS[command], "--out", "disk/out"], "--out")
+    _assert_refused(hybrid_server, folder, [*WRITERS[command], "--out", "disk/out"], "--out")
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root reads a file without read permission")
 @pytest.mark.parametrize("arguments, named", [(["analyze", "box.toml"], "box.toml"), (["sweep", "box.toml", "--file", "sweepempty.toml"], "sweepempty.toml"),
                                               (["regress", "boundfail.toml"], "boundfail.toml"), (["analyze", "box.toml", "-t", "noentry.glsl"], "noentry.glsl"),
                                               (["compare", "box.toml", "--visibility", "sun=fit.npy"], "fit.npy")])  # fmt: skip
-def test_a_file_without_read_permission_is_one_line_naming_it(tmp_path, arguments, named):
+def test_a_file_without_read_permission_is_one_line_naming_it(hybrid_server, tmp_path, arguments, named):
     folder = _folder(tmp_path / "case")
     (folder / named).chmod(0)
-    _assert_refused(folder, arguments, named)
+    _assert_refused(hybrid_server, folder, arguments, named)
 
 
-def _assert_refused(folder, arguments, named):
-    """``hybrid ARGUMENTS`` (``python -m hybrid ...`` where they start with -m) run in ``folder``.
+def _assert_refused(hybrid, folder, arguments, named):
+    """``hybrid ARGUMENTS`` run in ``folder``: forked from ``hybrid`` (:class:`killing.Hybrid`), or ``python -m hybrid ...`` where they start with -m.
 
     It exits 2 with one line on stderr that names the input, no traceback,
     and leaves nothing in ``folder`` (where every case's output goes) or in
@@ -579,13 +578,18 @@ def _assert_refused(folder, arguments, named):
     temp = folder.parent / "tmp"
     temp.mkdir()
     before = _state(folder)
-    program = [sys.executable] if arguments[0] == "-m" else [str(HYBRID)]
-    done = subprocess.run([*program, *arguments], cwd=folder, capture_output=True, text=True, timeout=120, env={**os.environ, "COLUMNS": "200", "TMPDIR": str(temp)})
-    lines = done.stderr.strip().splitlines()
-    assert done.returncode == 2, (done.returncode, done.stderr[-500:])
-    assert len(lines) == 1 and lines[0].startswith("hybrid: error: "), done.stderr
+    env = {"COLUMNS": "200", "TMPDIR": str(temp)}
+    if arguments[0] == "-m":
+        done = subprocess.run([sys.executable, *arguments], cwd=folder, capture_output=True, text=True, timeout=120, env={**os.environ, **env})
+        status, stderr = done.returncode, done.stderr
+    else:
+        done = hybrid.run(arguments, folder, env=env)
+        status, stderr = done.status, done.stderr
+    lines = stderr.strip().splitlines()
+    assert status == 2, (status, stderr[-500:])
+    assert len(lines) == 1 and lines[0].startswith("hybrid: error: "), stderr
     assert named in lines[0], f"the line does not name {named!r}: {lines[0]}"
-    assert "Traceback" not in done.stderr
+    assert "Traceback" not in stderr
     assert _state(folder) == before, "a refused command wrote or changed files"
     assert not os.listdir(temp), f"a refused command left {os.listdir(temp)} in the temp folder"
 

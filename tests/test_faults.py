@@ -25,7 +25,7 @@ from typing import Callable
 import numpy as np
 import pytest
 
-from killing import Hybrid, shares
+from killing import shares
 
 pytestmark = pytest.mark.gl
 
@@ -55,13 +55,6 @@ class Writer:
     result: Callable  # (work folder): what a rerun must reproduce
     status: int = 0  # the rerun's exit status
     inputs: dict = field(default_factory=dict)  # files the command lines read: {name: text}
-
-
-@pytest.fixture(scope="module")
-def hybrid():
-    server = Hybrid()
-    yield server
-    server.close()
 
 
 def _place(root):
@@ -168,20 +161,20 @@ WRITERS = {
 
 @pytest.mark.slow  # 20 kills and reruns a command: 10 to 45 s each on 2 cores
 @pytest.mark.parametrize("command", list(WRITERS))
-def test_a_writer_killed_at_any_moment_leaves_one_whole_result_and_its_rerun_gives_the_clean_one(hybrid, tmp_path, command):
+def test_a_writer_killed_at_any_moment_leaves_one_whole_result_and_its_rerun_gives_the_clean_one(hybrid_server, tmp_path, command):
     writer = WRITERS[command]
     clean, place = _place(tmp_path / "clean"), _place(tmp_path / "killed")
     for folder in (clean, place):
         for name, text in writer.inputs.items():
             (folder / "work" / name).write_text(text)
-    assert _run(hybrid, clean, writer.rerun).status == writer.status
+    assert _run(hybrid_server, clean, writer.rerun).status == writer.status
     expected, files = writer.result(clean / "work"), _files(clean / "work")
-    first = _run(hybrid, place, writer.killed)  # its length, and a previous result for the first kill
+    first = _run(hybrid_server, place, writer.killed)  # its length, and a previous result for the first kill
     assert not first.killed and first.status == writer.status, first.stderr
     for share in shares(KILLS, seed=sum(map(ord, command))):
-        hybrid.kill(writer.killed, place / "work", share, first.seconds, env=_env(place))
+        hybrid_server.kill(writer.killed, place / "work", share, first.seconds, env=_env(place))
         writer.whole(place / "work")
-        again = _run(hybrid, place, writer.rerun)
+        again = _run(hybrid_server, place, writer.rerun)
         assert again.status == writer.status, again.stderr
         assert writer.result(place / "work") == expected
         assert _files(place / "work") == files
@@ -205,7 +198,7 @@ def _contents(folder):
 
 
 @pytest.mark.parametrize("command", list(FULL_DISK))
-def test_a_writer_on_a_disk_that_fills_is_one_line_exit_2_and_keeps_its_previous_result_whole(hybrid, tmp_path, small_disk, command):
+def test_a_writer_on_a_disk_that_fills_is_one_line_exit_2_and_keeps_its_previous_result_whole(hybrid_server, tmp_path, small_disk, command):
     first, second, status = FULL_DISK[command]
     place = _place(tmp_path)
     for name, text in BASELINES.items():
@@ -213,11 +206,11 @@ def test_a_writer_on_a_disk_that_fills_is_one_line_exit_2_and_keeps_its_previous
     np.save(place / "work" / "lit.npy", np.ones((24, 32)))
     np.save(place / "work" / "half.npy", np.full((24, 32), 0.5))
     disk = small_disk(place / "work" / "disk")
-    done = _run(hybrid, place, first)
+    done = _run(hybrid_server, place, first)
     assert done.status == status, done.stderr
     previous = _contents(disk.folder)
     disk.fill(leave=ROOM)
-    full = _run(hybrid, place, second)
+    full = _run(hybrid_server, place, second)
     lines = full.stderr.strip().splitlines()
     assert full.status == 2 and len(lines) == 1 and lines[0].startswith("hybrid: error: --out disk/out") and "No space left on device" in lines[0], full.stderr
     now = _contents(disk.folder)
@@ -225,5 +218,5 @@ def test_a_writer_on_a_disk_that_fills_is_one_line_exit_2_and_keeps_its_previous
     assert all(name.startswith("out/sweep/") and json.loads(now[name])["records"] for name in now.keys() - previous.keys())  # nothing half-written beside it: only whole sweep records, which a rerun keeps
     _assert_nothing_stale(place)
     disk.empty()
-    assert _run(hybrid, place, second).status == status  # with the space back, the second run writes its result
+    assert _run(hybrid_server, place, second).status == status  # with the space back, the second run writes its result
     _assert_nothing_stale(place)
