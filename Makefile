@@ -24,8 +24,10 @@ demo: $(STAMP)
 	$(BIN)/hybrid analyze corner-room -t ssao -t hbao -t gtao --out reports/demo-ao
 	@echo "open reports/demo/index.html (shadows) and reports/demo-ao/index.html (AO)"
 
+# The suite on every core, at most 4 (each worker has its own GL context and takes whole files: module fixtures run once).
+JOBS ?= $(shell n=$$(nproc 2>/dev/null || echo 1); [ $$n -gt 4 ] && n=4; echo $$n)
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(JOBS) --dist loadfile
 
 # The user-shader examples: each held to its baseline, and its own test; and three.js measured end to end (threejs, run first).
 examples: $(STAMP) threejs
