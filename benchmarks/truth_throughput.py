@@ -8,7 +8,12 @@ interleaved (so machine noise hits all of them), after one warm-up each:
 - ``truth``: ``reference.directional_visibility(scene, points, normals,
   to_light)``, the full truth path: input validation, then, chunk by chunk
   on the scene's thread pool, the Waechter & Binder origin offset and the
-  Embree query;
+  Embree query, through the scene's default binding
+  (``reference.embree_calls``: one compiled call a chunk that offsets the
+  origins block by block and traces them in packets);
+- ``truth, embreex binding``: the same truth on a ``TraceScene(...,
+  binding="embreex")``: each chunk offset by ``offset_ray_origin``, then
+  one ``EmbreeScene.run`` call (the truth before the direct binding);
 - ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
   the same offset origins and ``tfar`` prepared up front as float32 arrays,
   and the direction as one row (which embreex reuses for every ray, as the
@@ -24,12 +29,12 @@ interleaved (so machine noise hits all of them), after one warm-up each:
   every core busy. The fastest is the baseline, and the ratio column is
   against it.
 
-Goal: ``truth`` >= 0.9 of the baseline. The gap is what validation,
-conversion and the offset cost; ``offset only``, rays/s per thread and CPU
-time say where; the last line, the baseline's CPU time over the truth's,
-is the ratio the truth's own work allows with no thread ever idle. The
-visibilities of ``truth`` and ``raw run`` must be identical, or the script
-exits non-zero.
+Goal: ``truth`` >= 1.0 of the baseline (past raw ``embreex``, issue 31);
+both truths' ratios are printed, measured side by side. ``offset only``,
+rays/s per thread and CPU time say where the time goes; the CPU-time lines,
+the baseline's CPU time over each truth's, are the ratios each truth's own
+work allows with no thread ever idle. The visibilities of both truths and
+of ``raw run`` must be identical, or the script exits non-zero.
 """
 
 from __future__ import annotations
@@ -55,6 +60,12 @@ from throughput_table import print_cpu_bound, print_throughput_table, raw_thread
 
 
 
+def _binding(trace) -> str:
+    if trace.binding == "embree_calls":
+        return f"reference.embree_calls (Embree {trace._calls.version}, packets of {trace._calls.width})"
+    return trace.binding
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--resolution", type=parse_resolution, default=(1280, 960), help="WxH of the G-buffer (default 1280x960)")
@@ -70,6 +81,7 @@ def main(argv=None):
     light = scene.lights[0]
     frame = Frame(scene)
     trace = TraceScene(*scene.triangles(), threads=args.threads)
+    legacy = TraceScene(*scene.triangles(), threads=args.threads, binding="embreex")
     gbuf = run_pass(GBufferPass(), frame, {})
     mask = receivers(light, gbuf[POSITION], gbuf[COVERAGE], gbuf[NORMAL])
     points, normals = gbuf[POSITION][mask], gbuf[NORMAL][mask]
@@ -82,7 +94,7 @@ def main(argv=None):
     dirs = np.ascontiguousarray(np.broadcast_to(l32, origins.shape))
     shared_dir = l32[None, :]  # embreex reuses a one-row direction for every ray: the raw call's best use
     tfar = np.full(n, np.inf, np.float32)
-    embree = trace._scene
+    embree = legacy.embreex_scene  # raw embreex: the baseline, as before the direct binding
 
     pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
@@ -96,6 +108,7 @@ def main(argv=None):
 
     methods = {
         "truth (directional_visibility)": lambda: directional_visibility(trace, points, normals, to_light),
+        "truth, embreex binding": lambda: directional_visibility(legacy, points, normals, to_light),
         "raw run (1 call, 1 thread)": lambda: embree.run(origins, shared_dir, dists=tfar, query="OCCLUDED"),
         "occluded (prepared rays)": lambda: trace.occluded(origins, dirs, np.inf),
         "offset only (the truth's chunks, no Embree)": lambda: trace.map_chunks(offset_only, n),
@@ -105,17 +118,20 @@ def main(argv=None):
 
     truth_lit = results["truth (directional_visibility)"] == 1.0
     raw_lit = results["raw run (1 call, 1 thread)"] != 0
-    same = np.array_equal(truth_lit, raw_lit)
+    same = np.array_equal(truth_lit, raw_lit) and np.array_equal(results["truth, embreex binding"] == 1.0, raw_lit)
     same = same and np.array_equal(~results["occluded (prepared rays)"], raw_lit)
     same = same and all(np.array_equal(results[name] != 0, raw_lit) for name in baselines)
     same = same and bool(np.all(np.isinf(tfar)))  # embreex left the shared tfar alone
 
     print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {n} receiver rays to '{light.name}'")
     print(f"os.cpu_count() = {os.cpu_count()}, threads used = {trace.threads}, repeats = {args.repeats} (median)")
+    print(f"truth's binding: {_binding(trace)}; baseline: embreex's EmbreeScene.run")
     base = print_throughput_table(times, cpu, n, trace.threads)
-    truth_ms = statistics.median(times["truth (directional_visibility)"])
-    print(f"ratio truth / raw run threaded on {trace.threads} threads = {base / truth_ms:.2f} (goal >= 0.9)")
-    print_cpu_bound(times, cpu, "truth (directional_visibility)")
+    for name in ("truth (directional_visibility)", "truth, embreex binding"):
+        print(f"ratio {name} / raw run threaded on {trace.threads} threads = {base / statistics.median(times[name]):.2f} (goal >= 1.0)")
+    for name in ("truth (directional_visibility)", "truth, embreex binding"):
+        print(f"{name}: ", end="")
+        print_cpu_bound(times, cpu, name)
     print(f"visibility identical in every method (truth == raw run): {'yes' if same else 'NO'} "
           f"({int(raw_lit.sum())} lit, {int((~raw_lit).sum())} shadowed)")
     return 0 if same else 1

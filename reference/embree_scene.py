@@ -1,14 +1,25 @@
 """A triangle scene traced with Embree, batched over threads.
 
-Wraps ``embreex`` (Python bindings of Intel Embree 4: I. Wald et al.,
-"Embree: A Kernel Framework for Efficient CPU Ray Tracing", ACM TOG 33(4),
-2014) behind two queries, each taking float arrays of rays and returning
-numpy arrays:
+Traces with Intel Embree 4 (I. Wald et al., "Embree: A Kernel Framework
+for Efficient CPU Ray Tracing", ACM TOG 33(4), 2014) behind two queries,
+each taking float arrays of rays and returning numpy arrays:
 
 - :meth:`TraceScene.occluded`: any hit on ``[0, tfar]`` (shadow rays);
 - :meth:`TraceScene.first_hit`: closest hit (primary rays).
 
-Behaviour of ``embreex`` 4.4 this module relies on (measured):
+Two bindings trace the same scene, robust, from the same indexed mesh:
+:mod:`reference.embree_calls` (``binding="embree_calls"``, the default),
+Embree 4's own calls in packets from compiled loops on the very library
+``embreex`` ships, and ``embreex``'s ``EmbreeScene.run``
+(``binding="embreex"``), one ray at a time, which the scene falls back to,
+with a warning that says why, where the first cannot be loaded. They give
+the same answers bit for bit (``tests/test_embree_calls.py``); the first is
+faster (``benchmarks/truth_throughput.py``). :attr:`TraceScene.embreex_scene`
+is ``embreex``'s scene of the same mesh, built on first use (the
+benchmarks' baseline).
+
+Behaviour of ``embreex`` 4.4 the ``embreex`` binding relies on (measured),
+and that :mod:`reference.embree_calls` reproduces:
 
 - ``run(o, d, dists, query='OCCLUDED')`` returns int32, 0 for a hit and -1
   for a miss; a hit exactly at ``tfar`` counts; ``tnear`` is always 0;
@@ -39,14 +50,15 @@ from __future__ import annotations
 import math
 import os
 import threading
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from queue import Empty, SimpleQueue
 from typing import Callable
 
 import numpy as np
-from embreex import mesh_construction, rtcore_scene
 
-from .ray_offset import offset_scale
+from . import embree_calls
+from .ray_offset import offset_ray_origin, offset_scale
 
 __all__ = ["TraceScene", "embree_rays"]
 
@@ -146,6 +158,11 @@ class TraceScene:
     robust : bool
         Build with Embree's robust flag (no watertightness-breaking
         shortcuts). On by default: this is the ground truth.
+    binding : {None, "embree_calls", "embreex"}
+        What traces: :mod:`reference.embree_calls` (raising
+        :class:`reference.embree_calls.Unavailable` if it cannot be loaded),
+        ``embreex``, or by default the first, else ``embreex`` with a
+        warning naming the reason (:attr:`binding` says which).
 
     Raises
     ------
@@ -153,7 +170,9 @@ class TraceScene:
         If vertices are not finite or face indices are out of range.
     """
 
-    def __init__(self, vertices, faces, *, threads: int | None = None, robust: bool = True):
+    def __init__(self, vertices, faces, *, threads: int | None = None, robust: bool = True, binding: str | None = None):
+        if binding not in (None, "embree_calls", "embreex"):
+            raise ValueError(f"binding must be 'embree_calls' or 'embreex', got {binding!r}")
         v, f = _validate_mesh(vertices, faces)
         self.vertices = v
         self.faces = f
@@ -163,15 +182,42 @@ class TraceScene:
         self.offset_scale = offset_scale(extent)
         self._pools: dict[tuple[int, int], ThreadPoolExecutor] = {}
         self._pools_lock = threading.Lock()
-        self._scene = rtcore_scene.EmbreeScene(robust=robust)
         # An indexed mesh (primID == face index) builds 1.6x faster than the triangle soup of the same
         # float32 corners (benchmarks/embree_build.py); the arrays are kept alive beside the scene.
         self._vertices32 = np.ascontiguousarray(v, dtype=np.float32)
         self._indices32 = np.ascontiguousarray(f, dtype=np.int32)
-        if len(f):
-            mesh_construction.TriangleMesh(self._scene, self._vertices32, self._indices32)
-        # Commit now, single-threaded: embreex commits lazily inside run().
-        self._scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32), query="OCCLUDED")
+        self._robust, self._embreex, self._embreex_lock = robust, None, threading.Lock()
+        #: The binding that traces: "embree_calls" or "embreex".
+        self.binding = "embreex"
+        self._calls = None  # the reference.embree_calls.Scene, where that binding traces
+        if binding != "embreex":
+            try:
+                self._calls = embree_calls.Scene(self._vertices32, self._indices32, robust=robust)
+                self.binding = "embree_calls"
+            except embree_calls.Unavailable as error:
+                if binding == "embree_calls":
+                    raise
+                _warn_fallback(error)
+        if self._calls is None:
+            self.embreex_scene  # built and committed now, single-threaded
+
+    @property
+    def embreex_scene(self):
+        """``embreex``'s ``EmbreeScene`` of this mesh, robust as this scene is: what traces with ``binding="embreex"``, and otherwise built on first use (the benchmarks' baseline, ``EmbreeScene.run``)."""
+        if self._embreex is None:
+            with self._embreex_lock:
+                if self._embreex is None:
+                    from embreex import mesh_construction, rtcore_scene
+
+                    scene = rtcore_scene.EmbreeScene(robust=self._robust)
+                    if len(self._indices32):
+                        mesh_construction.TriangleMesh(scene, self._vertices32, self._indices32)
+                    # Commit now, single-threaded: embreex commits lazily inside run().
+                    scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32), query="OCCLUDED")
+                    self._embreex = scene
+        return self._embreex
+
+    _scene = embreex_scene  # the name the benchmarks knew it by
 
     @property
     def n_triangles(self) -> int:
@@ -253,12 +299,16 @@ class TraceScene:
         """
         if len(o) == 0:
             return np.zeros(0, bool)
+        if self._calls is not None:
+            return self._calls.occluded(o, d, t, np.empty(len(o), bool), embree_calls.BLOCKED)
         return self._scene.run(o, d, dists=t, query="OCCLUDED") == 0
 
     def occlusion_codes_prepared(self, o, d, t) -> np.ndarray:
         """One Embree occlusion call, on this thread, of prepared rays (as :meth:`occluded_prepared`): Embree's own int32 answers, 0 where blocked and -1 where not, with no bool array made from them (the AO truth reads them in its compiled sums)."""
         if len(o) == 0:
             return np.zeros(0, np.int32)
+        if self._calls is not None:
+            return self._calls.occluded(o, d, t, np.empty(len(o), np.int32), embree_calls.CODES)
         return self._scene.run(o, d, dists=t, query="OCCLUDED")
 
     def escaped_prepared(self, o, d, out) -> None:
@@ -269,13 +319,30 @@ class TraceScene:
         answers (0 hit, -1 miss), with no bool array between, and ``tfar``
         from a per-thread array of ``inf`` that an OCCLUDED query only reads.
         """
-        if len(o):
+        if len(o) and self._calls is not None:
+            self._calls.occluded(o, d, _INF32, out, embree_calls.ESCAPED)
+        elif len(o):
             np.negative(self._scene.run(o, d, dists=_unbounded(len(o)), query="OCCLUDED"), out=out, casting="unsafe")
+
+    def escaped_offset(self, points, normals, direction, out) -> None:
+        """:meth:`escaped_prepared` of the rays along the unit float32 ``direction`` (3,) from ``offset_ray_origin(points, normals, direction, scale=self.offset_scale)``, which it raises the errors of: ``out`` (float32 (N,)) gets 1 where a ray escapes, 0 where it is blocked.
+
+        For the directional hard-shadow truth: with :mod:`reference.embree_calls`
+        the origins are offset block by block inside the compiled loop that
+        traces them (the same origins, bit for bit), not in a pass of their own.
+        """
+        if self._calls is not None:
+            self._calls.escaped_offset(points, normals, direction, self.offset_scale, out)
+        else:
+            origins = offset_ray_origin(points, normals, direction, scale=self.offset_scale)
+            self.escaped_prepared(origins, np.broadcast_to(direction, origins.shape), out)
 
     def distance_prepared(self, o, d, t) -> np.ndarray:
         """One Embree DISTANCE call, on this thread, of prepared rays: the first hit's distance, or ``t`` on a miss (float32)."""
         if len(o) == 0:
             return np.zeros(0, np.float32)
+        if self._calls is not None:
+            return self._calls.intersect(o, d, t)
         return self._scene.run(o, d, dists=t, query="DISTANCE")
 
     # -- internals -------------------------------------------------------------
@@ -288,11 +355,17 @@ class TraceScene:
     def _first_hit_chunk(self, o, d):
         if len(o) == 0:
             return np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
-        res = self._scene.run(o, d, dists=np.full(len(o), np.inf, np.float32), output=1)
-        prim = res["primID"].astype(np.int64)
+        tfar = np.full(len(o), np.inf, np.float32)
+        if self._calls is not None:
+            prim32, ng32 = np.empty(len(o), np.int32), np.empty((len(o), 3), np.float32)
+            self._calls.intersect(o, d, tfar, prim32, ng32)
+        else:
+            res = self._scene.run(o, d, dists=tfar, output=1)
+            prim32, ng32 = res["primID"], res["Ng"]
+        prim = prim32.astype(np.int64)
         miss = prim < 0
-        t = np.where(miss, np.inf, res["tfar"].astype(np.float64))
-        ng = res["Ng"].astype(np.float64)
+        t = np.where(miss, np.inf, tfar.astype(np.float64))
+        ng = ng32.astype(np.float64)
         length = np.linalg.norm(ng, axis=1, keepdims=True)
         # Embree does not report degenerate triangles, so length > 0 on hits.
         ng = np.divide(ng, length, out=np.zeros_like(ng), where=length > 0)
@@ -345,6 +418,15 @@ class TraceScene:
 
 
 _thread_unbounded = threading.local()
+_INF32 = np.float32(np.inf)  # the tfar every unbounded ray of reference.embree_calls reads
+_FALLBACK_WARNED: list = []
+
+
+def _warn_fallback(error: Exception) -> None:
+    """Say once a process that the scenes trace through ``embreex`` and why (``reference.embree_calls`` could not be loaded)."""
+    if not _FALLBACK_WARNED:
+        _FALLBACK_WARNED.append(error)
+        warnings.warn(f"reference.TraceScene traces through embreex, one ray at a time: {error}", RuntimeWarning, stacklevel=3)
 
 
 def _unbounded(n: int) -> np.ndarray:

@@ -42,7 +42,7 @@ import math
 import numpy as np
 from ._jit import njit  # numba imported when a kernel first runs
 
-__all__ = ["offset_ray_origin", "offset_along_normals", "offset_error", "offset_scale", "broadcast_rows", "vector_lengths", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
+__all__ = ["offset_ray_origin", "offset_along_normals", "offset_arguments", "offset_rows", "offset_error", "offset_scale", "broadcast_rows", "vector_lengths", "ORIGIN", "FLOAT_SCALE", "INT_SCALE"]
 
 #: Below this magnitude a coordinate is offset by an absolute amount.
 ORIGIN = np.float32(1.0 / 32.0)
@@ -397,6 +397,24 @@ def offset_ray_origin(points, normals, directions, *, scale=1.0) -> np.ndarray:
     (N, 3) float32
         Ray origins, strictly on the ray's side of the surface plane.
     """
+    arguments = offset_arguments(points, normals, directions, scale=scale)
+    out = np.empty(arguments[0].shape, np.float32)
+    error = _offset_kernel(*arguments, out.view(np.int32)) if len(out) else 0
+    if error:
+        raise ValueError(_INPUT_ERRORS[error])
+    return out
+
+
+def offset_arguments(points, normals, directions, *, scale=1.0) -> tuple:
+    """What :func:`offset_ray_origin` hands its compiled kernel, checked and converted as it converts them, for a compiled caller that offsets origins inside its own loop with :func:`offset_rows`.
+
+    Returns ``(p32, normals, directions, normal_bits, direction_bits,
+    scale)``: the points as C-contiguous read-only float32 (N, 3), the
+    normals and directions as the (1, 3) or (N, 3) read-only rows of
+    :func:`_kernel_rows` (float32 or float64 normals, float64 directions)
+    with their integer bit views, and ``scale`` as float32. Raises the
+    ``ValueError`` :func:`offset_ray_origin` raises for a bad shape or scale.
+    """
     p = np.asarray(points)
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"points must have shape (N, 3), got {p.shape}")
@@ -405,8 +423,15 @@ def offset_ray_origin(points, normals, directions, *, scale=1.0) -> np.ndarray:
     d = _kernel_rows("directions", directions, len(p32), np.float64)  # float32 directions exactly as float64: one type fewer to compile
     if not (scale > 0 and math.frexp(scale)[0] == 0.5):
         raise ValueError(f"scale must be a positive power of two, got {scale!r}")
-    out = np.empty(p32.shape, np.float32)
-    error = _offset_kernel(p32, n, d, _bit_view(n), _bit_view(d), np.float32(scale), out.view(np.int32)) if len(p32) else 0
-    if error:
-        raise ValueError(_INPUT_ERRORS[error])
-    return out
+    return p32, n, d, _bit_view(n), _bit_view(d), np.float32(scale)
+
+
+@njit(nogil=True, cache=True)
+def offset_rows(p32, normals, directions, normal_bits, direction_bits, scale, out_bits):  # pragma: no cover - compiled
+    """For compiled callers: :func:`offset_ray_origin`'s origins of rows of :func:`offset_arguments` (or of slices of its (N, 3) arrays, the same rows of each; a (1, 3) row whole) into ``out_bits`` (the int32 view of their (P, 3) float32 origins); 0, or the code :func:`offset_error` names (the first that applies).
+
+    Each row's origin depends on its own row only, so offsetting a batch
+    block by block (as :meth:`reference.embree_calls.Scene.escaped_offset`
+    does, tracing each block as it goes) gives the very origins of one call.
+    """
+    return _offset_kernel(p32, normals, directions, normal_bits, direction_bits, scale, out_bits)

@@ -26,7 +26,9 @@ of offsetting every point first and tracing all rays in one call, bit for
 bit. The directional query's chunks skip the second validation pass (the
 offset checks every origin it writes, and the shared direction and unbounded
 ``tfar`` are valid by construction) and write their visibilities straight
-into the result, on the workers.
+into the result, on the workers; with :mod:`reference.embree_calls` each
+chunk is one compiled call that offsets its origins block by block and
+traces them in packets (:meth:`TraceScene.escaped_offset`).
 """
 
 from __future__ import annotations
@@ -115,12 +117,10 @@ def directional_visibility(scene: TraceScene, points, normals, to_light) -> np.n
     l = _unit_to_light(to_light)
     n = broadcast_rows("normals", normals, len(p))
 
-    shared = np.broadcast_to(l, (len(p), 3))
     lit = np.empty(len(p), np.float32)
 
-    def trace(s: slice) -> None:  # offset_ray_origin checks what it writes; l and tfar are valid by construction
-        origins = offset_ray_origin(p[s], n[s], l, scale=scene.offset_scale)
-        scene.escaped_prepared(origins, shared[s], lit[s])  # 1.0 lit, 0.0 shadowed, on the worker: nothing to gather or convert after
+    def trace(s: slice) -> None:  # the offset checks what it writes; l and tfar are valid by construction
+        scene.escaped_offset(p[s], n[s], l, lit[s])  # offset, traced, 1.0 lit, 0.0 shadowed, on the worker: nothing to gather or convert after
 
     scene.map_chunks(trace, len(p))
     return lit
