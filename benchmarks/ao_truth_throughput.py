@@ -11,7 +11,11 @@ noise hits all of them), after one warm-up each:
 - ``truth``: ``reference.ambient_occlusion(scene, points, normals, ...)``,
   the full truth: the Waechter & Binder offset, the shifted point set, the
   directions and lengths built per chunk, the threaded Embree queries and
-  the per-point counts and standard errors;
+  the per-point counts and standard errors, through the scene's default
+  binding (``reference.embree_calls``: packets of 8 from a compiled loop);
+- ``truth, embreex binding``: the same truth on a ``TraceScene(...,
+  binding="embreex")``, its queries ``EmbreeScene.run`` calls (the truth
+  before the direct binding);
 - ``raw run``: one ``EmbreeScene.run(o, d, tfar, query='OCCLUDED')`` call on
   the same rays prepared up front (``reference.ambient_occlusion_rays``):
   Embree alone, on one thread;
@@ -20,11 +24,12 @@ noise hits all of them), after one warm-up each:
   Embree alone does with every core busy. The ratio column is against the
   fastest.
 
-Goal: truth >= 0.9 of the baseline. The last line, the baseline's CPU
-time over the truth's, is the ratio the truth's own work (offset, frames,
-shifts, directions, sums) allows with no thread ever idle. The AO of
-``truth`` and of ``raw run`` must be identical, or the script exits
-non-zero.
+Goal: truth >= 1.0 of the baseline (past raw ``embreex``, issue 31); both
+truths' ratios are printed, measured side by side. The CPU-time lines, the
+baseline's CPU time over each truth's, are the ratios each truth's own work
+(offset, frames, shifts, directions, sums) allows with no thread ever idle.
+The AO of ``truth`` and of ``raw run`` must be identical, and both truths'
+bit for bit, or the script exits non-zero.
 """
 
 from __future__ import annotations
@@ -65,12 +70,13 @@ def main(argv=None):
 
     scene = builtin_scene(SCENE).with_resolution(*args.resolution)
     trace = TraceScene(*scene.triangles(), threads=args.threads)
+    legacy = TraceScene(*scene.triangles(), threads=args.threads, binding="embreex")
     gbuf = run_pass(GBufferPass(), Frame(scene), {})
     points, normals = gbuf[POSITION][gbuf[COVERAGE]], gbuf[NORMAL][gbuf[COVERAGE]]
     seed = 0
     origins, directions, _, ray_point = ambient_occlusion_rays(trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed)
     n_rays = len(origins)
-    embree = trace._scene
+    embree = legacy.embreex_scene  # raw embreex: the baseline, as before the direct binding
 
     pool = ThreadPoolExecutor(trace.threads)  # persistent, warm: the best use of the baseline's threads
 
@@ -87,6 +93,9 @@ def main(argv=None):
         "truth (ambient_occlusion)": lambda: ambient_occlusion(
             trace, points, normals, radius=RADIUS, samples=args.samples, seed=seed
         ),
+        "truth, embreex binding": lambda: ambient_occlusion(
+            legacy, points, normals, radius=RADIUS, samples=args.samples, seed=seed
+        ),
         "raw run (1 call, 1 thread)": lambda: embree.run(origins, directions, dists=np.full(n_rays, reach), query="OCCLUDED"),
         **baselines,
     }
@@ -98,15 +107,20 @@ def main(argv=None):
     raw_ao = 1.0 - occlusion
     same = np.allclose(results["truth (ambient_occlusion)"].ao, raw_ao, atol=1e-5)
     same = same and all(np.array_equal(results[name], results["raw run (1 call, 1 thread)"]) for name in baselines)
+    same = same and np.array_equal(results["truth, embreex binding"].ao, results["truth (ambient_occlusion)"].ao)
 
     print(f"scene {scene.name} {args.resolution[0]}x{args.resolution[1]}, {len(points)} points x {args.samples} "
           f"AO rays (uniform, no falloff, r = {RADIUS:g}) = {n_rays} rays")
     print(f"os.cpu_count() = {os.cpu_count()}, threads used = {trace.threads}, repeats = {args.repeats} (median)")
+    print(f"truth's binding: {trace.binding}; baseline: embreex's EmbreeScene.run")
     base = print_throughput_table(times, cpu, n_rays, trace.threads)
-    truth_ms = statistics.median(times["truth (ambient_occlusion)"])
-    print(f"ratio truth / raw run threaded on {trace.threads} threads = {base / truth_ms:.2f} (goal >= 0.9)")
-    print_cpu_bound(times, cpu, "truth (ambient_occlusion)")
-    print(f"AO the same (truth == the estimator on raw hits, to 1e-5): {'yes' if same else 'NO'} (mean AO {raw_ao.mean():.4f})")
+    truths = ("truth (ambient_occlusion)", "truth, embreex binding")
+    for name in truths:
+        print(f"ratio {name} / raw run threaded on {trace.threads} threads = {base / statistics.median(times[name]):.2f} (goal >= 1.0)")
+    for name in truths:
+        print(f"{name}: ", end="")
+        print_cpu_bound(times, cpu, name)
+    print(f"AO the same (truth == the estimator on raw hits, to 1e-5; both bindings' truths bit for bit): {'yes' if same else 'NO'} (mean AO {raw_ao.mean():.4f})")
     return 0 if same else 1
 
 

@@ -79,7 +79,7 @@ def print_throughput_table(wall, cpu, rays, threads):
 
 
 def print_cpu_bound(wall, cpu, truth):
-    """The truth's own work in CPU time (its CPU ms less the baseline's, Embree alone), and the ratio that CPU time allows: the baseline's CPU ms over the truth's, what the wall ratio would be if no thread of either ever idled (returned).
+    """The truth's own work in CPU time (its CPU ms less the baseline's, Embree alone through embreex: less than none where the truth traces faster than that), and the ratio that CPU time allows: the baseline's CPU ms over the truth's, what the wall ratio would be if no thread of either ever idled (returned).
 
     Work the truth must do and the baseline is handed (offset origins, ray
     directions, the AO sums) bounds the wall ratio this way, whatever the
@@ -87,6 +87,7 @@ def print_cpu_bound(wall, cpu, truth):
     """
     embree, total = statistics.median(cpu[_baseline(wall)]), statistics.median(cpu[truth])
     bound = embree / total
-    print(f"CPU time: truth {total:.1f} ms, Embree alone {embree:.1f} ms: the truth's own work is {total - embree:.1f} ms "
-          f"({(total - embree) / embree:.0%} of Embree's), which allows a ratio of {bound:.2f} with no thread idle")
+    more = "more" if total >= embree else "less"
+    print(f"CPU time: truth {total:.1f} ms, Embree alone (the baseline) {embree:.1f} ms: the truth takes {abs(total - embree):.1f} ms {more} "
+          f"({abs(total - embree) / embree:.0%} of the baseline's), which allows a ratio of {bound:.2f} with no thread idle")
     return bound

@@ -28,6 +28,7 @@ RUNS = {
     "ao_time_to_accuracy.py": ["--resolution", "48x48", "--targets", "0.02", "--seeds", "1", "--repeats", "1", "--max-rays", "256", "--samplers", "multijitter"],
     "light_bleeding_seams.py": ["--resolution", "64x48", "--size", "128"],
     "embree_build.py": ["--subdivisions", "3", "--repeats", "1"],
+    "embree_binding_agreement.py": ["--resolution", "48x36", "--samples", "16", "--grazing", "500", "--scenes", "pillars", "corner-room"],
     "suite_cost.py": ["--jobs", "0", "2", "--", "tests/test_names.py"],
 }
 
