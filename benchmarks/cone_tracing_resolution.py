@@ -104,7 +104,7 @@ def field_split(analysis, scene, options):
     return field, float(np.sqrt(max(np.mean((exact - truth[mask]) ** 2) - np.mean(stderr[mask] ** 2), 0.0)))
 
 
-def cell_rows(scenes, across, resolution, rays):
+def cell_rows(scenes, across, resolution, rays, lift=1.0, step_correction=False):
     out = []
     for name in scenes:
         scene = builtin_scene(name)
@@ -112,14 +112,14 @@ def cell_rows(scenes, across, resolution, rays):
         gtao = None
         for n in across:
             cell = longest / n
-            voxel = {"volume": "clipmap", "cell": cell}
+            voxel = {"volume": "clipmap", "cell": cell, "lift": lift, "step_correction": step_correction}
             main = run(name, resolution, {"voxel_ao": voxel, **({} if gtao is not None else {"gtao": {}})})
             if gtao is None:
                 gtao = main["gtao"]["metrics"]["rmse_occluded"]
             clip = next(v for k, v in main.items() if k.startswith("clipmap."))
             analysis, scene_run = run(name, resolution, {"voxel_ao": {**voxel, "blur": False}, "df_ao": {"grid": min(n, 512)}}, whole=True)
             options = analysis.document["results"]["voxel_ao"]["options"]
-            representation, lift, cones = split(analysis, scene_run, options, rays)
+            representation, lifting, cones = split(analysis, scene_run, options, rays)
             field, estimator = field_split(analysis, scene_run, analysis.document["results"]["df_ao"]["options"])
             m = clip["metrics"]
             out.append(
@@ -132,7 +132,7 @@ def cell_rows(scenes, across, resolution, rays):
                     "gtao occl.": gtao,
                     "unblurred occl.": analysis.document["results"]["voxel_ao"]["metrics"]["rmse_occluded"],
                     "representation": representation,
-                    "lift": lift,
+                    "lift": lifting,
                     "cones": cones,
                     "df field": field,
                     "df estimator": estimator,
@@ -159,6 +159,8 @@ def main():
     parser.add_argument("--across", type=int, nargs="*", default=[32, 64, 128, 256], help="finest clipmap cells across the scene's longest side")
     parser.add_argument("--scenes", nargs="+", default=["corner-room", "pillars"])
     parser.add_argument("--rays", type=int, default=64, help="cone-truth rays per cone")
+    parser.add_argument("--lift", type=float, default=1.0, help="voxel_ao's lift (footprints) on the clipmap")
+    parser.add_argument("--step-correction", action="store_true", help="voxel_ao's step_correction on")
     parser.add_argument("--resolution", type=parse_resolution, default=(320, 240))
     args = parser.parse_args()
     print(f"images {args.resolution[0]}x{args.resolution[1]}, llvmpipe timings")
@@ -172,7 +174,7 @@ def main():
         keys = ["scene", "cells across", "cell", "voxel_ao occl.", "df_ao occl.", "gtao occl.", "unblurred occl.", "representation", "lift", "cones", "df field", "df estimator", "memory MB", "dense pyr. MB", "finest stored", "finest dense", "levels", "setup s", "voxel_ao ms"]
         print("finest cells (voxel_ao on the clipmap; df_ao dense at the same cell); split of the unblurred voxel_ao on occluded pixels")
         print("  ".join(f"{k:>13}" for k in keys))
-        cell_rows(args.scenes, args.across, args.resolution, args.rays)
+        cell_rows(args.scenes, args.across, args.resolution, args.rays, args.lift, args.step_correction)
     return 0
 
 

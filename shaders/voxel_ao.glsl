@@ -20,6 +20,9 @@
 #ifndef CLIPMAP
 #define CLIPMAP 0
 #endif
+#ifndef STEP_CORRECTION
+#define STEP_CORRECTION 0
+#endif
 #if CLIPMAP
 #define FINEST_CELL clip_cell
 #define CONE_OPACITY clip_opacity
@@ -61,7 +64,14 @@ void main() {
 #endif
             // lifted off the surface by the footprint, the reach of the level's trilinear filter: a wide sample must
             // not see the surface it starts on (lifted by half, self-occlusion grew as the cells shrank: error 0.087 at 48, 0.116 at 96)
+#if STEP_CORRECTION
+            // a sample of a footprint's opacity stands for half a footprint of the cone: its opacity over that length
+            // (1 - (1 - a)^(step / footprint), Crassin et al. 2011), so an occluder two overlapping steps sample counts once
+            float sampled = CONE_OPACITY(p + n * (FINEST_CELL + lift * diameter) + d * along, diameter);
+            alpha += (1.0 - alpha) * (1.0 - sqrt(max(1.0 - sampled, 0.0)));
+#else
             alpha += (1.0 - alpha) * CONE_OPACITY(p + n * (FINEST_CELL + lift * diameter) + d * along, diameter);
+#endif
             along += 0.5 * diameter;
         }
         hidden += alpha;

@@ -125,3 +125,13 @@ def test_voxel_ao_on_the_clipmap_converges_toward_its_cones_exact_truth(gl_ctx):
         errors.append(float(np.sqrt(np.mean((layers["voxel_ao.ao"][mask] - exact) ** 2))))
     assert errors[0] > errors[1] > errors[2], errors
 
+
+
+def test_the_step_correction_only_opens(gl_ctx):
+    """1 - sqrt(1 - a) <= a, and the march's accumulation grows with each sample: corrected AO is at least the raw, but for the march's stop at 0.99 (at most 0.01 a cone)."""
+    voxel = {"volume": "clipmap", "cell": 0.45, "blur": False}
+    raw, _ = _run((32, 24), voxel)
+    corrected, _ = _run((32, 24), {**voxel, "step_correction": True})
+    a, b = raw.layers["voxel_ao.ao"], corrected.layers["voxel_ao.ao"]
+    assert np.all(b >= a - 0.01)
+    assert b.mean() > a.mean() + 0.01

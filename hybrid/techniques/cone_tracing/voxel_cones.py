@@ -34,6 +34,7 @@ class VoxelAOOptions(AOOptions):
     cones: int = option(6, f"cones over the hemisphere (1 to {MAX_CONES})")
     aperture: float = option(30.0, "each cone's half angle, degrees")
     lift: float = option(1.0, "each sample lifted off the surface by a finest cell and this many footprints (its own surface must not occlude it)")
+    step_correction: bool = option(False, "take each sample's opacity over the half footprint it stands for (1 - (1 - a)^(1/2)): an occluder two overlapping steps sample counts once")
     volume: str = option("dense", "the opacity the cones read: dense (the scene's mip-mapped pyramid of grid cells) | clipmap (sparse voxel clipmap around the camera, bricks near surfaces)")
     cell: float = option(0.0, f"the clipmap's finest cell, world units; 0: the scene box's longest side over {DEFAULT_CELLS_ACROSS}")
     clip_cells: int = option(0, f"the clipmap's cells per level side (a multiple of {BRICK}, {2 * BRICK} to {MAX_CLIP_CELLS}); 0: enough for the finest level to hold the scene around the camera, at most {MAX_CLIP_CELLS}")
@@ -98,8 +99,9 @@ class VoxelAOTechnique(AOTechnique):
         uniforms = {"cone_directions": cone_directions(self.options.cones).tobytes(), "aperture": math.tan(math.radians(self.options.aperture)), "lift": float(self.options.lift)}
         if self.options.volume == "clipmap":
             name, cells, levels = self._clipmap
-            return ClipmapAOPass(self, settings.seed, name, {"CONES": self.options.cones, "CLIPMAP": 1, "CLIP_LEVELS": levels, "CLIP_CELLS": cells, "BRICK": BRICK}, uniforms)
-        return VolumeAOPass(self, settings.seed, "voxel_ao", {"CONES": self.options.cones}, uniforms)
+            return ClipmapAOPass(self, settings.seed, name, {"CONES": self.options.cones, "STEP_CORRECTION": int(self.options.step_correction), "CLIPMAP": 1, "CLIP_LEVELS": levels, "CLIP_CELLS": cells, "BRICK": BRICK}, uniforms)
+        corrected = {"STEP_CORRECTION": 1} if self.options.step_correction else {}  # off: the program of before
+        return VolumeAOPass(self, settings.seed, "voxel_ao", {"CONES": self.options.cones, **corrected}, uniforms)
 
 
 class ClipmapAOPass(VolumeAOPass):
