@@ -23,7 +23,7 @@ from .scene_volume import SceneVolumePass
 
 MAX_CONES = 32
 #: The clipmap's default finest cell: the scene box's longest side over this many cells.
-DEFAULT_CELLS_ACROSS = 256
+DEFAULT_CELLS_ACROSS = 128
 VOLUMES = ("dense", "clipmap")
 
 
