@@ -18,7 +18,9 @@ stored against dense cells at its finest level, and a dense pyramid's bytes
 at that cell; gtao's rmse_occluded on the same pixels beside them. And the
 split of voxel_ao's error (unblurred, so each pixel's cones are its own; on
 the occluded pixels; hybrid/truth/cone_truth.py): *representation*, the
-voxel result against the exact truth of the cones its lifted march traces;
+voxel result against the exact truth of the cones its lifted march traces
+(apex a finest cell up the normal, each sample a footprint higher, from a
+cell out: what the voxels and the front-to-back accumulation add);
 *lift*, those lifted cones' truth against the tracer's own cones' truth;
 *cones*, the cones' truth against the AO truth (the estimator's floor: the
 cone count and aperture), the AO truth's noise taken out.
@@ -85,7 +87,8 @@ def split(analysis, scene, options, rays):
     axes, tan = cone_directions(options["cones"]).astype(np.float64), math.tan(math.radians(options["aperture"]))
     plain = cone_ambient_occlusion(trace, points[:, :3], normals, turns, axes, tan, options["radius"], rays=rays)
     bent, bent_tan, reach = lifted_cones(axes, tan, options["radius"], options["lift"])
-    lifted = cone_ambient_occlusion(trace, points[:, :3], normals, turns, bent, bent_tan, reach, rays=rays)
+    cell = options["cell"]  # the march lifts by a cell more and starts a cell out: the cones it traces at this cell
+    lifted = cone_ambient_occlusion(trace, points[:, :3], normals, turns, bent, bent_tan, reach, rays=rays, apex=cell, start=cell * reach / options["radius"])
     voxel = layers["voxel_ao.ao"][mask]
     rms = lambda a, b: float(np.sqrt(np.mean((a - b) ** 2)))  # noqa: E731
     cones = float(np.sqrt(max(np.mean((plain - truth[mask]) ** 2) - np.mean(stderr[mask] ** 2), 0.0)))

@@ -89,3 +89,11 @@ def test_field_ao_on_the_exact_distance_is_df_aos_formula_between_two_planes():
     signed = np.where(d < c, np.minimum(d, c - d), -(d - c))  # nearest of floor and ceiling; inside the ceiling beyond c
     expected = 1.0 - np.clip((d - signed) / d, 0.0, 1.0).mean()
     np.testing.assert_allclose(ao, expected, atol=1e-9)
+
+
+def test_a_lifted_apex_and_a_late_start_count_hits_within_the_reach_of_the_apex():
+    tan, c, apex, start, reach = math.tan(math.radians(30.0)), 0.6, 0.1, 0.05, 0.55
+    ao = cone_ambient_occlusion(TraceScene(*_floor_and_ceiling(c)), POINTS[:1], UP[:1], np.zeros(1), AXES[:1], tan, reach, rays=256, apex=apex, start=start)
+    z = cap_directions(256, 1.0 / math.sqrt(1.0 + tan * tan))[:, 2]
+    assert ao[0] == pytest.approx(1.0 - np.mean((c - apex) / z <= reach), abs=1e-12)
+    assert 0.0 < ao[0] < 1.0

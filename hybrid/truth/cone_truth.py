@@ -84,13 +84,16 @@ def _basis(axis):
     return np.stack([u, np.cross(axis, u), axis])
 
 
-def cone_ambient_occlusion(trace_scene, points, normals, turns, axes, tan_half, reach, *, rays=64, seed=0):
+def cone_ambient_occlusion(trace_scene, points, normals, turns, axes, tan_half, reach, *, rays=64, seed=0, apex=0.0, start=0.0):
     """(N,) float64 AO of the cones traced exactly: the module docstring's estimate.
 
     ``points``, ``normals`` (N, 3); ``turns`` (N,) the tracer's per-point
     turn; ``axes`` (C, 3) the cone axes in tangent space (z the normal);
     ``tan_half`` the tan of the half angle, a number or (C,); ``reach`` the
-    distance a ray counts hits within, a number or (C,).
+    distance a ray counts hits within, a number or (C,). ``apex``: the
+    cones' apex lifted that far along the normal; ``start``: each ray counts
+    hits from that far along it (within ``reach`` of the apex still), as a
+    march that lifts its samples by a cell and starts a cell out.
     """
     points, normals = np.asarray(points, np.float64), np.asarray(normals, np.float64)
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
@@ -104,8 +107,9 @@ def cone_ambient_occlusion(trace_scene, points, normals, turns, axes, tan_half, 
     spins = 2.0 * math.pi * rng.random(len(points))
     t, b = tangent_frames(normals, turns)
     ao = np.empty(len(points))
-    for start in range(0, len(points), CHUNK):
-        s = slice(start, min(start + CHUNK, len(points)))
+    skip = np.broadcast_to(np.asarray(start, np.float64), (cones,))
+    for first in range(0, len(points), CHUNK):
+        s = slice(first, min(first + CHUNK, len(points)))
         m = s.stop - s.start
         c, si = np.cos(spins[s])[:, None], np.sin(spins[s])[:, None]
         hidden = np.zeros(m)
@@ -116,10 +120,11 @@ def cone_ambient_occlusion(trace_scene, points, normals, turns, axes, tan_half, 
             tangent_dirs = x[..., None] * bases[cone][0] + y[..., None] * bases[cone][1] + local[None, :, 2, None] * bases[cone][2]  # (m, R, 3) tangent space
             world = tangent_dirs[..., 0:1] * t[s, None, :] + tangent_dirs[..., 1:2] * b[s, None, :] + tangent_dirs[..., 2:3] * normals[s, None, :]
             above = np.einsum("mrk,mk->mr", world, normals[s]) > 0.0
-            origins = np.repeat(points[s], rays, axis=0)
             directions = world.reshape(-1, 3)
-            start_points = offset_ray_origin(origins, np.repeat(normals[s], rays, axis=0), directions, scale=trace_scene.offset_scale)
-            blocked = trace_scene.occluded(start_points, directions, np.full(m * rays, reach[cone])).reshape(m, rays)
+            origins = np.repeat(points[s] + apex * normals[s], rays, axis=0) + skip[cone] * directions
+            if apex == 0.0 and skip[cone] == 0.0:
+                origins = offset_ray_origin(origins, np.repeat(normals[s], rays, axis=0), directions, scale=trace_scene.offset_scale)
+            blocked = trace_scene.occluded(origins, directions, np.full(m * rays, max(reach[cone] - skip[cone], 0.0))).reshape(m, rays)
             count = np.maximum(above.sum(axis=1), 1)
             hidden += (blocked & above).sum(axis=1) / count
         ao[s] = 1.0 - hidden / cones
