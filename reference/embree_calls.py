@@ -6,7 +6,7 @@ What it binds
 the package on Linux, ``embreex/.dylibs`` on macOS; the copy ``embreex``'s own
 extension links, so one Embree and one TBB are loaded whichever binding runs).
 Set-up goes through ``ctypes``: ``rtcNewDevice``, ``rtcGetDeviceProperty``
-(the version, and which packet widths are native), ``rtcGetDeviceError``,
+(the version, and whether 8-wide packets are native), ``rtcGetDeviceError``,
 ``rtcNewScene``, ``rtcSetSceneFlags`` (``RTC_SCENE_FLAG_ROBUST``, as
 ``embreex`` sets it), ``rtcSetSceneBuildQuality`` (medium, Embree's and
 ``embreex``'s default), ``rtcNewGeometry(RTC_GEOMETRY_TYPE_TRIANGLE)``,
@@ -16,11 +16,10 @@ padding Embree reads past the last vertex) and the uint3 indices,
 ``rtcCommitScene`` and, when the scene goes, ``rtcReleaseScene`` and
 ``rtcReleaseDevice``: the calls and the buffer layout of ``embreex``'s
 ``TriangleMesh`` from an indexed mesh, so the BVH is built from the same
-input with the same settings. The queries ``rtcOccluded1/4/8`` and
-``rtcIntersect1/4/8`` are called by address from numba kernels
-(``_call_packet``: an ``inttoptr`` and a call, so
-the address is an argument and the kernels stay in numba's cache), which
-hold no GIL.
+input with the same settings. The queries ``rtcOccluded8`` and
+``rtcIntersect8`` are called by address from numba kernels
+(``_call_packet``: an ``inttoptr`` and a call, so the address is an
+argument and the kernels stay in numba's cache), which hold no GIL.
 
 Why
 ---
@@ -28,20 +27,26 @@ Why
 in a Cython loop); its Python-level call per chunk also makes the truths
 convert Embree's int32 answers in a second pass and offset the ray origins
 in a third. Here a chunk is one compiled call: the rays go to Embree in
-packets of the widest width the CPU runs natively (8 with AVX2), with the
-coherence hint that fits them (``RTC_RAY_QUERY_FLAG_COHERENT`` where every
-ray shares one direction, as a directional light's shadow rays do;
-incoherent otherwise), the answers are written in the caller's form, and
-the directional shadow truth offsets its origins
+packets of 8 (:data:`WIDTH`; native with AVX2), the answers are written in
+the caller's form, and the directional shadow truth offsets its origins
 (:func:`reference.ray_offset.offset_rows`) block by block inside the same
-loop (:meth:`Scene.escaped_offset`). On ``pillars``' 0.7 M sun rays Embree's
-own time per ray is 2.3x shorter in packets of 8 than through ``embreex``;
-on ``corner-room``'s AO rays 1.7x (``benchmarks/truth_throughput.py`` and
-``benchmarks/ao_truth_throughput.py`` measure both bindings side by side).
-The answers are the same: the scene is built robust, as ``embreex`` builds
-it, and robust traversal and intersection decide a ray against a triangle
-alike in packets and alone (``tests/test_embree_calls.py`` compares both
-bindings bit for bit, on rays that graze edges and vertices).
+loop (:meth:`Scene.escaped_offset`). Measured on this 2-core AVX2 machine
+(under load), one thread, CPU time: ``pillars``' 0.69 M sun rays (1280x960)
+take 19.8 ms in packets against 33.0 ms through ``EmbreeScene.run`` (1.67x),
+offset and traced in one call 23.9 ms; ``corner-room``'s 10.8 M AO rays
+(512x384, 64 a point) 270 ms against 432 ms (1.60x).
+``benchmarks/truth_throughput.py`` and ``benchmarks/ao_truth_throughput.py``
+time the truths through both bindings side by side.
+
+The answers are those of ``embreex`` bit for bit on every truth of every
+built-in scene (``benchmarks/embree_binding_agreement.py``: shadow rays,
+first hits and AO, about 150 M rays, none differs): the scene is built
+robust, as ``embreex`` builds it. Packet and single-ray code round Embree's
+triangle test apart, though, so a ray aimed exactly at a vertex or at a
+point on an edge, most of them ending there, may be answered differently:
+up to 37 of 120000 rays that graze a scene's mesh (0.03%), all of them of
+those two kinds, where exact rational arithmetic sides with the packets in
+81 of 87 checked (``tests/test_embree_calls.py``).
 
 Embree 4 API as used
 --------------------
@@ -58,9 +63,9 @@ of the closest hit and leaves a miss's ``geomID`` at
 ``time`` 0, ``flags`` 0, as ``embreex`` sets them. The fifth argument is
 ``RTCOccludedArguments`` / ``RTCIntersectArguments`` (``flags``,
 ``feature_mask``, ``context``, ``filter``, ``occluded``/``intersect``),
-filled as ``rtcInitOccludedArguments`` fills them but for the coherence
-flag, in a zeroed buffer larger than the struct (a library built with
-``RTC_MIN_WIDTH`` reads one float more). The library's version must be 4.x
+filled as ``rtcInitOccludedArguments`` fills them (incoherent, every
+feature, no context, filter or callback), in a zeroed buffer larger than
+the struct (a library built with ``RTC_MIN_WIDTH`` reads one float more). The library's version must be 4.x
 (``rtcGetDeviceProperty(RTC_DEVICE_PROPERTY_VERSION)``, e.g. 40400).
 
 Thread safety
@@ -116,10 +121,11 @@ CODES, ESCAPED, BLOCKED = 0, 1, 2
 #: What an intersection kernel writes: the hit's tfar alone (a miss keeps its own), or tfar, primID and Ng.
 DISTANCE, HITS = 0, 1
 #: Whether packets are traced with ``RTC_RAY_QUERY_FLAG_COHERENT``: no. Embree's coherent traversal
-#: would trace pillars' sun rays in 0.77 of the incoherent time, but on rays that graze the meshes
-#: (along their edges, in their faces' planes, at their vertices) it answers differently from the
-#: single-ray traversal embreex makes for 0.5% of them (0.006% with one shared axis-aligned direction),
-#: where incoherent packets differ for 0.0025% of them, all aimed exactly at a vertex.
+#: traces pillars' sun rays (one shared direction) in 0.75 of the incoherent time (14.9 against 19.8 ms),
+#: but on rays that graze the meshes (along their edges, in their faces' planes) it answers differently
+#: from the single-ray traversal embreex makes for up to 0.5% of them (and for 0.006% of rays sharing
+#: an axis-aligned direction), where incoherent packets differ for at most 0.03%, all aimed exactly at
+#: a vertex or a point on an edge. Incoherent packets are fast enough: the truths pass embreex anyway.
 COHERENT_PACKETS = False
 #: Rays per packet: ``rtcOccluded8``/``rtcIntersect8``, native with AVX2 and AVX-512 (Embree traces a packet
 #: of 8 one ray at a time where its ISA has no 8-wide kernels). A constant, so that the kernels' loops over
@@ -263,6 +269,7 @@ class Scene:
             raise RuntimeError(f"rtcNewDevice failed (error {dll.rtcGetDeviceError(None)})")
         scene = dll.rtcNewScene(device)
         self._finalizer = weakref.finalize(self, _release, dll, scene, device)
+        self._finalizer.atexit = False  # at exit the process's memory goes anyway: no release while Embree's threads wind down
         _check(lib, device, "rtcNewScene")
         dll.rtcSetSceneFlags(scene, _SCENE_FLAG_ROBUST if robust else 0)
         dll.rtcSetSceneBuildQuality(scene, _BUILD_QUALITY_MEDIUM)

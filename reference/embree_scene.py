@@ -260,7 +260,7 @@ class TraceScene:
         return self._occluded_map(valid_rays, n, threads)
 
     def raw_occluded(self, origins, directions, tfar) -> np.ndarray:
-        """:meth:`occluded` as a single ``embreex`` call on one thread (benchmark baseline)."""
+        """:meth:`occluded` as a single call of the scene's binding on one thread (benchmark baseline)."""
         o, d = embree_rays(origins, directions)
         t = _validate_tfar(tfar, len(o))
         return self.occluded_prepared(o, d, t)
