@@ -48,7 +48,27 @@ levels' dense count (and the same at the finest level alone).
 *Tracing* (shaders/clipmap.glsl): a cone sample of footprint ``d`` reads
 level ``log2(d / cell)``, interpolating linearly between the two levels
 around it as a mip chain does; a level that does not hold the sample (with
-its filter's reach) hands it to the next coarser one.
+its filter's reach) hands it to the next coarser one, and the march lifts
+and steps by that coarser cell (``clip_footprint`` there): resolution
+follows the camera.
+
+*Measured* (benchmarks/cone_tracing_resolution.py --grids --across 32 64
+128 256 --scenes corner-room pillars --rays 32 --resolution 240x180; 2
+loaded cores): corner-room's voxel_ao rmse_occluded falls 0.164 / 0.142 /
+0.127 / 0.122 as the finest cell halves from 0.225 to 0.028 (the dense
+pyramid at 96: 0.143), the clipmap 0.41 / 1.5 / 6.9 / 26.6 MB as built
+(a dense pyramid at the same cell: 0.11 / 0.66 / 4.6 / 34.7 MB), its finest
+level holding 1.2% to 3.9% of its dense cells; built in 1.4 / 4.2 / 20 /
+165 s. Its error splits (unblurred, occluded pixels, against
+hybrid/truth/cone_truth.py) into the cones' own 0.042 (6 cones of 30
+degrees, exactly traced: a floor well under gtao's 0.101), the lift's
+0.125 and what the voxels and the accumulation add. pillars does not fall
+past 64 cells across (0.195 / 0.179 / 0.214 / 0.206): coarse cells lift
+their samples a cell more and start a cell out, which offsets the march's
+over-occlusion of the ground by the pillars' feet; finer cells reach the
+march's own limit. The brick border costs (10/8)^3 = 1.95x the stored
+cells, and the indirection is dense over every level: at coarse cells a
+dense pyramid is smaller, at 256 cells across the clipmap is.
 """
 
 import math
