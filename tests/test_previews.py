@@ -255,3 +255,16 @@ print(sorted(m for m in sys.modules if m.split(".")[0] == "matplotlib"))
 """
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]"
+
+
+def test_an_images_8_bit_codes_are_the_srgb_formulas_at_every_step_and_between():
+    from hybrid.report.previews import _srgb_tables, srgb8
+
+    steps = np.unique(_srgb_tables()[1][np.isfinite(_srgb_tables()[1])])
+    assert len(steps) == 255  # where each code 1 .. 255 begins
+    around = np.concatenate([np.nextafter(steps, -1.0), steps, np.nextafter(steps, 2.0)])
+    rng = np.random.default_rng(11)
+    values = np.concatenate([around, rng.random(10**6), np.linspace(0.0, 1.0, 2**20 + 1), rng.random(10**5) * 0.005, [-1.0, 2.0, np.inf]])
+    formula = np.round(linear_to_srgb(np.clip(values, 0.0, 1.0)) * 255.0).astype(np.uint8)
+    np.testing.assert_array_equal(srgb8(values), formula)
+    assert srgb8(values.reshape(-1, 1)).shape == (len(values), 1)

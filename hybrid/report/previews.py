@@ -35,6 +35,7 @@ LEGEND_TEXT = "Legend"  # the PNG text with a map's key, as JSON
 SEQUENTIAL, DIVERGING = "viridis", "RdBu_r"  # the heat maps' colormaps: a magnitude, and a signed error or a ratio about 1
 BAR_STOPS = 33  # colours of a colour bar's gradient on the page (the map itself uses every row of the table)
 TICKS = 5  # about as many ticks on a colour bar
+PNG_LEVEL = 1  # zlib level of the previews: lossless at any level; 1 encodes in about half the time of 6 for files a third larger
 
 
 def save_image_png(path: str | os.PathLike, rgb: np.ndarray) -> None:
@@ -48,8 +49,50 @@ def save_image_png(path: str | os.PathLike, rgb: np.ndarray) -> None:
         raise ValueError(f"image preview: expected an (H, W, 3) array, got shape {rgb.shape}")
     if np.isnan(rgb).any():
         raise ValueError("image preview: the image contains NaN")
-    encoded = np.round(linear_to_srgb(np.clip(rgb, 0.0, 1.0)) * 255.0).astype(np.uint8)
-    _write_png(path, encoded, {})
+    _write_png(path, srgb8(rgb), {})
+
+
+def srgb8(linear: np.ndarray) -> np.ndarray:
+    """``round(linear_to_srgb(clip(linear, 0, 1)) * 255)`` as uint8, by table lookup instead of a power per value (a few times faster).
+
+    The 255 linear values where the 8-bit code steps up are found once by
+    bisection on the formula itself (:func:`_srgb_tables`); a value's
+    bucket of 1/65535 gives the code below its neighbourhood and the one
+    step that may lie in it, so the codes are the formula's
+    (tests/test_previews.py holds them to it on every step and a million
+    values).
+    """
+    x = np.clip(np.asarray(linear, dtype=np.float64), 0.0, 1.0)
+    below, step = _srgb_tables()
+    bucket = (x * _BUCKETS).astype(np.intp)
+    return (below[bucket] + (x >= step[bucket])).astype(np.uint8)
+
+
+_BUCKETS = 65535
+_TABLES = None
+
+
+def _srgb_tables() -> tuple[np.ndarray, np.ndarray]:
+    """Per bucket b of [0, 1] (``floor(x * 65535)``): the steps below (b - 1) / 65535, and the one step in [(b - 1) / 65535, (b + 2) / 65535) (inf if none)."""
+    global _TABLES
+    if _TABLES is None:
+        code = lambda x: np.round(linear_to_srgb(x) * 255.0)  # noqa: E731
+        low = np.zeros(255, np.int64)  # the bits of a double whose code is below k ...
+        high = np.full(255, np.float64(1.0).view(np.int64))  # ... and of one whose code is k or more, for k = 1 .. 255
+        wanted = np.arange(1, 256)
+        while np.any(high - low > 1):
+            middle = low + (high - low) // 2
+            above = code(middle.view(np.float64)) >= wanted
+            high, low = np.where(above, middle, high), np.where(above, low, middle)
+        steps = high.view(np.float64)  # the smallest linear value of each code 1 .. 255
+        buckets = np.arange(_BUCKETS + 1)
+        start, stop = (buckets - 1) / _BUCKETS, (buckets + 2) / _BUCKETS
+        below = np.searchsorted(steps, start, side="left")
+        inside = np.searchsorted(steps, stop, side="left") - below
+        assert inside.max() <= 1  # the codes' steps are at least 3e-4 apart: never two in a neighbourhood
+        step = np.where(inside == 1, steps[np.minimum(below, 254)], np.inf)
+        _TABLES = below.astype(np.int16), step
+    return _TABLES
 
 
 def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
@@ -90,24 +133,30 @@ def save_class_map_png(
         raise ValueError(
             f"class map: expected an (H, W) integer array, got {classes.dtype} {classes.shape}"
         )
-    values, inverse, counts = np.unique(classes, return_inverse=True, return_counts=True)
-    unlabelled = sorted(set(values.tolist()) - set(labels))
-    if unlabelled:
-        raise ValueError(f"class map: classes {unlabelled} have no label")
     receivers = np.ones(classes.shape, bool) if receivers is None else np.asarray(receivers, dtype=bool)
+    ordered = sorted(labels.items())
+    row = np.zeros(classes.shape, np.uint8 if len(ordered) <= 256 else np.intp)  # each pixel's place in ``ordered``, as it is found: a pass per label, no sort
+    counts, labelled = [], 0
+    for place, (value, _) in enumerate(ordered):
+        where = classes == value
+        count = int(np.count_nonzero(where))
+        inside = int(np.count_nonzero(where & receivers)) if count else 0
+        if count:
+            row[where] = place
+        counts.append((count, inside))
+        labelled += count
+    if labelled != classes.size:
+        unlabelled = sorted(set(np.unique(classes[~np.isin(classes, list(labels))]).tolist()))
+        raise ValueError(f"class map: classes {unlabelled} have no label")
     received = int(receivers.sum())
     total = max(received, 1)
-    inside_counts = np.bincount(inverse.reshape(-1), weights=receivers.reshape(-1), minlength=len(values))
-    present = {int(v): (int(n), int(i)) for v, n, i in zip(values, counts, inside_counts)}
-    colours = {value: to_rgb8(colour) for value, (_, colour) in labels.items()}
+    colours = np.stack([to_rgb8(colour) for _, (_, colour) in ordered]) if ordered else np.zeros((1, 3), np.uint8)
     entries = []
-    for value, (name, _) in sorted(labels.items()):
-        count, inside = present.get(value, (0, 0))
+    for (_, (name, _)), colour, (count, inside) in zip(ordered, colours, counts):
         shown_share = inside > 0 or count == inside  # a class outside the counted pixels (not a receiver) gets its count alone
         share = f"{100.0 * count / total:.2f} %, " if shown_share else ""
-        entries.append({"colour": hex_colour(colours[value]), "text": f"{name}: {share}{count} px"})
-    table = np.stack([colours[int(v)] for v in values]) if len(values) else np.zeros((0, 3), np.uint8)
-    rgb = table[inverse.reshape(classes.shape)]
+        entries.append({"colour": hex_colour(colour), "text": f"{name}: {share}{count} px"})
+    rgb = colours[row]
     _save_map(path, rgb, {"kind": "classes", "title": f"share of {received} {noun}", "entries": entries})
     return rgb
 
@@ -274,5 +323,5 @@ def _write_png(path: str | os.PathLike, pixels: np.ndarray, text: dict[str, str]
         except UnicodeEncodeError:
             info.add_itxt(key, value)
     buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(pixels, dtype=np.uint8)).save(buffer, format="png", pnginfo=info)
+    Image.fromarray(np.ascontiguousarray(pixels, dtype=np.uint8)).save(buffer, format="png", pnginfo=info, compress_level=PNG_LEVEL)
     atomic_write_bytes(path, buffer.getvalue())
