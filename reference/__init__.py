@@ -10,6 +10,9 @@ ray_offset
     Robust secondary-ray origins (Waechter & Binder, Ray Tracing Gems ch. 6).
 embree_scene
     :class:`TraceScene`, a triangle mesh with threaded Embree queries.
+embree_calls
+    Embree 4's own calls (packets of 8 from compiled loops) on the library
+    embreex ships: what :class:`TraceScene` traces with, embreex the fallback.
 visibility
     Binary hard-shadow truth for directional and point lights.
 primary
