@@ -6,6 +6,34 @@ the AO radius (shaders/voxel_ao.glsl). The cone axes are a fixed
 cosine-distributed set (a golden-angle spiral over the projected disk), so
 the mean of their opacities estimates the cosine-weighted AO within the
 radius: the definition it declares.
+
+``volume`` picks the opacity the cones read: ``dense``, the scene volume's
+mip-mapped pyramid of ``grid`` cells along the scene's longest side
+(:mod:`.scene_volume`), or ``clipmap``, the sparse voxel clipmap around the
+camera (:mod:`.clipmap`: A. Panteleev, "Practical real-time voxel-based
+global illumination for current GPUs", GTC 2014, its nested levels;
+Crassin et al.'s bricks near surfaces) of finest cell ``cell`` (world
+units; 0: the scene box's longest side over :data:`DEFAULT_CELLS_ACROSS`)
+and ``clip_cells`` cells per level side (0: enough for the finest level to
+hold the scene around the camera). The march is the same for both: from a
+finest cell out, each sample lifted off the surface by a finest cell and
+``lift`` footprints (its own surface must not occlude it), steps of half
+the footprint; on the clipmap a sample's footprint is at least the cell of
+the finest level that holds it. ``step_correction`` takes each sample's
+opacity over the half footprint it stands for, ``1 - (1 - a)^(1/2)``
+(Crassin et al.'s correction for the step length), so an occluder that two
+overlapping steps sample counts once.
+
+Measured on corner-room's occluded pixels at 240x180
+(benchmarks/cone_tracing_resolution.py; gtao 0.101, the dense pyramid at
+96 cells 0.143): the clipmap at 128 cells across gives 0.127 with ``lift``
+1, 0.120 with 0.75, 0.117 with 0.5 and 0.134 with 0.25 (its own surface
+occludes it); with 0.5 the error rises again at 256 cells (0.120), with 1
+it keeps falling (0.122). Traced exactly (hybrid/truth/cone_truth.py), its
+six 30-degree cones err 0.042 there: what loses to gtao is the lift (0.08
+to 0.125 against the exact cones) and the march's accumulation, not the
+cones. ``step_correction`` lowers pillars' error at 64 cells across (0.179
+-> 0.129) and raises corner-room's (0.142 -> 0.168), so it stays off.
 """
 
 import math
@@ -14,8 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core.results import Definition
-from ..screen_space_ao.family import AOOptions, AOTechnique
-from ..screen_space_ao.family import EXTRA_UNIT, NOISE_SIZE, noise_tile
+from ..screen_space_ao.family import EXTRA_UNIT, NOISE_SIZE, AOOptions, AOTechnique, noise_tile
 from ..technique import check_one_of, option, register
 from .clipmap import BRICK, MAX_CLIP_CELLS, ClipmapPass, clipmap_uniforms, default_cells, level_count
 from .distance_field import DEFAULT_GRID, VolumeAOPass
