@@ -9,8 +9,10 @@ bisected, so a count is the smallest of the ladder's that reaches the
 target where the MAE falls with the count, which it does here):
 
 - hybrid: ``reference.ambient_occlusion(weighting="cosine", samples=n)``,
-  ``--replicates`` replicates (the API's default unless given), ladder
-  ``replicates * m``, m a power of two or 1.5 times one;
+  ``--replicates`` replicates (the AO truth pass's ``TRUTH_REPLICATES``
+  unless given) of ``--sequence`` (the API's default, ``lattice``), ladder
+  ``replicates * m``: m in steps of about 5% (for ``sobol``, a power of two
+  or 1.5 times one: other prefixes are no nets);
 - Mitsuba 3 (``llvm_ad_rgb``, optional: ``pip install mitsuba``, or the
   ``bench`` extra), every sampler: ``independent``, ``stratified``,
   ``multijitter``, ``orthogonal``, ``ldsampler``, each at the counts it
@@ -97,12 +99,18 @@ def smallest_reaching(counts, mae_of, target):
 
 
 class Hybrid:
-    def __init__(self, scene, points, normals, replicates, threads):
-        self.scene, self.points, self.normals, self.replicates, self.threads = scene, points, normals, replicates, threads
-        self.counts = sorted({replicates * m for k in range(0, 14) for m in (1 << k, 3 << k >> 1) if m >= 8})
+    def __init__(self, scene, points, normals, replicates, sequence, threads):
+        self.scene, self.points, self.normals, self.replicates, self.sequence, self.threads = scene, points, normals, replicates, sequence, threads
+        if sequence == "sobol":  # a prefix of a power of two is a net, of 1.5 times one nearly
+            sizes = {m for k in range(0, 16) for m in (1 << k, 3 << k >> 1)}
+        else:  # any size is as good: steps of about 5%
+            sizes = {round(8 * 1.05**k) for k in range(0, 160)}
+        self.counts = sorted(replicates * m for m in sizes if m >= 8)
 
     def __call__(self, n, seed):
-        return ambient_occlusion(self.scene, self.points, self.normals, samples=n, weighting="cosine", seed=seed, threads=self.threads, replicates=self.replicates)
+        return ambient_occlusion(
+            self.scene, self.points, self.normals, samples=n, weighting="cosine", seed=seed, threads=self.threads, replicates=self.replicates, sequence=self.sequence
+        )
 
 
 class Mitsuba:
@@ -192,6 +200,7 @@ def main():
     parser.add_argument("--repeats", type=int, default=5, help="timed calls (seeds 0..repeats-1), median")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--replicates", type=int, default=TRUTH_REPLICATES, help=f"hybrid's replicates (default {TRUTH_REPLICATES}, the AO truth pass's)")
+    parser.add_argument("--sequence", default="lattice", choices=("lattice", "sobol", "stratified"), help="hybrid's point set (default lattice, the API's)")
     parser.add_argument("--max-rays", type=int, default=2048, help="the largest count searched, per point")
     parser.add_argument("--samplers", nargs="+", default=list(SAMPLERS), choices=SAMPLERS)
     parser.add_argument("--no-mitsuba", action="store_true", help="hybrid alone")
@@ -201,7 +210,7 @@ def main():
     plane, points, normals, gbuffer, frame = plane_pixels(args.resolution)
     scene = frame.trace_scene
     expected = closed_form(points)
-    hybrid = Hybrid(scene, points, normals, replicates, args.threads)
+    hybrid = Hybrid(scene, points, normals, replicates, args.sequence, args.threads)
 
     def mae(values):
         return float(np.mean(np.abs(values - expected)))
@@ -243,7 +252,7 @@ def main():
                 cpu[name].append(time.process_time() - start_cpu)
         wall, cpu = ({name: statistics.median(values) for name, values in times.items()} for times in (wall, cpu))
         print(f"  {'':<20} {'count':>9}  {'MAE':>7}  {'wall s':>7}  {'CPU s':>7}")
-        print(f"  {'hybrid':<20} {n:5d} rays  {n_mae:.5f}  {wall['hybrid']:7.3f}  {cpu['hybrid']:7.3f}  ({replicates} replicates of {n // replicates})")
+        print(f"  {'hybrid':<20} {n:5d} rays  {n_mae:.5f}  {wall['hybrid']:7.3f}  {cpu['hybrid']:7.3f}  ({replicates} replicates of {n // replicates}, {args.sequence})")
         for kind, (spp, spp_mae) in chosen.items():
             print(f"  {'mitsuba ' + kind:<20} {spp:5d} spp   {spp_mae:.5f}  {wall[kind]:7.3f}  {cpu[kind]:7.3f}")
         calibration = calibration_row(runs, expected, plane, gbuffer, frame)

@@ -4,7 +4,9 @@ On the plane of ``sphere-over-plane`` (sphere of radius R = 1 centred at
 c = (0, 2, 0), fully above every plane point's horizon), cosine-weighted AO
 with unbounded radius is exactly ``1 - R^2 (c - p)_y / |c - p|^3`` (the
 sphere's projected solid angle over pi). The G-buffer's plane pixels are
-traced at several tolerances (and fixed counts) and seeds; printed per row:
+traced at several tolerances (and fixed counts) and seeds, with the AO
+truth pass's replicates (``TRUTH_REPLICATES``, or ``--replicates``) of the
+API's default point set; printed per row:
 
 - bias: mean error over every plane pixel and seed, with its standard error
   (pixels of one seed are independent draws: every pixel has its own shifts);

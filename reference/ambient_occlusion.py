@@ -53,9 +53,19 @@ set of ``m`` points in ``[0, 1)^2``
 (direction u1, azimuth u2), each replicate moved by its own independent
 random toroidal shift (Cranley & Patterson 1976):
 
+- ``lattice`` (the default): the rank-1 lattice ``(i / m, i g / m mod 1)``
+  of any ``m``, its generator ``g`` the one whose ``g / m`` has the smallest
+  partial quotients (:func:`reference.replicates.lattice_generator`; the
+  Fibonacci lattice where ``m`` is a Fibonacci number): a randomly shifted
+  lattice rule (Cranley & Patterson 1976; Sloan & Joe 1994);
 - ``sobol``: the first ``m`` points (a power of two: a net) of an
   Owen-scrambled Sobol' sequence (``scipy.stats.qmc``);
 - ``stratified``: a jittered grid of ``m`` cells in (u1, u2).
+
+At equal rays the lattice errs least: 4 replicates of 64 rays, against a
+16384-ray reference, RMS errors 22-25% below Sobol's on corner-room (r = 1
+and unbounded, both weightings) and pillars, and on sphere-over-plane's
+closed form (``benchmarks/ao_time_to_accuracy.py``).
 
 A shifted point set is uniformly distributed point by point, so every
 replicate's unoccluded fraction ``x_j`` is an unbiased estimate of AO, and
@@ -68,14 +78,14 @@ threefold. Where *every ray* agreed (all escaped or all hit) the spread is
 then the Laplace-smoothed ``sqrt(p~ (1 - p~) / n)``, ``p~ = (k + 1)/(n + 2)``,
 about 1/n, which ``benchmarks/ao_truth_calibration.py`` shows calibrated.
 
-Fewer, larger replicates converge faster: a scrambled net's variance falls
-about as ``m^(-3/2)`` for an occluder's sharp edge, so the mean of ``R``
-nets of ``n / R`` points has a variance about ``sqrt(R)`` times that of one
-net of ``n``. On sphere-over-plane (256x256, cosine AO) 4 replicates of 64
-rays err by 0.0059 on average where 16 of 16 err by 0.0084
-(``benchmarks/ao_time_to_accuracy.py``). Their spread is still an unbiased
-variance, but with ``R - 1`` degrees of freedom a point's own error bar is a
-noisy one; the AO truth pass traces 4 replicates (``hybrid.truth``'s
+Fewer, larger replicates converge faster: a shifted lattice's or a
+scrambled net's variance falls about as ``m^(-3/2)`` for an occluder's sharp
+edge, so the mean of ``R`` sets of ``n / R`` points has a variance about
+``sqrt(R)`` times that of one set of ``n``. Against the closed form under a
+sphere, 256 rays a point, 4 replicates of 64 err 24-27% less than 16 of 16
+(``tests/test_ambient_occlusion_truth.py``). Their spread is still an
+unbiased variance, but with ``R - 1`` degrees of freedom a point's own error
+bar is a noisy one: the AO truth pass traces 8 replicates (``hybrid.truth``'s
 ``TRUTH_REPLICATES``) and pools the error bars over neighbouring pixels of
 the same surface. For scattered points, with nothing to pool over, the
 default stays 16.
@@ -118,7 +128,10 @@ P.-P. Sloan, "Volumetric obscurance", I3D 2010. R. Cranley, T. Patterson,
 "Randomization of number theoretic methods for multiple integration", SIAM
 J. Numer. Anal. 13(6), 1976. A. Owen, "Scrambled net variance for
 integrals of smooth functions", Ann. Statist. 25(4), 1997. T. Duff et al.,
-"Building an orthonormal basis, revisited", JCGT 6(1), 2017.
+"Building an orthonormal basis, revisited", JCGT 6(1), 2017. I. H. Sloan,
+S. Joe, *Lattice methods for multiple integration*, Oxford 1994.
+H. Niederreiter, *Random number generation and quasi-Monte Carlo methods*,
+SIAM 1992.
 """
 
 from __future__ import annotations
@@ -163,7 +176,7 @@ __all__ = [
 
 WEIGHTINGS = ("uniform", "cosine")
 FALLOFFS = ("none", "linear", "quadratic")
-SEQUENCES = ("sobol", "stratified")
+SEQUENCES = ("sobol", "stratified", "lattice")
 
 #: Rays and points per work item, at most: enough that the per-item costs
 #: (about 8 us: two compiled calls and an Embree call) are small, few
@@ -235,7 +248,7 @@ def ambient_occlusion(
     samples: int = 64,
     weighting: str = "uniform",
     falloff: str = "none",
-    sequence: str = "sobol",
+    sequence: str = "lattice",
     seed: int = 0,
     threads: int | None = None,
     selection: bool = False,
@@ -257,7 +270,7 @@ def ambient_occlusion(
         power of two keeps each replicate a Sobol' net.
     weighting : {"uniform", "cosine"}
     falloff : {"none", "linear", "quadratic"}
-    sequence : {"sobol", "stratified"}
+    sequence : {"lattice", "sobol", "stratified"}
     seed : int
         Seed of the estimate's point set and per-replicate shifts (the
         pilot's are the same for every seed: module docstring).
@@ -291,7 +304,7 @@ def adaptive_ambient_occlusion(
     radius: float = math.inf,
     weighting: str = "uniform",
     falloff: str = "none",
-    sequence: str = "sobol",
+    sequence: str = "lattice",
     seed: int = 0,
     threads: int | None = None,
     replicates: int | None = None,
@@ -322,7 +335,7 @@ def ambient_occlusion_set(
     tolerance: float | None = None,
     max_samples: int = 2048,
     min_samples: int = PILOT_SAMPLES,
-    sequence: str = "sobol",
+    sequence: str = "lattice",
     seed: int = 0,
     threads: int | None = None,
     selection: bool = False,
@@ -394,7 +407,7 @@ def ambient_occlusion_rays(
     *,
     radius: float = math.inf,
     samples: int = 64,
-    sequence: str = "sobol",
+    sequence: str = "lattice",
     seed: int = 0,
     weighting: str = "uniform",
     replicates: int | None = None,

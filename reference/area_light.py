@@ -13,7 +13,8 @@ area A emitting on the side of its normal n_l, or a sphere) of radiance L is
   ``L * Omega * mean(v cos(theta_p))`` with solid-angle sampling (sphere).
 
 Samples: ``REPLICATES`` independently shifted copies of one scrambled
-Sobol' (or stratified) set in [0, 1)^2 per point (:mod:`reference.replicates`),
+Sobol' (the default), rank-1 lattice (``lattice``: the AO truth's default and
+the truth passes') or stratified set in [0, 1)^2 per point (:mod:`reference.replicates`),
 mapped to the light (a rectangle directly, a disk by the concentric map of
 Shirley & Chiu 1997, a sphere's cone uniformly in solid angle); the standard
 errors are the replicates' spread, and the adaptive mode takes its counts from
@@ -43,7 +44,7 @@ from .replicates import PILOT_SAMPLES, REPLICATES, check_choice, check_count, es
 __all__ = ["AreaLightGeometry", "AreaLightEstimate", "area_light_visibility", "adaptive_area_light_visibility"]
 
 SHAPES = ("rect", "disk", "sphere")
-SEQUENCES = ("sobol", "stratified")
+SEQUENCES = ("sobol", "stratified", "lattice")
 RAYS_PER_CHUNK = 65536
 # Shadow segments stop this fraction short of the light: geometry flush with
 # the light (a ceiling around a panel) must not count as its occluder.

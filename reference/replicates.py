@@ -1,7 +1,7 @@
 """Randomised QMC with independent replicates: what every sampled truth shares (AO, area lights).
 
-Each point's samples are ``REPLICATES`` copies of one scrambled Sobol' (or
-stratified) point set, each moved by its own random toroidal shift
+Each point's samples are ``REPLICATES`` copies of one rank-1 lattice,
+scrambled Sobol' or stratified point set, each moved by its own random toroidal shift
 (Cranley & Patterson 1976), so every replicate is an unbiased estimate and
 their spread an honest standard error (:func:`summarise`); where every ray
 agreed the error is the Laplace bound, about 1/n. An adaptive estimate
@@ -24,6 +24,7 @@ draw its own on a worker thread, in any order, and get the same bits.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -190,7 +191,12 @@ def wrap(u: np.ndarray) -> np.ndarray:
 
 
 def point_set(sequence: str, count: int, seed: np.random.SeedSequence, dimensions: int = 3) -> np.ndarray:
-    """(count, dimensions) float64 points in [0, 1)^d: a scrambled Sobol' prefix (a net where ``count`` is a power of two), or a stratified set."""
+    """(count, dimensions) float64 points in [0, 1)^d: a scrambled Sobol' prefix (a net where ``count`` is a power of two), a stratified set, or (2D only) the rank-1 lattice of :func:`lattice_generator` (the same for every seed: the rows' shifts randomise it)."""
+    if sequence == "lattice":
+        if dimensions != 2:
+            raise ValueError(f"the lattice point set is two-dimensional, not {dimensions}")
+        i = np.arange(count, dtype=np.int64)
+        return np.stack([i / count, (i * lattice_generator(count)) % count / count], axis=1)
     rng = np.random.default_rng(seed)
     if sequence == "sobol":
         from scipy.stats import qmc  # on use: scipy.stats costs most of a second to import, and a hard-shadow run never samples
@@ -201,6 +207,45 @@ def point_set(sequence: str, count: int, seed: np.random.SeedSequence, dimension
     # A stratified set of another size is another set: seeded by its size too.
     rng = np.random.default_rng(np.random.SeedSequence(seed.entropy, spawn_key=(*seed.spawn_key, count)))
     return _stratified_batch(count, rng)[:, :dimensions]
+
+
+@functools.lru_cache(maxsize=256)
+def lattice_generator(count: int) -> int:
+    """The generator g of the rank-1 lattice ``{(i / n, i g / n mod 1)}``, ``n = count``: among the g coprime to n, the one whose ratio g / n has the smallest largest partial quotient in its continued fraction (ties: the smallest sum of them).
+
+    Small partial quotients make a lattice good in both directions at once
+    (its Zaremba index, the figure of merit of two-dimensional lattice
+    rules, is within a factor of about the largest partial quotient of n:
+    Niederreiter 1992, ch. 5); the Fibonacci lattice, all ones, is the
+    best there is. Every g up to n/2 is tried where n is at most 8192
+    (g and n - g make mirrored lattices), otherwise a window around n/phi,
+    whose continued fraction is all ones. Integers throughout, so the
+    choice is the same on every machine.
+    """
+    if count <= 2:
+        return 1
+    if count <= 8192:
+        candidates = range(1, count // 2 + 1)
+    else:
+        middle = round(count / ((1 + math.sqrt(5)) / 2))
+        candidates = range(max(1, middle - 4096), min(count - 1, middle + 4096) + 1)
+    best, best_key = 1, None
+    for g in candidates:
+        if math.gcd(g, count) != 1:
+            continue
+        key = _partial_quotients(g, count)
+        if best_key is None or key < best_key:
+            best, best_key = g, key
+    return best
+
+
+def _partial_quotients(g: int, n: int) -> tuple[int, int]:
+    """(largest, sum) of the partial quotients of the continued fraction of g / n."""
+    largest = total = 0
+    while g:
+        q, (g, n) = n // g, (n % g, g)
+        largest, total = max(largest, q), total + q
+    return largest, total
 
 
 def _stratified_batch(size: int, rng: np.random.Generator) -> np.ndarray:

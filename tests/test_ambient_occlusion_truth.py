@@ -36,7 +36,7 @@ from reference.replicates import PILOT_SAMPLES, PILOT_SEED
 
 UP = np.array([0.0, 1.0, 0.0])
 HUGE = 1000.0
-SEQUENCES = ("sobol", "stratified")
+SEQUENCES = ("lattice", "sobol", "stratified")
 WEIGHTINGS = ("uniform", "cosine")
 
 
@@ -107,8 +107,13 @@ SPHERE_RADIUS = 1.0
 UNDER_SPHERE = np.array([[0.0, 0.0, 0.0], [0.7, 0.0, 0.2], [-1.2, 0.0, 0.9], [2.0, 0.0, -1.5]])
 
 
+def _fine_sphere_scene():
+    """The floor under a sphere fine enough (subdivisions 7) that its tessellation's bias (about 1e-4 at subdivisions 5, under its centre) stays below the lattice's error bar there (about 2e-5 at 16384 rays: its stratified u1 makes the count of a ring about the zenith nearly exact)."""
+    return _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=7))
+
+
 def _under_sphere(weighting, sequence):
-    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS))
+    scene = _fine_sphere_scene()
     points = UNDER_SPHERE
     return ambient_occlusion(scene, points, _up(len(points)), samples=16384, weighting=weighting, sequence=sequence)
 
@@ -236,7 +241,7 @@ def test_one_weighting_alone_draws_its_own_density(weighting, mean_cos, mean_cos
 
 def test_both_weightings_from_one_trace_match_both_closed_forms():
     """Two weightings asked together share rays of the even mix of both densities, each weighted by its ratio: both unbiased."""
-    scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS))
+    scene = _fine_sphere_scene()
     uniform, cosine = ambient_occlusion_set(scene, UNDER_SPHERE, _up(len(UNDER_SPHERE)), [UNIFORM_INF, COSINE_INF], samples=16384)
     offset = SPHERE_CENTRE - UNDER_SPHERE
     distance = np.linalg.norm(offset, axis=1)
@@ -245,7 +250,7 @@ def test_both_weightings_from_one_trace_match_both_closed_forms():
 
 
 def test_the_cosine_density_alone_errs_less_than_the_mixed_one_at_equal_rays():
-    """Against the closed form, 256 rays a point: over seeds 0-5 the cosine density's RMS error was 12-19% below the mix's (0.0094-0.0116 against 0.0111-0.0133)."""
+    """Against the closed form, 256 rays a point (the default lattice, 16 replicates): over seeds 0-5 the cosine density's RMS error was 23-27% below the mix's (0.0078-0.0080 against 0.0104-0.0108)."""
     scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=5))
     points, expected = _calibration_points()
     for seed in range(2):
@@ -255,7 +260,7 @@ def test_the_cosine_density_alone_errs_less_than_the_mixed_one_at_equal_rays():
 
 
 def test_fewer_larger_replicates_err_less_at_equal_rays_and_stay_unbiased_and_calibrated():
-    """4 replicates of 64 rays keep more of the nets' convergence than 16 of 16: over seeds 0-5 an RMS error of 0.0069-0.0079 against 0.0094-0.0116, error bars still right on average."""
+    """4 replicates of 64 rays keep more of the point set's convergence than 16 of 16: over seeds 0-5 an RMS error of 0.0058-0.0060 against 0.0078-0.0080 (the default lattice), error bars still right on average."""
     scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=5))
     points, expected = _calibration_points()
     errors, stderrs = [], []
@@ -281,14 +286,14 @@ def _floor_image(size=48, half_width=3.0):
     return positions, normals, points, 1.0 - SPHERE_RADIUS**2 * offset[:, 1] / np.linalg.norm(offset, axis=1) ** 3
 
 
-@pytest.mark.parametrize("tolerance, within", [(0.0, 0.985), (0.02, 0.97)])
+@pytest.mark.parametrize("tolerance, within", [(0.0, 0.99), (0.02, 0.985)])
 def test_the_truth_passs_replicates_give_calibrated_pooled_error_bars(tolerance, within):
     """The AO truth pass's TRUTH_REPLICATES replicates, its error bars pooled over same-surface neighbours as it reports them (hybrid.truth.pooled_error), against the closed form.
 
     Right on average (RMS error over RMS error bar near 1) and unbiased; a
-    pixel's own error bar from 4 replicates has 3 degrees of freedom (90-94%
-    within 3 of them), pooled ones put 99.3-99.6% within 3 at 256 rays and
-    97.6-98.7% at tolerance 0.02 (fewer neighbours share a pixel's count),
+    pixel's own error bar from 8 replicates has 7 degrees of freedom (95-97%
+    within 3 of them), pooled ones put 99.4-99.7% within 3 at 256 rays and
+    98.9-99.2% at tolerance 0.02 (fewer neighbours share a pixel's count),
     over seeds 0-9.
     """
     scene = _scene(_floor(), _sphere(SPHERE_CENTRE, SPHERE_RADIUS, subdivisions=5))

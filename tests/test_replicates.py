@@ -1,12 +1,14 @@
 """Properties of the replicate machinery every sampled truth shares (reference.replicates), for any input."""
 
+import math
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from numba import njit
 
-from reference.replicates import PILOT_SEED, REPLICATES, estimate_stream, per_replicate_counts, pilot_stream, rays_needed, row_shifts, stream_key, summarise, turn
+from reference.replicates import PILOT_SEED, REPLICATES, estimate_stream, lattice_generator, per_replicate_counts, pilot_stream, point_set, rays_needed, row_shifts, stream_key, summarise, turn
 
 # A replicate's fraction is 1 - (sum of weights) / count: never subnormal (near 1 floats are 1e-16 apart).
 FRACTIONS = arrays(np.float64, st.tuples(st.integers(1, 20), st.just(REPLICATES)), elements=st.floats(0.0, 1.0, allow_subnormal=False))
@@ -97,3 +99,26 @@ def test_no_seed_draws_an_estimate_from_the_pilots_stream_and_every_seed_shares_
     pilots = [pilot, *pilot.spawn(2)]
     for stream in (estimate, *estimate.spawn(2)):
         assert not any(np.array_equal(stream.generate_state(4), other.generate_state(4)) for other in pilots)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 20000), st.integers(0, 2**32 - 1))
+def test_a_lattice_is_a_latin_set_whose_generator_is_coprime_and_the_same_for_every_seed(count, seed):
+    """Both coordinates of the rank-1 lattice of any size are the multiples of 1/n, each once (so every replicate is stratified along u1 and u2), and the seed changes nothing: the rows' shifts randomise it."""
+    generator = lattice_generator(count)
+    assert 1 <= generator < max(2, count)
+    assert math.gcd(generator, count) == 1
+    points = point_set("lattice", count, np.random.SeedSequence(seed), dimensions=2)
+    assert points.shape == (count, 2) and np.all((points >= 0.0) & (points < 1.0))
+    for axis in range(2):
+        np.testing.assert_array_equal(np.sort(np.rint(points[:, axis] * count)), np.arange(count))
+    np.testing.assert_array_equal(points, point_set("lattice", count, np.random.SeedSequence(seed + 1), dimensions=2))
+
+
+def test_the_lattice_of_a_fibonacci_number_is_the_fibonacci_lattice():
+    """All partial quotients of F_(k-2) / F_k are 1 but the first (2) and last (2): the best there is; its mirror F_(k-1) makes the same lattice mirrored."""
+    fibonacci = [1, 2]
+    while fibonacci[-1] < 10**5:
+        fibonacci.append(fibonacci[-1] + fibonacci[-2])
+    for k in range(4, len(fibonacci)):
+        assert lattice_generator(fibonacci[k]) in (fibonacci[k - 1], fibonacci[k - 2]), fibonacci[k]

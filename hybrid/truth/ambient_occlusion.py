@@ -25,13 +25,14 @@ from .pooled_error import pooled_stderr
 MAX_SAMPLES = 1 << 20
 BYTES_PER_RAY = 40
 #: Replicates of each pixel's estimate (reference.ambient_occlusion's ``replicates``). Fewer, larger
-#: replicates keep more of the Sobol' nets' convergence: on sphere-over-plane (256x256, cosine AO,
-#: 256 rays a pixel) 4 replicates of 64 rays err by 0.0059 on average, 16 of 16 by 0.0084
-#: (benchmarks/ao_time_to_accuracy.py). A pixel's own error bar from 4 replicates is a noisy one (3
-#: degrees of freedom), so the pass reports it pooled over its same-surface neighbours
-#: (hybrid.truth.pooled_error): 98.4-99.5% of pixels within 3 of them against the closed form there
-#: (benchmarks/ao_truth_calibration.py), where 2 replicates left 93-96% at adaptive counts.
-TRUTH_REPLICATES = 4
+#: replicates keep more of the point set's convergence (the mean of R shifted lattices of n/R points has
+#: about sqrt(R) times the variance of one of n): against the closed form under a sphere, 256 rays a
+#: point, 4 replicates erred 24-27% less than 16 (tests/test_ambient_occlusion_truth.py). A pixel's own
+#: error bar from few replicates is a noisy one (R - 1 degrees of freedom), so the pass reports it
+#: pooled over its same-surface neighbours (hybrid.truth.pooled_error): with 8, 99.4-99.7% of pixels lie
+#: within 3 of them at 256 rays and 98.9-99.2% at tolerance 0.02 (there, 4 left 96-97%: as often as one
+#: pixel in eight, 4 shifted lattices give the very same fraction, a spread of 0).
+TRUTH_REPLICATES = 8
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,9 @@ class TruthSampling:
     instead. Counts are multiples of the ``TRUTH_REPLICATES`` replicates whose
     spread is the standard error (pooled over neighbours:
     :mod:`hybrid.truth.pooled_error`); the pilot's 32 rays are ``REPLICATES``
-    replicates of 2. ``seed`` seeds the truth alone (-1: the analysis seed,
+    replicates of 2. ``sequence`` is the point set every replicate shifts
+    (:func:`reference.replicates.point_set`): the rank-1 ``lattice`` by
+    default, which errs least at equal rays. ``seed`` seeds the truth alone (-1: the analysis seed,
     which also seeds the techniques' noise): a new truth seed draws a new
     truth of an unchanged technique, over the same counts and regions (the
     pilot's seed is fixed: :func:`reference.replicates.pilot_stream`).
@@ -54,7 +57,7 @@ class TruthSampling:
     min_samples: int = 32
     max_samples: int = 2048
     samples: int = 0
-    sequence: str = "sobol"
+    sequence: str = "lattice"
     seed: int = -1
 
     def __post_init__(self):
@@ -68,8 +71,8 @@ class TruthSampling:
             if getattr(self, key) > MAX_SAMPLES:
                 raise ValueError(f"{key} must be at most {MAX_SAMPLES} rays a pixel (a pixel's rays are traced together: {getattr(self, key)} take "
                                  f"{getattr(self, key) * BYTES_PER_RAY / 2**30:.0f} GiB), got {getattr(self, key)}")
-        if self.sequence not in ("sobol", "stratified"):
-            raise ValueError(f"sequence must be sobol or stratified, got '{self.sequence}'")
+        if self.sequence not in ("lattice", "sobol", "stratified"):
+            raise ValueError(f"sequence must be lattice, sobol or stratified, got '{self.sequence}'")
         if self.seed < -1:
             raise ValueError(f"seed must be -1 (the analysis's) or a seed >= 0, got {self.seed}")
 
