@@ -128,6 +128,11 @@ SCALED_SCENES = ("pillars", "spheres-under-area-light", "corner-room", "transluc
 SAME_FIGURE = 1e-3
 #: Small, and none of them a length, so the property is the same: a grid of 96 cells cost 5-18 s of libigl a scene.
 SCALED_RESOLUTION, SCALED_GRID, SCALED_TRUTH = (64, 48), 24, TruthSampling(samples=64)
+#: Statements about the truth's noise, not figures of a technique: the more-samples advice (a ratio of the noise to an
+#: error near 0) and the share of pixels whose error is within the noise. Where all of a pixel's rays agree its error bar
+#: is the Laplace one, and one ray that float32 rounding of the moved geometry makes graze flips it (hbao on
+#: translucent-panes moved by 1e6: one pixel of 793, 0.91345 -> 0.91218).
+TRUTH_NOISE = (metrics.MORE_SAMPLES, "unresolved_fraction")
 #: The units of counts and costs, which a one-pixel flip or a tie moves by a whole unit: the shares they make are held instead.
 COUNTS = {metrics.PIXELS, metrics.RAYS, metrics.PER_PIXEL, metrics.MESHES, "meshes", "edges", "triangles", "frames", "cells per axis", "bytes", "rays per second"}
 
@@ -152,13 +157,13 @@ def _analyse_at_scale(scene, scale):
 
 
 def _figures(scene, scale):
-    """{(result, metric, index): value} of every metric but counts and the more-samples advice (a ratio of the truth's noise to an error near 0), lengths in the untransformed scene's units."""
+    """{(result, metric, index): value} of every metric but counts and what the truth's noise decides (:data:`TRUTH_NOISE`), lengths in the untransformed scene's units."""
     analysis, subjects = _analyse_at_scale(scene, scale)
     out = {}
     for key, result in analysis.document["results"].items():
         for name, value in result.get("metrics", {}).items():
             metric = metrics.find(name)
-            if metric is None or metric.unit in COUNTS or name.endswith(metrics.MORE_SAMPLES):
+            if metric is None or metric.unit in COUNTS or name.endswith(TRUTH_NOISE):
                 continue
             name = next((base + name[len(s) :] for s, base in subjects.items() if name.startswith(s + ".")), name)
             for i, v in enumerate(value if isinstance(value, list) else [value]):
