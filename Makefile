@@ -11,6 +11,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
 	$(MAKE) meshes
+	$(BIN)/python -m reference.warm_up -q  # numba compiles every truth kernel once, into its cache, here and not in the first analyze
 	touch $(STAMP)
 
 # A real mesh for the tests, as a registry package ships it: pyvista's airplane.ply, read from its wheel (not installed: no VTK).
@@ -50,6 +51,7 @@ wheel-check: $(STAMP)
 	$(BIN)/python -m build --wheel --outdir dist . >/dev/null
 	$(PYTHON) -m venv /tmp/hybrid-wheel-venv
 	/tmp/hybrid-wheel-venv/bin/pip install --quiet dist/*.whl
+	cd /tmp && /tmp/hybrid-wheel-venv/bin/python -m reference.warm_up -q
 	cd /tmp && /tmp/hybrid-wheel-venv/bin/hybrid --help >/dev/null
 	cd /tmp && /tmp/hybrid-wheel-venv/bin/hybrid analyze sphere-over-plane --resolution 64x48 --shadow-map-size 256 --out /tmp/hybrid-wheel-report -q
 	test -f /tmp/hybrid-wheel-report/report.exr && test -f /tmp/hybrid-wheel-report/metrics.json
