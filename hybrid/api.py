@@ -608,8 +608,8 @@ def _refresh_html(folder, staged):
 
     metrics = folder / "metrics.json"
     if metrics.is_file():
-        images = sorted({path.name for path in (*folder.glob("*.png"), *staged.glob("*.png"))})
-        write_html_report(staged, json.loads(metrics.read_text()), [folder / name for name in images])
+        images = sorted(path.name for path in folder.glob("*.png"))
+        write_html_report(staged, json.loads(metrics.read_text()), images, report_dir=folder)
 
 
 class _dask_client:

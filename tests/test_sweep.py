@@ -277,3 +277,19 @@ def test_a_soft_shadow_sweep_charts_its_own_metrics_by_default_and_never_an_empt
     assert done.returncode == 2 and done.stderr.count("\n") == 1
     assert "--metric misclassified: no configuration measured it; measured:" in done.stderr and "rmse_penumbra" in done.stderr
     assert not list(out.glob("pareto_misclassified.*"))
+
+
+@pytest.mark.gl
+def test_a_sweep_into_an_analysed_report_keeps_its_page_whole_with_its_previews_and_the_charts(tmp_path, gl_ctx):
+    """As make demo does: analyze, then sweep into the same folder; the page is written again with the report's previews and the new charts."""
+    from hybrid import api
+
+    out = tmp_path / "demo"
+    api.analyze("sphere-over-plane", ["shadow_map"], resolution=(64, 48), repeats=0).write(out)
+    previews = sorted(path.name for path in out.glob("*.png"))
+    api.sweep("sphere-over-plane", ["shadow_map.size=64,128"], out=out, resolution=(64, 48), repeats=0)
+    page = (out / "index.html").read_text(encoding="utf-8")
+    charts = sorted(path.name for path in out.glob("pareto_*.png"))
+    assert previews and charts
+    assert all(f'src="{name}"' in page for name in previews + charts)
+    assert "metrics.json" in page  # the report's files are linked, not only what the sweep staged

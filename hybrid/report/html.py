@@ -190,21 +190,23 @@ class ResultCard:
     table: list[MetricGroup]
 
 
-def write_html_report(out_dir: str | os.PathLike, document: Mapping, previews: Iterable[str | os.PathLike]) -> Path:
+def write_html_report(out_dir: str | os.PathLike, document: Mapping, previews: Iterable[str | os.PathLike], *, report_dir: str | os.PathLike | None = None) -> Path:
     """Write ``index.html`` into ``out_dir`` for a metrics.json ``document``; returns its path.
 
-    ``previews`` are the preview PNGs of the report, files in ``out_dir``
-    (their names are what matters; all of the folder's ``*.png`` will do).
-    Pareto files are looked up in ``out_dir`` itself.
+    ``previews`` are the preview PNGs of the report, files in ``report_dir``
+    (default ``out_dir``; their names are what matters; all of the folder's
+    ``*.png`` will do), where its other files are too. Pareto files are
+    looked up in ``out_dir`` itself: a sweep stages its charts and the page
+    apart from the report they join.
     """
     out = Path(out_dir)
     path = out / HTML_NAME
-    atomic_write_text(path, render_page(out, document, [Path(p).name for p in previews]))
+    atomic_write_text(path, render_page(Path(report_dir or out), document, [Path(p).name for p in previews], charts=out))
     return path
 
 
-def render_page(out: Path, document: Mapping, names: list[str]) -> str:
-    """The whole page as a string."""
+def render_page(out: Path, document: Mapping, names: list[str], *, charts: Path | None = None) -> str:
+    """The whole page as a string: the report's files and previews in ``out``, a sweep's charts in ``charts`` (default ``out``)."""
     results = document["results"]
     previews = [name for name in names if not fnmatch(name, PARETO_PATTERN) and name != PENUMBRA_PNG]
     groups, unmatched = group_previews(results, previews)
@@ -216,14 +218,14 @@ def render_page(out: Path, document: Mapping, names: list[str]) -> str:
         key: _result(out, key, results[key], _with_truth(key, results[key], groups[key], previews), anchors[key], zoom)
         for key in results
     }
-    charts, data = _pareto(out)
+    figures, data = _pareto(charts or out)
     return TEMPLATES.get_template("index.html.j2").render(
         title=f"hybrid report: {document['scene']}",
         facts=_facts(document),
         files=[name for name in LINKED_FILES if (out / name).is_file()],
         summary=_summary(document, techniques, anchors),
         glance=_glance(out, document, techniques, groups, anchors, zoom),
-        pareto_charts=charts,
+        pareto_charts=figures,
         pareto_data=data,
         penumbra=_penumbra(out),
         techniques=[cards[key] for key in techniques],
