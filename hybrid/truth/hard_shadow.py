@@ -12,6 +12,11 @@ from ..core import names
 from ..core.graph import METRICS, Accounting, Pass
 
 
+def toward_light(light):
+    """Where ``light``'s shadow rays go, as :mod:`reference`'s shadow queries take it: ``to_light`` for a directional light, else ``light_position``."""
+    return {"to_light": -light.direction} if light.kind == "directional" else {"light_position": light.position}
+
+
 class HardShadowTruthPass(Pass):
     """Binary visibility of each receiver to a light: an Embree occlusion query from the offset point."""
 

@@ -12,6 +12,7 @@ from reference.occluder import first_occluder
 
 from ..core import names
 from ..core.graph import METRICS, Accounting, Pass
+from .hard_shadow import toward_light
 
 
 class OccluderPass(Pass):
@@ -30,8 +31,7 @@ class OccluderPass(Pass):
     def execute(self, frame, inputs):
         positions, normals, receivers, truth = (inputs[name] for name in self.inputs)
         shadowed = receivers & (truth < 0.5)
-        toward = {"to_light": -self.light.direction} if self.light.kind == "directional" else {"light_position": self.light.position}
-        distance, triangle = first_occluder(frame.trace_scene, positions[shadowed], normals[shadowed], **toward)
+        distance, triangle = first_occluder(frame.trace_scene, positions[shadowed], normals[shadowed], **toward_light(self.light))
         distances, meshes = np.full(shadowed.shape, np.inf), np.full(shadowed.shape, -1)
         distances[shadowed] = distance
         meshes[shadowed] = np.where(triangle >= 0, frame.scene.triangle_mesh()[triangle], -1)

@@ -22,6 +22,7 @@ from reference.visibility import shadow_legs
 
 from ..core import names
 from ..core.graph import METRICS, Accounting, Pass
+from .hard_shadow import toward_light
 
 
 def crossing_thickness(trace_scene, points, normals, *, to_light=None, light_position=None):
@@ -84,8 +85,7 @@ class OccluderThicknessPass(Pass):
     def execute(self, frame, inputs):
         positions, normals, receivers, truth = (inputs[name] for name in self.inputs)
         shadowed = receivers & (truth < 0.5)
-        toward = {"to_light": -self.light.direction} if self.light.kind == "directional" else {"light_position": self.light.position}
         thickness = np.full(shadowed.shape, np.inf)
         if shadowed.any():
-            thickness[shadowed] = crossing_thickness(frame.trace_scene, positions[shadowed], normals[shadowed], **toward)
+            thickness[shadowed] = crossing_thickness(frame.trace_scene, positions[shadowed], normals[shadowed], **toward_light(self.light))
         return {self.outputs[0]: thickness, METRICS: {"thickness_rays": 4 * int(shadowed.sum())}}

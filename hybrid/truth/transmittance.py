@@ -12,6 +12,7 @@ from reference import transmittance
 
 from ..core import names
 from ..core.graph import METRICS, Accounting, Pass
+from .hard_shadow import toward_light
 
 
 class TransmittanceTruthPass(Pass):
@@ -31,8 +32,7 @@ class TransmittanceTruthPass(Pass):
 
     def execute(self, frame, inputs):
         positions, normals, mask = (inputs[name] for name in self.inputs)
-        toward = {"to_light": -self.light.direction} if self.light.kind == "directional" else {"light_position": self.light.position}
-        kept = transmittance(frame.trace_scene, positions[mask], normals[mask], frame.scene.triangle_opacity(), **toward)
+        kept = transmittance(frame.trace_scene, positions[mask], normals[mask], frame.scene.triangle_opacity(), **toward_light(self.light))
         layer = np.zeros(mask.shape, dtype=np.float32)
         layer[mask] = kept
         metrics = {"receivers": int(mask.sum()), "translucent_share": float(np.mean((kept > 0.0) & (kept < 1.0))) if kept.size else None}
